@@ -1,0 +1,117 @@
+"""Exceptions of hri-formal.
+
+One root exception, :class:`HriFormalError`, with subclasses named by meaning. Each also
+subclasses the matching builtin where one fits, so ``except ValueError`` keeps working.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "HriFormalError",
+    "ScenarioError",
+    "SpecSyntaxError",
+    "SpecError",
+    "NoPlanError",
+    "ModelCheckerError",
+    "CheckTimeout",
+    "PlanVerificationError",
+    "SimulationError",
+]
+
+
+class HriFormalError(Exception):
+    """Root of every error raised by hri-formal."""
+
+
+class ScenarioError(HriFormalError, ValueError):
+    """A scenario file or value is invalid.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    source : str, optional
+        The file (or other origin) of the scenario.
+    key : str, optional
+        The key path of the faulty value, e.g. ``robots[0].start``.
+    """
+
+    def __init__(self, message: str, source: str | None = None, key: str | None = None):
+        self.message = message
+        self.source = source
+        self.key = key
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        where = ""
+        if self.source:
+            where += f"{self.source}: "
+        if self.key:
+            where += f"{self.key}: "
+        return f"{where}{self.message}"
+
+
+class SpecError(HriFormalError, ValueError):
+    """A specification is not well formed for its use (e.g. an unknown proposition)."""
+
+
+class SpecSyntaxError(SpecError):
+    """An LTL text cannot be parsed.
+
+    Parameters
+    ----------
+    message : str
+        What was expected and what was found.
+    text : str
+        The whole text being parsed.
+    position : int
+        Offset of the fault in ``text``.
+    """
+
+    def __init__(self, message: str, text: str, position: int):
+        self.message = message
+        self.text = text
+        self.position = position
+        before = text[:position]
+        self.line = before.count("\n") + 1
+        self.column = position - (before.rfind("\n") + 1) + 1
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        lines = self.text.split("\n")
+        src = lines[self.line - 1] if self.line - 1 < len(lines) else ""
+        caret = " " * (self.column - 1) + "^"
+        return (
+            f"LTL syntax error at line {self.line}, column {self.column}: {self.message}\n"
+            f"  {src}\n  {caret}"
+        )
+
+
+class NoPlanError(HriFormalError):
+    """No plan satisfies the specification on this transition system.
+
+    Parameters
+    ----------
+    reason : str
+        Why, as far as it could be found cheaply.
+    """
+
+    def __init__(self, reason: str):
+        self.reason = reason
+        super().__init__(reason)
+
+
+class ModelCheckerError(HriFormalError, RuntimeError):
+    """NuSMV failed: it crashed, rejected the model, or returned something unusable."""
+
+
+class CheckTimeout(ModelCheckerError, TimeoutError):
+    """A model-checking run exceeded its time limit."""
+
+
+class PlanVerificationError(HriFormalError, AssertionError):
+    """A plan returned by the model checker does not satisfy its specification (a bug)."""
+
+
+class SimulationError(HriFormalError, RuntimeError):
+    """A simulation broke one of its invariants (e.g. a robot entered an unplanned cell)."""

@@ -1,0 +1,489 @@
+"""The NuSMV backend: the only module of hri-formal that imports pynusmv.
+
+NuSMV keeps global state, is not thread safe and may crash (a segmentation fault kills the
+process that hosts it). So every check runs in a worker process that this module starts,
+reuses and, on a crash or a time-out, kills and replaces. The caller never hosts NuSMV and
+always gets an answer or a clear exception: :class:`~hri_formal.errors.CheckTimeout` or
+:class:`~hri_formal.errors.ModelCheckerError`.
+
+Inside the worker, each job runs on a thread with a large stack (NuSMV recurses deeply on
+big models), between ``init_nusmv()`` and ``deinit_nusmv()``, with dynamic BDD variable
+reordering on unless the job asks otherwise.
+
+Two kinds of job:
+
+- :func:`check_ltl`: every ``LTLSPEC`` of a model; a violated one comes with its
+  counterexample as a lasso (states, loop start).
+- :func:`shortest_path_to`: breadth-first BDD reachability from the initial states to the
+  states where a ``DEFINE`` holds; the path returned is a shortest one (what an
+  ``INVARSPEC`` check computes).
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import traceback
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
+from typing import Any
+
+from hri_formal.errors import CheckTimeout, ModelCheckerError
+
+__all__ = [
+    "LtlResult",
+    "PathResult",
+    "check_ltl",
+    "shortest_path_to",
+    "shutdown",
+    "DEFAULT_TIMEOUT",
+]
+
+#: Default time limit of one check, in seconds.
+DEFAULT_TIMEOUT = 300.0
+_STACK_BYTES = 1 << 30
+
+
+@dataclass(frozen=True)
+class LtlResult:
+    """The verdict on one ``LTLSPEC``.
+
+    Attributes
+    ----------
+    spec : str
+        The specification as NuSMV printed it.
+    holds : bool
+        True when every path of the model satisfies it.
+    states : tuple of dict, optional
+        When violated: the counterexample's states (variable name to value text), prefix
+        then loop, without the repeated closing state.
+    loop_start : int, optional
+        Index in ``states`` where the loop begins.
+    seconds : float
+        Time NuSMV spent on this check.
+    """
+
+    spec: str
+    holds: bool
+    states: tuple[dict[str, str], ...] | None
+    loop_start: int | None
+    seconds: float
+
+
+@dataclass(frozen=True)
+class PathResult:
+    """A shortest path of a model to a target, if one exists.
+
+    Attributes
+    ----------
+    found : bool
+        False when no reachable state satisfies the target.
+    states : tuple of dict
+        The path's states from an initial state to a target state (empty if not found).
+    seconds : float
+        Time spent in NuSMV (model building and search).
+    reachable_layers : int
+        Number of breadth-first layers explored.
+    """
+
+    found: bool
+    states: tuple[dict[str, str], ...]
+    seconds: float
+    reachable_layers: int
+
+
+# ------------------------------------------------------------------------------------------
+# Worker side (runs in the child process; the only place pynusmv is imported)
+# ------------------------------------------------------------------------------------------
+
+
+def _load(model: str, reorder: bool) -> Any:
+    from pynusmv import dd, glob
+
+    glob.load_from_string(model)
+    glob.compute_model()
+    if reorder:
+        dd.enable_dynamic_reordering()
+    return glob
+
+
+def _job_ltl(model: str, reorder: bool) -> list[dict[str, Any]]:
+    from pynusmv import prop
+
+    glob = _load(model, reorder)
+    out = []
+    for p in glob.prop_database():
+        if p.type != prop.propTypes["LTL"]:
+            continue
+        t0 = time.perf_counter()
+        holds, states, loop = _explain_ltl(p.expr)
+        out.append(
+            {
+                "spec": str(p.expr),
+                "holds": holds,
+                "states": states,
+                "loop_start": loop,
+                "seconds": time.perf_counter() - t0,
+            }
+        )
+    return out
+
+
+def _explain_ltl(spec: Any) -> tuple[bool, list[dict[str, str]] | None, int | None]:
+    """Check an LTL spec and extract the counterexample with its true loop point.
+
+    pynusmv's ``check_explain_ltl_spec`` drops the tableau variables before it returns the
+    path, so the loop-back state cannot be told apart from an earlier state with the same
+    robot variables. Here the loop point is found on the full product states first.
+    """
+    from pynusmv import glob
+    from pynusmv.dd import BDD, BDDList, Cube, DDManager
+    from pynusmv.fsm import BddFsm
+    from pynusmv.prop import propTypes
+    from pynusmv_lower_interface.nusmv.compile import compile as nscompile
+    from pynusmv_lower_interface.nusmv.dd import dd as nsdd
+    from pynusmv_lower_interface.nusmv.enc.bdd import bdd as nsencbdd
+    from pynusmv_lower_interface.nusmv.fsm.bdd import bdd as nsfsmbdd
+    from pynusmv_lower_interface.nusmv.ltl import ltl as nsltl
+    from pynusmv_lower_interface.nusmv.mc import mc as nsmc
+    from pynusmv_lower_interface.nusmv.node import node as nsnode
+    from pynusmv_lower_interface.nusmv.opt import opt as nsopt
+    from pynusmv_lower_interface.nusmv.prop import prop as nsprop
+    from pynusmv_lower_interface.nusmv.compile.symb_table import symb_table as nssymb_table
+
+    prop_ = nsprop.Prop_create_partial(spec._ptr, propTypes["LTL"])
+    algo = nsopt.OptsHandler_get_enum_option_value(
+        nsopt.OptsHandler_get_instance(), "oreg_justice_emptiness_bdd_algorithm"
+    )
+    no_compassion = (
+        nscompile.FlatHierarchy_get_compassion(glob.global_compile_flathierarchy()) is None
+    )
+    saved = None
+    if no_compassion and algo == nsfsmbdd.BDD_OREG_JUSTICE_EMPTINESS_BDD_ALGORITHM_EL_FWD:
+        saved = nsfsmbdd.Bdd_elfwd_check_set_and_save_options(nsfsmbdd.BDD_ELFWD_OPT_ALL)
+    struct = nsltl.Ltl_StructCheckLtlSpec_create(prop_)
+    try:
+        nsltl.Ltl_StructCheckLtlSpec_build(struct)
+        nsltl.Ltl_StructCheckLtlSpec_check(struct)
+        holds = nsprop.Prop_get_status(prop_) == nsprop.Prop_True
+        if holds:
+            return True, None, None
+        fsm = BddFsm(struct.fsm)
+        manager = DDManager(nsencbdd.BddEnc_get_dd_manager(struct.bdd_enc))
+        first = BDD(nsencbdd.BddEnc_pick_one_state(struct.bdd_enc, struct.s0), dd_manager=manager)
+        compassion = not nsfsmbdd.FairnessList_is_empty(
+            nsfsmbdd.compassionList2fairnessList(nsfsmbdd.BddFsm_get_compassion(fsm._ptr))
+        )
+        if compassion:
+            raw = nsltl.witness(fsm._ptr, struct.bdd_enc, first._ptr)
+        else:
+            start = nsnode.cons(nsnode.bdd2node(nsdd.bdd_dup(first._ptr)), None)
+            raw = nsnode.reverse(
+                nsmc.explain(fsm._ptr, struct.bdd_enc, start, struct.spec_formula, None)
+            )
+        seq = BDDList(raw, ddmanager=manager).to_tuple() if raw is not None else (first,)
+        full_states = list(seq[0::2])
+        tableau = Cube(
+            nsencbdd.BddEnc_get_layer_vars_cube(
+                struct.bdd_enc, struct.tableau_layer, nssymb_table.VFT_ALL
+            ),
+            dd_manager=manager,
+        )
+        visible = [fsm.pick_one_state(s.forsome(tableau)).get_str_values() for s in full_states]
+        last = full_states[-1]
+        loop = None
+        for i in range(len(full_states) - 2, -1, -1):
+            if full_states[i].equal(last):
+                loop = i
+                break
+        if loop is None:
+            # A single-state witness loops on itself; otherwise fall back to the visible
+            # states (the caller re-checks the plan with an independent evaluator).
+            if len(full_states) == 1:
+                return False, visible, 0
+            for i in range(len(visible) - 2, -1, -1):
+                if visible[i] == visible[-1]:
+                    loop = i
+                    break
+        if loop is None:
+            raise RuntimeError("NuSMV returned a counterexample without a loop")
+        return False, visible[:-1], loop
+    finally:
+        nsltl.Ltl_StructCheckLtlSpec_destroy(struct)
+        if saved is not None:
+            nsfsmbdd.Bdd_elfwd_restore_options(nsfsmbdd.BDD_ELFWD_OPT_ALL, saved)
+        nsprop.Prop_destroy(prop_)
+
+
+def _job_reach(model: str, target: str, reorder: bool) -> dict[str, Any]:
+    from pynusmv import mc
+
+    glob = _load(model, reorder)
+    fsm = glob.prop_database().master.bddFsm
+    goal = mc.eval_simple_expression(fsm, target)
+    frontier = fsm.init & fsm.state_constraints
+    reached = frontier
+    layers = [frontier]
+    while True:
+        hit = frontier & goal
+        if hit.isnot_false():
+            break
+        frontier = fsm.post(frontier) & fsm.state_constraints & ~reached
+        if frontier.is_false():
+            return {"found": False, "states": [], "layers": len(layers)}
+        reached = reached | frontier
+        layers.append(frontier)
+    state = fsm.pick_one_state(hit)
+    path = [state]
+    for layer in reversed(layers[:-1]):
+        state = fsm.pick_one_state(fsm.pre(state) & layer)
+        path.append(state)
+    path.reverse()
+    return {"found": True, "states": [s.get_str_values() for s in path], "layers": len(layers)}
+
+
+def _run_job(job: dict[str, Any]) -> dict[str, Any]:
+    from pynusmv.init import deinit_nusmv, init_nusmv
+
+    t0 = time.perf_counter()
+    init_nusmv()
+    try:
+        if job["kind"] == "ltl":
+            payload: Any = _job_ltl(job["model"], job["reorder"])
+        elif job["kind"] == "reach":
+            payload = _job_reach(job["model"], job["target"], job["reorder"])
+        else:
+            raise ValueError(f"unknown job kind {job['kind']!r}")
+    finally:
+        deinit_nusmv()
+    return {"ok": True, "payload": payload, "seconds": time.perf_counter() - t0}
+
+
+def _worker_entry(read_fd: int, write_fd: int) -> None:
+    """Serve jobs from the parent until it sends None or closes the pipe (child side)."""
+    inbox = Connection(read_fd, writable=False)
+    outbox = Connection(write_fd, readable=False)
+    threading.stack_size(_STACK_BYTES)
+    while True:
+        try:
+            job = inbox.recv()
+        except EOFError:
+            return
+        if job is None:
+            return
+        box: dict[str, Any] = {}
+
+        def target(job: dict[str, Any] = job, box: dict[str, Any] = box) -> None:
+            try:
+                box["result"] = _run_job(job)
+            except Exception as exc:  # reported to the parent, which raises
+                box["result"] = {
+                    "ok": False,
+                    "error": f"{type(exc).__name__}: {exc}",
+                    "trace": traceback.format_exc(),
+                }
+
+        t = threading.Thread(target=target, name="nusmv")
+        t.start()
+        t.join()
+        outbox.send(box["result"])
+
+
+# ------------------------------------------------------------------------------------------
+# Caller side
+# ------------------------------------------------------------------------------------------
+
+
+class _Worker:
+    """A child process hosting NuSMV, started on first use and replaced after a failure."""
+
+    def __init__(self) -> None:
+        self._proc: subprocess.Popen[bytes] | None = None
+        self._conn: Connection | None = None
+        self._send: Connection | None = None
+        self._log: Any = None
+        self._log_offset = 0
+        self._pid = os.getpid()
+        self._lock = threading.Lock()
+
+    def _start(self) -> None:
+        # A fresh interpreter (not multiprocessing's spawn, which re-imports the caller's
+        # main script) talking over a pipe pair of its own; NuSMV's chatter goes to a file.
+        to_child_r, to_child_w = os.pipe()
+        from_child_r, from_child_w = os.pipe()
+        self._log = tempfile.TemporaryFile()
+        code = f"from hri_formal.nusmv import _worker_entry; _worker_entry({to_child_r}, {from_child_w})"
+        self._proc = subprocess.Popen(
+            [sys.executable, "-c", code],
+            pass_fds=(to_child_r, from_child_w),
+            stdin=subprocess.DEVNULL,
+            stdout=self._log,
+            stderr=self._log,
+            env={**os.environ, "PYTHONPATH": _package_root_path()},
+        )
+        os.close(to_child_r)
+        os.close(from_child_w)
+        self._send = Connection(to_child_w, readable=False)
+        self._conn = Connection(from_child_r, writable=False)
+        self._pid = os.getpid()
+
+    def _kill(self) -> None:
+        if self._proc is not None:
+            if self._proc.poll() is None:
+                self._proc.kill()
+            self._proc.wait(timeout=5)
+        for c in (self._send, self._conn):
+            if c is not None:
+                c.close()
+        self._proc = self._conn = self._send = None
+
+    def _log_tail(self) -> str:
+        if self._log is None:
+            return ""
+        self._log.seek(self._log_offset)
+        lines = self._log.read().decode(errors="replace").strip().splitlines()
+        return "\n".join(lines[-5:])
+
+    def _alive(self) -> bool:
+        return self._proc is not None and self._proc.poll() is None
+
+    def run(self, job: dict[str, Any], timeout: float | None) -> dict[str, Any]:
+        with self._lock:
+            if self._pid != os.getpid():  # forked caller: the worker belongs to the parent
+                self._proc = self._conn = self._send = None
+            if not self._alive():
+                self._kill()
+                self._start()
+            assert self._conn is not None and self._send is not None
+            self._log_offset = os.fstat(self._log.fileno()).st_size
+            try:
+                self._send.send(job)
+                ready = self._conn.poll(timeout)
+            except (BrokenPipeError, OSError) as exc:
+                self._kill()
+                raise ModelCheckerError(f"the NuSMV worker could not be reached: {exc}") from exc
+            if not ready:
+                self._kill()
+                raise CheckTimeout(f"NuSMV did not finish within {timeout:g} s")
+            try:
+                result = self._conn.recv()
+            except (EOFError, OSError):
+                code = self._proc.wait(timeout=5) if self._proc is not None else None
+                tail = self._log_tail()
+                self._kill()
+                how = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+                detail = f": {tail}" if tail else ""
+                raise ModelCheckerError(f"NuSMV crashed ({how}){detail}") from None
+        if not result["ok"]:
+            tail = self._log_tail()
+            self.shutdown()  # NuSMV's global state may be inconsistent after an error
+            detail = f"\n{tail}" if tail else ""
+            raise ModelCheckerError(f"NuSMV rejected the model: {result['error']}{detail}")
+        return result
+
+    def shutdown(self) -> None:
+        with self._lock:
+            if self._send is not None and self._alive():
+                try:
+                    self._send.send(None)
+                    assert self._proc is not None
+                    self._proc.wait(timeout=5)
+                except (OSError, subprocess.TimeoutExpired):
+                    pass
+            self._kill()
+
+
+def _package_root_path() -> str:
+    """Return PYTHONPATH for the worker: this package's parent folder first."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    rest = os.environ.get("PYTHONPATH", "")
+    return root + (os.pathsep + rest if rest else "")
+
+
+_WORKER = _Worker()
+atexit.register(_WORKER.shutdown)
+
+
+def shutdown() -> None:
+    """Stop the NuSMV worker process (a new one starts on the next check)."""
+    _WORKER.shutdown()
+
+
+def check_ltl(
+    model: str, timeout: float | None = DEFAULT_TIMEOUT, reorder: bool = True
+) -> list[LtlResult]:
+    """Check every ``LTLSPEC`` of an SMV model.
+
+    Parameters
+    ----------
+    model : str
+        NuSMV model text.
+    timeout : float or None
+        Time limit in seconds for the whole job (None: no limit).
+    reorder : bool
+        Enable dynamic BDD variable reordering (sifting).
+
+    Returns
+    -------
+    list of LtlResult
+        One per ``LTLSPEC``, in the order of the model.
+
+    Raises
+    ------
+    CheckTimeout
+        When the time limit is reached (the worker is killed and replaced).
+    ModelCheckerError
+        When NuSMV rejects the model or crashes.
+    """
+    res = _WORKER.run({"kind": "ltl", "model": model, "reorder": reorder}, timeout)
+    return [
+        LtlResult(
+            spec=r["spec"],
+            holds=r["holds"],
+            states=tuple(r["states"]) if r["states"] is not None else None,
+            loop_start=r["loop_start"],
+            seconds=r["seconds"],
+        )
+        for r in res["payload"]
+    ]
+
+
+def shortest_path_to(
+    model: str, target: str, timeout: float | None = DEFAULT_TIMEOUT, reorder: bool = False
+) -> PathResult:
+    """Find a shortest path of an SMV model from its initial states to a target.
+
+    Breadth-first BDD reachability (the algorithm of NuSMV's ``check_invar`` on
+    ``INVARSPEC !target``): forward images layer by layer until a layer meets the target,
+    then one state per layer picked backwards through pre-images.
+
+    Parameters
+    ----------
+    model : str
+        NuSMV model text.
+    target : str
+        A simple expression of the model, usually a ``DEFINE`` name.
+    timeout : float or None
+        Time limit in seconds.
+    reorder : bool
+        Enable dynamic BDD variable reordering.
+
+    Returns
+    -------
+    PathResult
+
+    Raises
+    ------
+    CheckTimeout, ModelCheckerError
+        As :func:`check_ltl`.
+    """
+    res = _WORKER.run(
+        {"kind": "reach", "model": model, "target": target, "reorder": reorder}, timeout
+    )
+    p = res["payload"]
+    return PathResult(p["found"], tuple(p["states"]), res["seconds"], p["layers"])
