@@ -194,22 +194,17 @@ def _explain_ltl(spec: Any) -> tuple[bool, list[dict[str, str]] | None, int | No
             ),
             dd_manager=manager,
         )
-        visible = [fsm.pick_one_state(s.forsome(tableau)).get_str_values() for s in full_states]
+        visible = [_state_values(fsm, fsm.pick_one_state(s.forsome(tableau))) for s in full_states]
+        # The path closes its loop where the last product state occurred before. Several
+        # earlier positions may hold that state; the earliest gives the longest cycle, which
+        # contains every shorter candidate cycle and so meets every fairness condition.
         last = full_states[-1]
-        loop = None
-        for i in range(len(full_states) - 2, -1, -1):
-            if full_states[i].equal(last):
-                loop = i
-                break
+        loop = next((i for i, s in enumerate(full_states[:-1]) if s.equal(last)), None)
         if loop is None:
-            # A single-state witness loops on itself; otherwise fall back to the visible
-            # states (the caller re-checks the plan with an independent evaluator).
-            if len(full_states) == 1:
+            if len(full_states) == 1:  # a single state that loops on itself
                 return False, visible, 0
-            for i in range(len(visible) - 2, -1, -1):
-                if visible[i] == visible[-1]:
-                    loop = i
-                    break
+            # Fall back to the visible states (the caller re-checks every plan).
+            loop = next((i for i, v in enumerate(visible[:-1]) if v == visible[-1]), None)
         if loop is None:
             raise RuntimeError("NuSMV returned a counterexample without a loop")
         return False, visible[:-1], loop
@@ -218,6 +213,29 @@ def _explain_ltl(spec: Any) -> tuple[bool, list[dict[str, str]] | None, int | No
         if saved is not None:
             nsfsmbdd.Bdd_elfwd_restore_options(nsfsmbdd.BDD_ELFWD_OPT_ALL, saved)
         nsprop.Prop_destroy(prop_)
+
+
+def _state_values(fsm: Any, state: Any) -> dict[str, str]:
+    """Return the values of the state variables (not the DEFINEs) of one state.
+
+    pynusmv's ``State.get_str_values`` also evaluates every DEFINE, which dominates the
+    cost of reading long traces of models with large label definitions.
+    """
+    from pynusmv_lower_interface.nusmv.compile.symb_table import symb_table as nssymb_table
+    from pynusmv_lower_interface.nusmv.enc.bdd import bdd as nsbddenc
+    from pynusmv_lower_interface.nusmv.node import node as nsnode
+
+    table = fsm.bddEnc.symbTable._ptr
+    layers = nssymb_table.SymbTable_get_class_layer_names(table, None)
+    symbols = nssymb_table.SymbTable_get_layers_sf_vars(table, layers)
+    assignments = nsbddenc.BddEnc_assign_symbols(fsm.bddEnc._ptr, state._ptr, symbols, 0, None)
+    values = {}
+    cursor = assignments
+    while cursor:
+        pair = nsnode.car(cursor)
+        values[nsnode.sprint_node(nsnode.car(pair))] = nsnode.sprint_node(nsnode.cdr(pair))
+        cursor = nsnode.cdr(cursor)
+    return values
 
 
 def _job_reach(model: str, target: str, reorder: bool) -> dict[str, Any]:
@@ -244,7 +262,8 @@ def _job_reach(model: str, target: str, reorder: bool) -> dict[str, Any]:
         state = fsm.pick_one_state(fsm.pre(state) & layer)
         path.append(state)
     path.reverse()
-    return {"found": True, "states": [s.get_str_values() for s in path], "layers": len(layers)}
+    states = [_state_values(fsm, s) for s in path]
+    return {"found": True, "states": states, "layers": len(layers)}
 
 
 def _run_job(job: dict[str, Any]) -> dict[str, Any]:

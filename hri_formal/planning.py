@@ -1,0 +1,268 @@
+"""Symbolic motion planning: plans from NuSMV counterexamples (thesis section 4.2.1).
+
+Model checking a transition system against the negation of a specification returns, when
+the negation fails, a counterexample path that satisfies the specification: the plan.
+
+Engines:
+
+- ``"ltl"``: any LTL specification; the counterexample to ``LTLSPEC !spec`` (prefix + loop).
+- ``"shortest"``: reach / avoid / final-goal specifications (eq. 4.2 without the collision
+  terms); breadth-first reachability with a visited flag per goal gives a plan with the
+  fewest moves, which then stays put in its last cell.
+- ``"auto"``: ``"shortest"`` when the specification fits its pattern, ``"ltl"`` otherwise.
+
+Every plan is checked before it is returned: each step is a transition of the system and the
+lasso of labels satisfies the specification by the independent evaluator of
+:mod:`hri_formal.ltl.evaluator`. A plan that fails is a bug and raises
+:class:`~hri_formal.errors.PlanVerificationError`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Hashable
+from dataclasses import dataclass
+
+import networkx as nx
+
+from hri_formal import nusmv
+from hri_formal.errors import NoPlanError, PlanVerificationError, SpecError
+from hri_formal.ltl.ast import TRUE, Formula, Not, Prop, conj
+from hri_formal.ltl.evaluator import Lasso, holds
+from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
+from hri_formal.smv import SmvModel, check_propositions, ltl_model, satisfying_states, shortest_model
+from hri_formal.transition import TransitionSystem
+
+__all__ = ["ENGINES", "Plan", "plan", "build_model", "choose_engine", "verify_plan", "explain_no_plan"]
+
+ENGINES = ("auto", "ltl", "shortest")
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A plan: a lasso-shaped path of the transition system that satisfies a specification.
+
+    Attributes
+    ----------
+    path : tuple of states
+        The lasso's states in order; after the last one the path continues at
+        ``path[loop_start]`` and repeats for ever.
+    loop_start : int
+        Index where the repeated part begins.
+    engine : str
+        ``"ltl"`` or ``"shortest"``.
+    spec : Formula
+        The specification the plan satisfies.
+    seconds : float
+        Wall time of model generation and checking.
+    model : SmvModel
+        The NuSMV model that produced the plan.
+    """
+
+    path: tuple[Hashable, ...]
+    loop_start: int
+    engine: str
+    spec: Formula
+    seconds: float
+    model: SmvModel
+
+    @property
+    def moves(self) -> int:
+        """Number of moves before the loop."""
+        return self.loop_start
+
+    def lasso(self, ts: TransitionSystem) -> Lasso:
+        """Return the lasso of labels of the plan in ``ts``."""
+        return Lasso(tuple(ts.labels(s) for s in self.path), self.loop_start)
+
+
+def choose_engine(ts: TransitionSystem, spec: Formula, engine: str = "auto") -> str:
+    """Resolve ``engine`` (``auto``, ``ltl`` or ``shortest``) for a system and specification.
+
+    Raises
+    ------
+    SpecError
+        When ``shortest`` is asked for a specification or system it cannot handle.
+    """
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if engine == "ltl":
+        return "ltl"
+    fits = reach_avoid_parts(spec) is not None
+    loops = all(ts.graph.has_edge(s, s) for s in ts.graph.nodes)
+    if engine == "shortest":
+        if not fits:
+            raise SpecError(
+                f"the shortest engine needs a conjunction of propositional formulas, G p, F p "
+                f"and F G p (p propositional); got {spec}. Use --engine ltl."
+            )
+        if not loops:
+            raise SpecError("the shortest engine needs a self-loop (staying put) on every state")
+        return "shortest"
+    return "shortest" if fits and loops else "ltl"
+
+
+def build_model(
+    ts: TransitionSystem, spec: Formula, engine: str = "auto", title: str = "plan"
+) -> SmvModel:
+    """Return the NuSMV model that :func:`plan` would check.
+
+    Parameters
+    ----------
+    ts : TransitionSystem
+    spec : Formula
+    engine : {"auto", "ltl", "shortest"}
+    title : str
+        Shown in the model's header comment.
+    """
+    check_propositions(ts, spec)
+    chosen = choose_engine(ts, spec, engine)
+    if chosen == "shortest":
+        parts = reach_avoid_parts(spec)
+        assert parts is not None
+        return shortest_model(ts, spec, parts, title)
+    return ltl_model(ts, spec, title)
+
+
+def plan(
+    ts: TransitionSystem,
+    spec: Formula,
+    engine: str = "auto",
+    timeout: float | None = nusmv.DEFAULT_TIMEOUT,
+    title: str = "plan",
+) -> Plan:
+    """Synthesize a plan for ``ts`` that satisfies ``spec`` by model checking.
+
+    Parameters
+    ----------
+    ts : TransitionSystem
+        The robot's transition system.
+    spec : Formula
+        The LTL specification over the system's labels.
+    engine : {"auto", "ltl", "shortest"}
+        Encoding, see the module documentation.
+    timeout : float or None
+        Time limit of the NuSMV check, in seconds.
+    title : str
+        Shown in the model's header comment.
+
+    Returns
+    -------
+    Plan
+        Verified against ``spec`` by the independent evaluator.
+
+    Raises
+    ------
+    NoPlanError
+        When no path of ``ts`` satisfies ``spec``; the message says why where it can tell.
+    SpecError
+        When ``spec`` uses unknown propositions or does not fit the engine.
+    CheckTimeout, ModelCheckerError
+        When NuSMV runs out of time or fails.
+    PlanVerificationError
+        When the plan returned does not satisfy ``spec`` (a bug).
+
+    Examples
+    --------
+    >>> from hri_formal import Workspace, grid_transition_system, parse
+    >>> ts = grid_transition_system(Workspace(3, 3, obstacle_cells={(1, 1)}), (0, 0))
+    >>> p = plan(ts, parse("F x2y2 & G !obstacle"))
+    >>> p.moves, p.engine
+    (4, 'shortest')
+    """
+    t0 = time.perf_counter()
+    model = build_model(ts, spec, engine, title)
+    if model.encoding == "shortest":
+        assert model.target is not None
+        res = nusmv.shortest_path_to(model.text, model.target, timeout=timeout)
+        if not res.found:
+            raise NoPlanError(explain_no_plan(ts, spec))
+        path = tuple(model.decode(s) for s in res.states)
+        loop_start = len(path) - 1
+    else:
+        (result,) = nusmv.check_ltl(model.text, timeout=timeout)
+        if result.holds:
+            raise NoPlanError(explain_no_plan(ts, spec))
+        assert result.states is not None and result.loop_start is not None
+        path = tuple(model.decode(s) for s in result.states)
+        loop_start = result.loop_start
+    out = Plan(path, loop_start, model.encoding, spec, time.perf_counter() - t0, model)
+    verify_plan(ts, out)
+    return out
+
+
+def verify_plan(ts: TransitionSystem, p: Plan) -> None:
+    """Check a plan against its system and specification; raise if it fails.
+
+    Checks that the path starts in the initial state, that every step (including the one
+    from the last state back to ``path[loop_start]``) is a transition, and that the lasso
+    of labels satisfies ``p.spec`` by :func:`hri_formal.ltl.holds`.
+
+    Raises
+    ------
+    PlanVerificationError
+    """
+    if not p.path:
+        raise PlanVerificationError("empty plan")
+    if p.path[0] != ts.initial:
+        raise PlanVerificationError(f"plan starts in {p.path[0]}, not in {ts.initial}")
+    steps = list(zip(p.path, p.path[1:])) + [(p.path[-1], p.path[p.loop_start])]
+    for a, b in steps:
+        if not ts.graph.has_edge(a, b):
+            raise PlanVerificationError(f"plan moves from {a} to {b}, not a transition")
+    if not holds(p.spec, p.lasso(ts)):
+        raise PlanVerificationError(
+            f"plan {list(p.path)} (loop from {p.loop_start}) violates {p.spec}"
+        )
+
+
+def _fmt(state: Hashable) -> str:
+    return str(list(state)) if isinstance(state, tuple) else str(state)
+
+
+def _fmt_set(states: frozenset[Hashable], limit: int = 4) -> str:
+    items = sorted(states, key=str)
+    text = ", ".join(_fmt(s) for s in items[:limit])
+    return text + (f" and {len(items) - limit} more" if len(items) > limit else "")
+
+
+def explain_no_plan(ts: TransitionSystem, spec: Formula) -> str:
+    """Return why no plan satisfies ``spec``, as far as a cheap graph search can tell.
+
+    For reach / avoid / final-goal specifications, searches the states allowed by the
+    invariants from the initial state and names the first goal out of reach.
+    """
+    parts = reach_avoid_parts(spec)
+    if parts is None:
+        return f"no path of the transition system satisfies {spec}"
+    return _explain_pattern(ts, spec, parts)
+
+
+def _explain_pattern(ts: TransitionSystem, spec: Formula, parts: ReachAvoid) -> str:
+    check_propositions(ts, spec)
+    allowed_f = conj(parts.invariants)
+    allowed = satisfying_states(ts, allowed_f)
+    s0 = ts.initial
+    if parts.initial != TRUE and s0 not in satisfying_states(ts, parts.initial):
+        return f"the initial state {_fmt(s0)} does not satisfy {parts.initial}"
+    if s0 not in allowed:
+        return f"the initial state {_fmt(s0)} violates G ({allowed_f})"
+    reachable = nx.descendants(ts.graph.subgraph(allowed), s0) | {s0}
+    only_obstacles = parts.invariants == (Not(Prop("obstacle")),)
+    how = "without crossing an obstacle" if only_obstacles else f"while keeping G ({allowed_f})"
+    for r in parts.reach:
+        region = satisfying_states(ts, r)
+        if not region:
+            return f"goal F {r}: no state satisfies {r}"
+        if not region & allowed:
+            return f"goal F {r}: every state where {r} holds ({_fmt_set(region)}) violates G ({allowed_f})"
+        if not region & reachable:
+            return f"goal {r} ({_fmt_set(region)}) cannot be reached from {_fmt(s0)} {how}"
+    if parts.final:
+        final_f = conj(parts.final)
+        region = satisfying_states(ts, final_f) & allowed
+        if not region:
+            return f"no state satisfies every final goal and the invariants: F G ({final_f}) is impossible"
+        if not region & reachable:
+            return f"final goal {final_f} ({_fmt_set(region)}) cannot be reached from {_fmt(s0)} {how}"
+    return f"no single path visits every goal of {spec} (the goals are reachable one by one)"

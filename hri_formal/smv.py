@@ -1,0 +1,389 @@
+"""Generation of NuSMV models from transition systems and LTL specifications.
+
+The text comes from the Jinja2 templates in ``smv_templates/``:
+
+- ``ltl.smv.j2``: the general encoding, ``LTLSPEC !(spec)``;
+- ``shortest.smv.j2``: the shortest-plan encoding of a reach / avoid / final-goal
+  specification (a visited flag per goal, ``INVAR`` for the invariants, ``INVARSPEC``);
+- ``_system.smv.j2``: the transition system, shared by both. A full grid is encoded with two
+  integer variables ``x``, ``y`` and arithmetic moves; any other system with one enumerated
+  ``state`` variable and a ``case`` transition relation (the "plain" encoding).
+
+Only the labels a specification uses are defined, each as a ``DEFINE`` over the state
+variables with a comment naming its cells.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Iterable
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import jinja2
+
+from hri_formal.errors import SpecError
+from hri_formal.ltl.ast import (
+    And,
+    Const,
+    Formula,
+    Iff,
+    Implies,
+    Not,
+    Or,
+    Prop,
+    conj,
+)
+from hri_formal.ltl.patterns import ReachAvoid
+from hri_formal.transition import TransitionSystem
+from hri_formal.workspace import Cell, parse_cell_prop
+
+__all__ = [
+    "SmvModel",
+    "ltl_model",
+    "shortest_model",
+    "satisfying_states",
+    "check_propositions",
+    "template_dir",
+    "state_name",
+]
+
+#: Name of the DEFINE whose reachability the shortest encoding searches.
+TARGET = "hri_done"
+
+
+@dataclass(frozen=True)
+class SmvModel:
+    """A generated NuSMV model.
+
+    Attributes
+    ----------
+    text : str
+        The model.
+    encoding : str
+        ``"ltl"`` or ``"shortest"``.
+    state_kind : str
+        ``"grid"`` (variables ``x``, ``y``) or ``"enum"`` (variable ``state``).
+    state_names : dict
+        For ``"enum"``: the SMV value of each state of the system, to map traces back.
+    target : str, optional
+        For ``"shortest"``: the DEFINE to reach.
+    """
+
+    text: str
+    encoding: str
+    state_kind: str
+    state_names: dict[str, Hashable]
+    target: str | None = None
+
+    def decode(self, values: dict[str, str]) -> Hashable:
+        """Return the transition-system state of one trace state."""
+        if self.state_kind == "grid":
+            return (int(values["x"]), int(values["y"]))
+        return self.state_names[values["state"]]
+
+
+def template_dir() -> Path:
+    """Return the folder of the SMV templates (in the package when installed from a wheel)."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "smv_templates", here.parent / "smv_templates"):
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError("smv_templates/ not found next to the hri_formal package")
+
+
+@lru_cache(maxsize=1)
+def _env() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(template_dir())),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+
+
+def state_name(state: Hashable) -> str:
+    """Return the SMV symbolic value of a state (cells ``(3, 4)`` become ``c3_4``)."""
+    if isinstance(state, tuple) and len(state) == 2 and all(isinstance(v, int) for v in state):
+        return f"c{state[0]}_{state[1]}"
+    text = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in str(state))
+    return f"s_{text}"
+
+
+# -- propositions ---------------------------------------------------------------------------
+
+
+def check_propositions(ts: TransitionSystem, formula: Formula) -> None:
+    """Raise SpecError when ``formula`` uses a proposition the system does not label.
+
+    Parameters
+    ----------
+    ts : TransitionSystem
+    formula : Formula
+    """
+    unknown = sorted(p for p in formula.propositions() if not _known(ts, p))
+    if unknown:
+        regions = sorted(ts.workspace.regions) if ts.workspace is not None else []
+        hint = "cells x<column>y<row> on the grid, obstacle, risky"
+        if regions:
+            hint += ", regions " + ", ".join(regions)
+        names = ", ".join(repr(u) for u in unknown)
+        raise SpecError(f"unknown proposition(s) {names} in {formula}; known labels are {hint}")
+
+
+def _known(ts: TransitionSystem, name: str) -> bool:
+    if ts.workspace is not None:
+        return ts.workspace.known_label(name)
+    return name in ts.propositions
+
+
+def _label_states(ts: TransitionSystem, name: str) -> frozenset[Hashable]:
+    nodes = ts.graph.nodes
+    if ts.workspace is not None:
+        return frozenset(c for c in ts.workspace.label_cells(name) if c in nodes)
+    return frozenset(s for s in nodes if name in ts.labels(s))
+
+
+def satisfying_states(ts: TransitionSystem, formula: Formula) -> frozenset[Hashable]:
+    """Return the states of ``ts`` where a propositional ``formula`` holds.
+
+    Raises
+    ------
+    ValueError
+        If ``formula`` has a temporal operator.
+    """
+    everything = frozenset(ts.graph.nodes)
+
+    def sat(f: Formula) -> frozenset[Hashable]:
+        if isinstance(f, Const):
+            return everything if f.value else frozenset()
+        if isinstance(f, Prop):
+            return _label_states(ts, f.name)
+        if isinstance(f, Not):
+            return everything - sat(f.arg)
+        if isinstance(f, And):
+            out = everything
+            for a in f.args:
+                out = out & sat(a)
+            return out
+        if isinstance(f, Or):
+            acc: frozenset[Hashable] = frozenset()
+            for a in f.args:
+                acc = acc | sat(a)
+            return acc
+        if isinstance(f, Implies):
+            return (everything - sat(f.left)) | sat(f.right)
+        if isinstance(f, Iff):
+            a, b = sat(f.left), sat(f.right)
+            return (a & b) | (everything - a - b)
+        raise ValueError(f"not a propositional formula: {f}")
+
+    return sat(formula)
+
+
+# -- state-set expressions ------------------------------------------------------------------
+
+
+def _runs(values: list[int]) -> list[tuple[int, int]]:
+    runs: list[tuple[int, int]] = []
+    for v in sorted(values):
+        if runs and v == runs[-1][1] + 1:
+            runs[-1] = (runs[-1][0], v)
+        else:
+            runs.append((v, v))
+    return runs
+
+
+def _range_expr(var: str, lo: int, hi: int) -> str:
+    if lo == hi:
+        return f"{var} = {lo}"
+    return f"({var} >= {lo} & {var} <= {hi})"
+
+
+def _grid_set_expr(cells: Iterable[Cell], ts: TransitionSystem) -> str:
+    cells = set(cells)
+    total = ts.graph.number_of_nodes()
+    if not cells:
+        return "FALSE"
+    if len(cells) == total:
+        return "TRUE"
+    by_row: dict[int, list[int]] = {}
+    for x, y in cells:
+        by_row.setdefault(y, []).append(x)
+    # Rows with the same columns are grouped: y in {...} & (columns).
+    groups: dict[tuple[tuple[int, int], ...], list[int]] = {}
+    g = ts.grid
+    assert g is not None
+    full_row = ((g.x_min, g.x_max),)
+    for y, xs in by_row.items():
+        groups.setdefault(tuple(_runs(xs)), []).append(y)
+    terms = []
+    for runs, ys in sorted(groups.items(), key=lambda kv: min(kv[1])):
+        y_runs = _runs(ys)
+        y_part = " | ".join(_range_expr("y", lo, hi) for lo, hi in y_runs)
+        if len(y_runs) > 1:
+            y_part = f"({y_part})"
+        if runs == full_row:
+            terms.append(y_part)
+            continue
+        x_part = " | ".join(_range_expr("x", lo, hi) for lo, hi in runs)
+        if len(runs) > 1:
+            x_part = f"({x_part})"
+        terms.append(f"({y_part} & {x_part})")
+    return " | ".join(terms)
+
+
+def _cells_comment(states: Iterable[Hashable], limit: int = 12) -> str:
+    items = sorted(states, key=str)
+    shown = ", ".join(str(list(s)) if isinstance(s, tuple) else str(s) for s in items[:limit])
+    more = f" and {len(items) - limit} more" if len(items) > limit else ""
+    return f"{len(items)} state(s): {shown}{more}" if items else "no state"
+
+
+def _system_context(ts: TransitionSystem, names: dict[Hashable, str]) -> dict[str, Any]:
+    if ts.is_full_grid():
+        g = ts.grid
+        assert g is not None
+        x0, y0 = ts.initial  # type: ignore[misc]
+        return {
+            "kind": "grid",
+            "cols": g.x_max - g.x_min + 1,
+            "rows": g.y_max - g.y_min + 1,
+            "x_min": g.x_min,
+            "x_max": g.x_max,
+            "y_min": g.y_min,
+            "y_max": g.y_max,
+            "connectivity": g.connectivity,
+            "x0": x0,
+            "y0": y0,
+        }
+    transitions = []
+    for s in ts.graph.nodes:
+        succ = [names[t] for t in ts.graph.successors(s)]
+        comment = f"from {list(s) if isinstance(s, tuple) else s}"
+        if not succ:
+            succ = [names[s]]
+            comment += " (no successor in the system: kept put so paths stay infinite)"
+        transitions.append({"name": names[s], "successors": succ, "comment": comment})
+    init = ts.initial
+    return {
+        "kind": "enum",
+        "states": [names[s] for s in ts.graph.nodes],
+        "initial": names[init],
+        "initial_comment": str(list(init)) if isinstance(init, tuple) else str(init),
+        "transitions": transitions,
+    }
+
+
+def _labels_context(
+    ts: TransitionSystem, props: Iterable[str], kind: str, names: dict[Hashable, str]
+) -> list[dict[str, str]]:
+    out = []
+    for p in sorted(props):
+        states = _label_states(ts, p)
+        if kind == "grid":
+            expr = _grid_set_expr(states, ts)  # type: ignore[arg-type]
+        elif states:
+            expr = "state in {" + ", ".join(sorted(names[s] for s in states)) + "}"
+        else:
+            expr = "FALSE"
+        cell = parse_cell_prop(p)
+        if cell is not None:
+            comment = f"label {p}: the cell [{cell[0]}, {cell[1]}]"
+        else:
+            comment = f"label {p}: {_cells_comment(states)}"
+        out.append({"name": p, "expr": expr, "comment": comment})
+    return out
+
+
+def _names(ts: TransitionSystem) -> dict[Hashable, str]:
+    names = {s: state_name(s) for s in ts.graph.nodes}
+    if len(set(names.values())) != len(names):
+        names = {s: f"s{i}" for i, s in enumerate(ts.graph.nodes)}
+    return names
+
+
+def _common(ts: TransitionSystem, formula: Formula, title: str) -> dict[str, Any]:
+    check_propositions(ts, formula)
+    names = _names(ts)
+    system = _system_context(ts, names)
+    return {
+        "title": title,
+        "sys": system,
+        "labels": _labels_context(ts, formula.propositions(), system["kind"], names),
+        "spec_text": str(formula),
+        "_names": names,
+    }
+
+
+def ltl_model(ts: TransitionSystem, spec: Formula, title: str = "plan") -> SmvModel:
+    """Return the general LTL model: the system and ``LTLSPEC !(spec)``.
+
+    Parameters
+    ----------
+    ts : TransitionSystem
+    spec : Formula
+        The specification a plan must satisfy.
+    title : str
+        Shown in the model's header comment.
+
+    Returns
+    -------
+    SmvModel
+    """
+    ctx = _common(ts, spec, title)
+    ctx["spec_smv"] = spec.to_smv()
+    text = _env().get_template("ltl.smv.j2").render(**ctx)
+    names = ctx["_names"]
+    return SmvModel(text, "ltl", ctx["sys"]["kind"], {v: k for k, v in names.items()})
+
+
+def shortest_model(
+    ts: TransitionSystem, spec: Formula, parts: ReachAvoid, title: str = "plan"
+) -> SmvModel:
+    """Return the shortest-plan model of a reach / avoid / final-goal specification.
+
+    Parameters
+    ----------
+    ts : TransitionSystem
+        Must have a self-loop on every state (staying put), as grid systems do.
+    spec : Formula
+        The whole specification (for the header comment and the labels).
+    parts : ReachAvoid
+        ``spec`` split by :func:`hri_formal.ltl.reach_avoid_parts`.
+    title : str
+        Shown in the model's header comment.
+
+    Returns
+    -------
+    SmvModel
+        With ``target`` naming the DEFINE to reach.
+    """
+    ctx = _common(ts, spec, title)
+    goals = []
+    for i, r in enumerate(parts.reach, start=1):
+        goals.append(
+            {"define": f"hri_goal_{i}", "flag": f"visited_{i}", "expr": _expr(r), "text": str(r)}
+        )
+    allowed = conj(parts.invariants)
+    final = conj(parts.final)
+    ctx.update(
+        goals=goals,
+        allowed_expr=_expr(allowed),
+        allowed_text=str(allowed) if parts.invariants else "",
+        final_expr=_expr(final),
+        final_text=str(final) if parts.final else "",
+        done_expr=" & ".join([*(g["flag"] for g in goals), "hri_final"]),
+        initial_expr=_expr(parts.initial),
+        initial_text=str(parts.initial) if parts.initial != Const(True) else "",
+    )
+    text = _env().get_template("shortest.smv.j2").render(**ctx)
+    names = ctx["_names"]
+    return SmvModel(text, "shortest", ctx["sys"]["kind"], {v: k for k, v in names.items()}, TARGET)
+
+
+def _expr(f: Formula) -> str:
+    """Return a propositional formula as an SMV expression over the DEFINEd labels."""
+    return f.to_smv()
+
