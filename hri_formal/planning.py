@@ -130,6 +130,7 @@ def plan(
     engine: str = "auto",
     timeout: float | None = nusmv.DEFAULT_TIMEOUT,
     title: str = "plan",
+    model: SmvModel | None = None,
 ) -> Plan:
     """Synthesize a plan for ``ts`` that satisfies ``spec`` by model checking.
 
@@ -145,6 +146,8 @@ def plan(
         Time limit of the NuSMV check, in seconds.
     title : str
         Shown in the model's header comment.
+    model : SmvModel, optional
+        The model of ``build_model(ts, spec, engine, title)`` when the caller has it already.
 
     Returns
     -------
@@ -171,7 +174,8 @@ def plan(
     (4, 'shortest')
     """
     t0 = time.perf_counter()
-    model = build_model(ts, spec, engine, title)
+    if model is None:
+        model = build_model(ts, spec, engine, title)
     if model.encoding == "shortest":
         assert model.target is not None
         res = nusmv.shortest_path_to(model.text, model.target, timeout=timeout)

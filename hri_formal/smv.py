@@ -46,6 +46,7 @@ __all__ = [
     "satisfying_states",
     "check_propositions",
     "template_dir",
+    "render",
     "state_name",
 ]
 
@@ -101,6 +102,19 @@ def _env() -> jinja2.Environment:
         keep_trailing_newline=True,
         autoescape=False,
     )
+
+
+def render(template: str, **context: Any) -> str:
+    """Render one template of ``smv_templates/`` (undefined variables are errors).
+
+    Parameters
+    ----------
+    template : str
+        File name, e.g. ``"ltl.smv.j2"``.
+    **context
+        Template variables.
+    """
+    return _env().get_template(template).render(**context)
 
 
 def state_name(state: Hashable) -> str:
@@ -334,7 +348,7 @@ def ltl_model(ts: TransitionSystem, spec: Formula, title: str = "plan") -> SmvMo
     """
     ctx = _common(ts, spec, title)
     ctx["spec_smv"] = spec.to_smv()
-    text = _env().get_template("ltl.smv.j2").render(**ctx)
+    text = render("ltl.smv.j2", **ctx)
     names = ctx["_names"]
     return SmvModel(text, "ltl", ctx["sys"]["kind"], {v: k for k, v in names.items()})
 
@@ -378,7 +392,7 @@ def shortest_model(
         initial_expr=_expr(parts.initial),
         initial_text=str(parts.initial) if parts.initial != Const(True) else "",
     )
-    text = _env().get_template("shortest.smv.j2").render(**ctx)
+    text = render("shortest.smv.j2", **ctx)
     names = ctx["_names"]
     return SmvModel(text, "shortest", ctx["sys"]["kind"], {v: k for k, v in names.items()}, TARGET)
 

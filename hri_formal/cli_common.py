@@ -1,0 +1,135 @@
+"""What every ``hri`` command shares: exit codes, error reporting, progress, safe writes.
+
+Domain exceptions become one clear line on stderr and an exit code, here and nowhere else;
+no traceback reaches the user for an input error.
+
+Exit codes
+----------
+0  success
+1  the answer is negative: no plan exists, an obligation fails
+2  bad input: scenario file, specification, option
+3  unknown: a check ran out of time
+4  the model checker failed (crash, rejected model)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import re
+import sys
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from hri_formal.errors import (
+    CheckTimeout,
+    HriFormalError,
+    ModelCheckerError,
+    NoPlanError,
+    PlanVerificationError,
+    ScenarioError,
+    SpecError,
+)
+
+__all__ = [
+    "EXIT_OK",
+    "EXIT_NEGATIVE",
+    "EXIT_INPUT",
+    "EXIT_UNKNOWN",
+    "EXIT_CHECKER",
+    "reported_errors",
+    "fail",
+    "Progress",
+    "write_text_atomic",
+    "write_json_atomic",
+    "dumps_json",
+    "prepare_out_dir",
+]
+
+EXIT_OK = 0
+EXIT_NEGATIVE = 1
+EXIT_INPUT = 2
+EXIT_UNKNOWN = 3
+EXIT_CHECKER = 4
+
+
+def fail(message: str, code: int = EXIT_INPUT) -> typer.Exit:
+    """Print ``error: message`` on stderr and return the Exit to raise."""
+    typer.echo(f"error: {message}", err=True)
+    return typer.Exit(code)
+
+
+@contextlib.contextmanager
+def reported_errors() -> Iterator[None]:
+    """Turn hri-formal exceptions into a message on stderr and the matching exit code."""
+    try:
+        yield
+    except (ScenarioError, SpecError) as exc:
+        raise fail(str(exc), EXIT_INPUT) from None
+    except NoPlanError as exc:
+        raise fail(f"no plan: {exc.reason}", EXIT_NEGATIVE) from None
+    except CheckTimeout as exc:
+        raise fail(str(exc), EXIT_UNKNOWN) from None
+    except (ModelCheckerError, PlanVerificationError) as exc:
+        raise fail(str(exc), EXIT_CHECKER) from None
+    except HriFormalError as exc:
+        raise fail(str(exc), EXIT_CHECKER) from None
+
+
+class Progress:
+    """Progress messages on stderr, silenced by ``--quiet``."""
+
+    def __init__(self, quiet: bool):
+        self.quiet = quiet
+
+    def __call__(self, message: str) -> None:
+        if not self.quiet:
+            typer.echo(message, err=True)
+
+
+def prepare_out_dir(path: Path) -> Path:
+    """Create the output folder (and parents); raise a clear error if it cannot be."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ScenarioError(f"cannot create the output folder: {exc.strerror or exc}", str(path))
+    if not path.is_dir():
+        raise ScenarioError("the output path exists and is not a folder", str(path))
+    return path
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file, so a failure leaves the old file."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+_FLAT_LIST = re.compile(r"\[[^\[\]{}]*\]")
+
+
+def dumps_json(data: Any) -> str:
+    """Return indented JSON with innermost lists (cells, rows of numbers) on one line."""
+    text = json.dumps(data, indent=2)
+    return _FLAT_LIST.sub(lambda m: re.sub(r"\s*\n\s*", " ", m.group()).replace("[ ", "[").replace(" ]", "]"), text)
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write ``data`` as indented JSON, atomically."""
+    write_text_atomic(path, dumps_json(data) + "\n")
+
+
+def stdout_is_tty() -> bool:
+    """Return True when standard output is a terminal."""
+    return sys.stdout.isatty()

@@ -1,0 +1,442 @@
+"""Scenario files: YAML in, validated domain values out.
+
+A scenario names a workspace, the robots and what they must achieve::
+
+    name: demo
+    workspace:
+      cols: 10
+      rows: 10
+      cell_size: 1.0              # metres, default 1.0
+      connectivity: 4             # 4 or 8, default 4
+      obstacles:                  # cells [x, y] or polygons in metres
+        - [3, 4]
+        - polygon: [[2.2, 5.1], [2.8, 5.1], [2.8, 5.9]]
+      regions:                    # optional named regions: cells or a polygon
+        goal_a: [[1, 8], [2, 8]]
+        dock: {polygon: [[0, 0], [2, 0], [2, 1]]}
+    robots:
+      - id: r1
+        start: [0, 0]
+        goals: [[9, 9]]           # optional: goals fixed for this robot (cells or regions)
+        final_goals: [[9, 0]]     # optional
+    goals: [[3, 7], goal_a]       # goals for the team (one robot per goal)
+    final_goals: []
+    assignment: {r1: [[3, 7]]}    # optional: which robot takes which team goals
+    spec: "G !(x5y5)"             # optional extra LTL over the labels, conjoined
+    seed: 0
+
+Every error (unknown key, wrong type, a cell off the grid, a start or goal inside an
+obstacle, two robots in one start cell, an LTL syntax error, ...) raises
+:class:`~hri_formal.errors.ScenarioError` naming the file, the key path (e.g.
+``robots[0].start``) and the value.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt, ValidationError
+from shapely.geometry import Polygon
+
+from hri_formal.errors import ScenarioError, SpecSyntaxError
+from hri_formal.ltl.ast import TRUE, Formula
+from hri_formal.ltl.parser import parse
+from hri_formal.workspace import Cell, Workspace, cell_prop, parse_cell_prop
+
+__all__ = ["Goal", "Robot", "Scenario", "load_scenario", "scenario_from_dict"]
+
+
+# -- schema (pydantic: types and unknown keys) ----------------------------------------------
+
+_Num = Union[StrictInt, StrictFloat]
+_CellIn = Annotated[list[StrictInt], Field(min_length=2, max_length=2)]
+_Point = Annotated[list[_Num], Field(min_length=2, max_length=2)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class _PolygonIn(_Strict):
+    polygon: Annotated[list[_Point], Field(min_length=3)]
+
+
+class _WorkspaceIn(_Strict):
+    cols: Annotated[StrictInt, Field(ge=1, le=2000)]
+    rows: Annotated[StrictInt, Field(ge=1, le=2000)]
+    cell_size: Annotated[_Num, Field(gt=0)] = 1.0
+    connectivity: StrictInt = 4
+    obstacles: list[Union[_CellIn, _PolygonIn]] = []
+    regions: dict[str, Union[list[_CellIn], _PolygonIn]] = {}
+
+
+_GoalIn = Union[_CellIn, str]
+
+
+class _RobotIn(_Strict):
+    id: str
+    start: _CellIn
+    goals: list[_GoalIn] = []
+    final_goals: list[_GoalIn] = []
+
+
+class _ScenarioIn(_Strict):
+    name: str
+    description: str = ""
+    workspace: _WorkspaceIn
+    robots: Annotated[list[_RobotIn], Field(min_length=1)]
+    goals: list[_GoalIn] = []
+    final_goals: list[_GoalIn] = []
+    assignment: dict[str, list[_GoalIn]] | None = None
+    spec: str | None = None
+    seed: StrictInt = 0
+
+
+# -- domain values --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A goal: the proposition that marks it and the cells where it holds.
+
+    Attributes
+    ----------
+    prop : str
+        ``x{X}y{Y}`` for a cell goal, or a region name.
+    cells : frozenset of Cell
+        Where the goal is reached.
+    """
+
+    prop: str
+    cells: frozenset[Cell]
+
+    @property
+    def cell(self) -> Cell | None:
+        """The cell of a single-cell goal, else None."""
+        return parse_cell_prop(self.prop)
+
+    def to_json(self) -> Any:
+        """Return ``[x, y]`` for a cell goal, the region name otherwise."""
+        c = self.cell
+        return [c[0], c[1]] if c is not None else self.prop
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot of a scenario.
+
+    Attributes
+    ----------
+    id : str
+    start : Cell
+    goals : tuple of Goal
+        Goals fixed for this robot (``F goal``).
+    final_goals : tuple of Goal
+        Final goals fixed for this robot (``F G goal``).
+    """
+
+    id: str
+    start: Cell
+    goals: tuple[Goal, ...] = ()
+    final_goals: tuple[Goal, ...] = ()
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    Attributes
+    ----------
+    name : str
+    workspace : Workspace
+    robots : tuple of Robot
+    goals, final_goals : tuple of Goal
+        Team goals, each to be reached (or finally kept) by one robot.
+    assignment : mapping of robot id to tuple of Goal, optional
+        Which robot takes which team goals (team goals and final goals alike).
+    spec : Formula
+        Extra specification conjoined to every robot's (``true`` when absent).
+    spec_text : str or None
+        ``spec`` as written in the file.
+    connectivity : int
+        4 or 8.
+    seed : int
+    source : str
+        The file the scenario came from (or ``<dict>``).
+    """
+
+    name: str
+    workspace: Workspace
+    robots: tuple[Robot, ...]
+    goals: tuple[Goal, ...] = ()
+    final_goals: tuple[Goal, ...] = ()
+    assignment: Mapping[str, tuple[Goal, ...]] | None = None
+    spec: Formula = TRUE
+    spec_text: str | None = None
+    connectivity: int = 4
+    seed: int = 0
+    source: str = "<dict>"
+    description: str = ""
+    raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
+
+    def robot(self, robot_id: str) -> Robot:
+        """Return the robot named ``robot_id``.
+
+        Raises
+        ------
+        ScenarioError
+            If no robot has that id.
+        """
+        for r in self.robots:
+            if r.id == robot_id:
+                return r
+        ids = ", ".join(r.id for r in self.robots)
+        raise ScenarioError(f"no robot {robot_id!r} (robots: {ids})", self.source, "robots")
+
+
+# -- loading --------------------------------------------------------------------------------
+
+
+def _loc(loc: Sequence[Any]) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif part in ("list[int]", "str", "_PolygonIn", "list[_CellIn]") or (
+            isinstance(part, str) and part.startswith(("list[", "function-", "union["))
+        ):
+            continue  # pydantic's names of union branches are noise for users
+        else:
+            out += f".{part}" if out else str(part)
+    return out or "<top level>"
+
+
+def _from_validation_error(err: ValidationError, source: str) -> ScenarioError:
+    errors = err.errors()
+    # Prefer the deepest, most specific error; report how many more there are.
+    first = max(errors, key=lambda e: len(e["loc"]))
+    if first["type"] == "extra_forbidden":
+        msg = f"unknown key (value {first['input']!r})"
+        key = _loc(first["loc"])
+    elif first["type"] == "missing":
+        msg = "required key is missing"
+        key = _loc(first["loc"])
+    else:
+        msg = f"{first['msg']} (got {first['input']!r})"
+        key = _loc(first["loc"])
+    if len(errors) > 1:
+        msg += f" [and {len(errors) - 1} more problem(s)]"
+    return ScenarioError(msg, source, key)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario YAML file.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        For a missing or unreadable file, invalid YAML, or any invalid value; the message
+        names the file, the key path and the value.
+    """
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError(f"cannot read the file: {exc.strerror or exc}", source) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ScenarioError(f"invalid YAML: {where}{problem}", source) from None
+    return scenario_from_dict(data, source)
+
+
+def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
+    """Validate a scenario given as plain data (as read from YAML).
+
+    See :func:`load_scenario`.
+    """
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"a scenario is a mapping of keys, got {type(data).__name__}", source
+        )
+    try:
+        raw = _ScenarioIn.model_validate(data)
+    except ValidationError as err:
+        raise _from_validation_error(err, source) from None
+    return _Builder(raw, source, data).build()
+
+
+class _Builder:
+    """Semantic checks and conversion to domain values."""
+
+    def __init__(self, raw: _ScenarioIn, source: str, data: Mapping[str, Any]):
+        self.raw = raw
+        self.source = source
+        self.data = data
+
+    def fail(self, key: str, msg: str) -> ScenarioError:
+        return ScenarioError(msg, self.source, key)
+
+    def cell(self, key: str, value: list[int], ws_cols: int, ws_rows: int) -> Cell:
+        x, y = value
+        if not (0 <= x < ws_cols and 0 <= y < ws_rows):
+            return_msg = (
+                f"cell {list(value)} is off the {ws_cols} x {ws_rows} grid "
+                f"(x in 0..{ws_cols - 1}, y in 0..{ws_rows - 1})"
+            )
+            raise self.fail(key, return_msg)
+        return (x, y)
+
+    def polygon(self, key: str, points: list[list[float]]) -> Polygon:
+        poly = Polygon([tuple(float(v) for v in p) for p in points])
+        if not poly.is_valid or poly.area <= 0:
+            raise self.fail(key, f"polygon {points} is not a valid simple polygon with an area")
+        return poly
+
+    def build(self) -> Scenario:
+        r = self.raw
+        w = r.workspace
+        if w.connectivity not in (4, 8):
+            raise self.fail("workspace.connectivity", f"must be 4 or 8, got {w.connectivity}")
+        cells: set[Cell] = set()
+        polys: list[Polygon] = []
+        for i, ob in enumerate(w.obstacles):
+            key = f"workspace.obstacles[{i}]"
+            if isinstance(ob, _PolygonIn):
+                poly = self.polygon(key + ".polygon", ob.polygon)  # type: ignore[arg-type]
+                bounds = Workspace(w.cols, w.rows, float(w.cell_size)).bounds
+                if not poly.intersects(bounds) or poly.intersection(bounds).area <= 0:
+                    raise self.fail(key, f"polygon {ob.polygon} lies outside the workspace")
+                polys.append(poly)
+            else:
+                cells.add(self.cell(key, ob, w.cols, w.rows))
+        regions: dict[str, frozenset[Cell]] = {}
+        base = Workspace(w.cols, w.rows, float(w.cell_size))
+        for name, reg in w.regions.items():
+            key = f"workspace.regions.{name}"
+            try:
+                Workspace(1, 1, regions={name: frozenset()})
+            except ValueError as exc:
+                raise self.fail(key, str(exc)) from None
+            if isinstance(reg, _PolygonIn):
+                covered = base.cells_covered(self.polygon(key + ".polygon", reg.polygon))  # type: ignore[arg-type]
+                if not covered:
+                    raise self.fail(key, "polygon covers no cell of the workspace")
+                regions[name] = covered
+            else:
+                if not reg:
+                    raise self.fail(key, "a region needs at least one cell")
+                regions[name] = frozenset(
+                    self.cell(f"{key}[{j}]", c, w.cols, w.rows) for j, c in enumerate(reg)
+                )
+        ws = Workspace(w.cols, w.rows, float(w.cell_size), frozenset(cells), tuple(polys), regions)
+
+        def goal(key: str, g: list[int] | str) -> Goal:
+            if isinstance(g, str):
+                if g not in regions:
+                    known = ", ".join(sorted(regions)) or "none defined"
+                    raise self.fail(key, f"unknown region {g!r} (regions: {known})")
+                region = regions[g]
+                if region <= ws.obstacles:
+                    raise self.fail(key, f"every cell of region {g!r} is inside an obstacle")
+                return Goal(g, region)
+            c = self.cell(key, g, w.cols, w.rows)
+            if c in ws.obstacles:
+                raise self.fail(key, f"goal {list(c)} is inside an obstacle")
+            return Goal(cell_prop(c), frozenset({c}))
+
+        robots = []
+        starts: dict[Cell, str] = {}
+        for i, rb in enumerate(r.robots):
+            key = f"robots[{i}]"
+            if not rb.id or not rb.id.replace("_", "").isalnum():
+                raise self.fail(key + ".id", f"robot id {rb.id!r} must be letters, digits or _")
+            if any(o.id == rb.id for o in robots):
+                raise self.fail(key + ".id", f"duplicate robot id {rb.id!r}")
+            start = self.cell(key + ".start", rb.start, w.cols, w.rows)
+            if start in ws.obstacles:
+                raise self.fail(key + ".start", f"start {list(start)} is inside an obstacle")
+            if start in starts:
+                raise self.fail(
+                    key + ".start", f"start {list(start)} is also robot {starts[start]!r}'s start"
+                )
+            starts[start] = rb.id
+            robots.append(
+                Robot(
+                    rb.id,
+                    start,
+                    tuple(goal(f"{key}.goals[{j}]", g) for j, g in enumerate(rb.goals)),
+                    tuple(goal(f"{key}.final_goals[{j}]", g) for j, g in enumerate(rb.final_goals)),
+                )
+            )
+        goals = tuple(goal(f"goals[{j}]", g) for j, g in enumerate(r.goals))
+        finals = tuple(goal(f"final_goals[{j}]", g) for j, g in enumerate(r.final_goals))
+
+        assignment = None
+        if r.assignment is not None:
+            ids = {rb.id for rb in robots}
+            team = {g.prop for g in goals + finals}
+            assignment = {}
+            taken: dict[str, str] = {}
+            for rid, gl in r.assignment.items():
+                if rid not in ids:
+                    raise self.fail(f"assignment.{rid}", f"no robot {rid!r}")
+                got = []
+                for j, g in enumerate(gl):
+                    gg = goal(f"assignment.{rid}[{j}]", g)
+                    if gg.prop not in team:
+                        raise self.fail(
+                            f"assignment.{rid}[{j}]", f"{gg.to_json()} is not a team goal"
+                        )
+                    if gg.prop in taken:
+                        raise self.fail(
+                            f"assignment.{rid}[{j}]",
+                            f"{gg.to_json()} is already assigned to {taken[gg.prop]!r}",
+                        )
+                    taken[gg.prop] = rid
+                    got.append(gg)
+                assignment[rid] = tuple(got)
+
+        spec: Formula = TRUE
+        if r.spec is not None:
+            try:
+                spec = parse(r.spec)
+            except SpecSyntaxError as exc:
+                raise self.fail("spec", str(exc)) from None
+            unknown = sorted(p for p in spec.propositions() if not ws.known_label(p))
+            if unknown:
+                raise self.fail(
+                    "spec",
+                    f"unknown proposition(s) {', '.join(unknown)} in {r.spec!r} (labels: "
+                    "cells x<column>y<row> on the grid, obstacle, risky, and the regions)",
+                )
+        return Scenario(
+            name=r.name,
+            workspace=ws,
+            robots=tuple(robots),
+            goals=goals,
+            final_goals=finals,
+            assignment=assignment,
+            spec=spec,
+            spec_text=r.spec,
+            connectivity=w.connectivity,
+            seed=r.seed,
+            source=self.source,
+            description=r.description,
+            raw=dict(self.data),
+        )
