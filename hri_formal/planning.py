@@ -259,7 +259,9 @@ def _explain_pattern(ts: TransitionSystem, spec: Formula, parts: ReachAvoid) -> 
         if not region:
             return f"goal F {r}: no state satisfies {r}"
         if not region & allowed:
-            return f"goal F {r}: every state where {r} holds ({_fmt_set(region)}) violates G ({allowed_f})"
+            if only_obstacles:
+                return f"goal {r} ({_fmt_set(region)}) lies in an obstacle"
+            return f"goal {r}: every state where it holds ({_fmt_set(region)}) violates G ({allowed_f})"
         if not region & reachable:
             return f"goal {r} ({_fmt_set(region)}) cannot be reached from {_fmt(s0)} {how}"
     if parts.final:

@@ -228,8 +228,10 @@ def _from_validation_error(err: ValidationError, source: str) -> ScenarioError:
     else:
         msg = f"{first['msg']} (got {first['input']!r})"
         key = _loc(first["loc"])
-    if len(errors) > 1:
-        msg += f" [and {len(errors) - 1} more problem(s)]"
+    # Errors of the other branches of a union share the key: they are not more problems.
+    others = {_loc(e["loc"]) for e in errors} - {key}
+    if others:
+        msg += f" [and {len(others)} more problem(s), at {', '.join(sorted(others))}]"
     return ScenarioError(msg, source, key)
 
 

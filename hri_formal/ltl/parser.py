@@ -32,9 +32,9 @@ from hri_formal.ltl.ast import (
     Next,
     Not,
     Prop,
+    And,
+    Or,
     Until,
-    conj,
-    disj,
 )
 
 __all__ = ["parse"]
@@ -121,14 +121,14 @@ class _Parser:
         while self.at("|"):
             self.advance()
             parts.append(self.and_())
-        return parts[0] if len(parts) == 1 else disj(parts)
+        return _flat(Or, parts)
 
     def and_(self) -> Formula:
         parts = [self.until()]
         while self.at("&"):
             self.advance()
             parts.append(self.until())
-        return parts[0] if len(parts) == 1 else conj(parts)
+        return _flat(And, parts)
 
     def until(self) -> Formula:
         left = self.unary()
@@ -163,6 +163,16 @@ class _Parser:
             self.advance()
             return Prop(tok.text)
         raise self.fail(_START)
+
+
+def _flat(node: type[And] | type[Or], parts: list[Formula]) -> Formula:
+    """Join operands with ``node``, flattening nested ones of the same kind (no other change)."""
+    if len(parts) == 1:
+        return parts[0]
+    flat: list[Formula] = []
+    for p in parts:
+        flat.extend(p.args if isinstance(p, node) else (p,))
+    return node(tuple(flat))
 
 
 def _line_col(text: str, pos: int) -> str:
