@@ -96,8 +96,9 @@ def plan(
                 progress(
                     f"{rid}: {o.plan.moves} moves ({o.plan.engine}, {o.plan.seconds:.2f} s)"
                 )
-            else:
-                progress(f"{rid}: {o.status}: {o.error}")
+            else:  # failures are reported even with --quiet
+                label = o.status.replace("_", " ")
+                typer.echo(f"error: {rid}: {label}: {o.error}", err=True)
         progress(f"wrote {out_dir / 'plan.json'}")
     status = result.status
     if status == "no_plan":
