@@ -1,0 +1,337 @@
+"""LTL validity and satisfiability decided by NuSMV over free propositions.
+
+The decision procedure under the contract algebra for LTL assertions. A batch of queries
+becomes one NuSMV model (template ``free_ltl.smv.j2``) in which every proposition is an
+unconstrained boolean ``VAR``, so the paths of the model are all infinite words over the
+propositions, and one ``LTLSPEC`` per query:
+
+- validity of :math:`\\varphi`: ``LTLSPEC phi``; it holds on the model iff
+  :math:`\\varphi` is valid; otherwise NuSMV's counterexample is a lasso violating it;
+- satisfiability of :math:`\\varphi`: ``LTLSPEC !(phi)``; a counterexample to it is a
+  lasso satisfying :math:`\\varphi` (the witness); when it holds, :math:`\\varphi` is
+  unsatisfiable.
+
+The check is NuSMV's complete BDD-based LTL algorithm (tableau and fair-cycle detection),
+not bounded model checking, so "holds" is a proof. It runs through
+:func:`hri_formal.nusmv.check_ltl`, in NuSMV's worker process, with dynamic BDD variable
+reordering on. Every counterexample and witness is re-checked with the independent lasso
+evaluator :func:`hri_formal.ltl.holds`; a disagreement raises
+:class:`~hri_formal.errors.ModelCheckerError`. A time-out gives ``holds=None`` (unknown) for
+every query of the batch, never True.
+
+Part of the word may be fixed: with ``fixed`` (a lasso of sets of propositions) the
+propositions in ``fixed_props`` follow that lasso and only the others are free. This checks
+"every behaviour of the free propositions, together with this path, satisfies phi", which
+is how a robot's plan is checked against its contract whatever its environment does.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from hri_formal import nusmv
+from hri_formal.contracts.result import CheckResult
+from hri_formal.errors import CheckTimeout, ModelCheckerError
+from hri_formal.ltl.ast import (
+    And,
+    Const,
+    Finally,
+    Formula,
+    Globally,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Prop,
+    Until,
+)
+from hri_formal.ltl.evaluator import Lasso, holds
+from hri_formal.smv import render
+
+__all__ = [
+    "Query",
+    "check",
+    "is_valid",
+    "is_satisfiable",
+    "free_model",
+    "rename",
+    "smv_name",
+    "NUSMV_RESERVED",
+]
+
+#: Words NuSMV reserves; a proposition with one of these names is renamed in the model.
+NUSMV_RESERVED = frozenset(
+    """MODULE DEFINE MDEFINE CONSTANTS VAR IVAR FROZENVAR INIT TRANS INVAR SPEC CTLSPEC
+    LTLSPEC PSLSPEC COMPUTE NAME INVARSPEC FAIRNESS JUSTICE COMPASSION ISA ASSIGN CONSTRAINT
+    SIMPWFF CTLWFF LTLWFF PSLWFF COMPWFF IN MIN MAX MIRROR PRED PREDICATES process array of
+    boolean integer real word word1 bool signed unsigned extend resize sizeof uwconst
+    swconst EX AX EF AF EG AG E F O G H X Y Z A U S V T BU EBF ABF EBG ABG case esac mod
+    next init union in xor xnor self TRUE FALSE count abs max min toint""".split()
+)
+
+Kind = Literal["validity", "satisfiability"]
+
+
+@dataclass(frozen=True)
+class Query:
+    """One question for :func:`check`.
+
+    Attributes
+    ----------
+    formula : Formula
+    kind : {"validity", "satisfiability"}
+    question : str
+        How the verdict names it (default: ``"valid: <formula>"`` or ``"satisfiable: ..."``).
+    """
+
+    formula: Formula
+    kind: Kind = "validity"
+    question: str = ""
+
+    def text(self) -> str:
+        """Return the question as shown in results."""
+        if self.question:
+            return self.question
+        word = "valid" if self.kind == "validity" else "satisfiable"
+        return f"{word}: {self.formula}"
+
+
+def smv_name(prop: str) -> str:
+    """Return the SMV variable name of a proposition (reserved words get a prefix)."""
+    if prop in NUSMV_RESERVED or prop.startswith("hri_"):
+        return f"hri_p_{prop}"
+    return prop
+
+
+def rename(formula: Formula, mapping: dict[str, str]) -> Formula:
+    """Return ``formula`` with its propositions renamed by ``mapping`` (others kept).
+
+    Parameters
+    ----------
+    formula : Formula
+    mapping : dict of str to str
+    """
+    memo: dict[Formula, Formula] = {}
+
+    def go(f: Formula) -> Formula:
+        if f in memo:
+            return memo[f]
+        out: Formula
+        if isinstance(f, Prop):
+            out = Prop(mapping.get(f.name, f.name))
+        elif isinstance(f, Const):
+            out = f
+        elif isinstance(f, (Not, Next, Finally, Globally)):
+            out = type(f)(go(f.arg))
+        elif isinstance(f, (And, Or)):
+            out = type(f)(tuple(go(a) for a in f.args))
+        elif isinstance(f, (Implies, Iff, Until)):
+            out = type(f)(go(f.left), go(f.right))
+        else:  # pragma: no cover - every node type is handled above
+            raise TypeError(f"unknown formula node {type(f).__name__}")
+        memo[f] = out
+        return out
+
+    return go(formula)
+
+
+def _steps_expr(steps: Sequence[int]) -> str:
+    if not steps:
+        return "FALSE"
+    return "hri_step in {" + ", ".join(str(s) for s in steps) + "}"
+
+
+def free_model(
+    queries: Sequence[Query],
+    fixed: Lasso | None = None,
+    fixed_props: Iterable[str] = (),
+    title: str = "contract check",
+) -> tuple[str, dict[str, str]]:
+    """Return the NuSMV model of a batch of queries and its variable-to-proposition map.
+
+    Parameters
+    ----------
+    queries : sequence of Query
+    fixed : Lasso, optional
+        A fixed path for the propositions of ``fixed_props``.
+    fixed_props : iterable of str
+        Propositions that follow ``fixed`` (their value at step ``k`` is membership in
+        ``fixed.states[k]``); every other proposition is free.
+    title : str
+        Shown in the model's header comment.
+
+    Returns
+    -------
+    text : str
+        The model.
+    names : dict of str to str
+        SMV name of each proposition to the proposition.
+    """
+    fixed_set = frozenset(fixed_props) if fixed is not None else frozenset()
+    props = sorted(set().union(*(q.formula.propositions() for q in queries)) | fixed_set)
+    to_smv = {p: smv_name(p) for p in props}
+    names = {v: k for k, v in to_smv.items()}
+    variables = [
+        {"name": to_smv[p], "comment": f"proposition {p}" if to_smv[p] == p else f"proposition {p} (renamed)"}
+        for p in props
+        if p not in fixed_set
+    ]
+    word = None
+    if fixed is not None:
+        labels = []
+        for p in sorted(fixed_set):
+            steps = [k for k, s in enumerate(fixed.states) if p in s]
+            labels.append(
+                {
+                    "name": to_smv[p],
+                    "expr": _steps_expr(steps),
+                    "comment": f"fixed proposition {p}: true at steps {steps if steps else 'none'}",
+                }
+            )
+        word = {
+            "length": len(fixed.states),
+            "loop_start": fixed.loop_start,
+            "labels": labels,
+            "comment": f"{len(fixed.states)} steps, loop from step {fixed.loop_start}",
+        }
+    specs = []
+    for q in queries:
+        f = rename(q.formula, to_smv)
+        if q.kind == "validity":
+            specs.append({"smv": f.to_smv(), "text": str(q.formula), "comment": "valid?"})
+        else:
+            specs.append(
+                {
+                    "smv": Not(f).to_smv(),
+                    "text": str(q.formula),
+                    "comment": "satisfiable? (negated: a counterexample is a witness)",
+                }
+            )
+    text = render("free_ltl.smv.j2", title=title, variables=variables, word=word, specs=specs)
+    return text, names
+
+
+def _decode(
+    states: Sequence[dict[str, str]], names: dict[str, str], fixed: Lasso | None, fixed_set: frozenset[str]
+) -> list[frozenset[str]]:
+    out = []
+    for values in states:
+        true = {names[v] for v, val in values.items() if v in names and val == "TRUE"}
+        if fixed is not None:
+            k = int(values["hri_step"])
+            true |= fixed.states[k] & fixed_set
+        out.append(frozenset(true))
+    return out
+
+
+def check(
+    queries: Sequence[Query],
+    timeout: float | None = nusmv.DEFAULT_TIMEOUT,
+    fixed: Lasso | None = None,
+    fixed_props: Iterable[str] = (),
+    title: str = "contract check",
+) -> list[CheckResult]:
+    """Decide a batch of validity / satisfiability queries with one NuSMV call.
+
+    Parameters
+    ----------
+    queries : sequence of Query
+    timeout : float or None
+        Time limit of the whole batch, seconds (None: no limit).
+    fixed, fixed_props
+        A fixed path for some propositions, see :func:`free_model`.
+    title : str
+        Shown in the model's header comment.
+
+    Returns
+    -------
+    list of CheckResult
+        One per query, in order. A validity query that fails carries a counterexample, a
+        satisfiability query that holds carries a witness, both re-checked with the
+        evaluator (over the fixed path too, when there is one). On a time-out every
+        verdict is None.
+
+    Raises
+    ------
+    ModelCheckerError
+        When NuSMV fails, or a trace it returns does not do what it should (a bug).
+    """
+    if not queries:
+        return []
+    fixed_set = frozenset(fixed_props) if fixed is not None else frozenset()
+    text, names = free_model(queries, fixed, fixed_set, title)
+    t0 = time.perf_counter()
+    try:
+        raw = nusmv.check_ltl(text, timeout=timeout, reorder=True)
+    except CheckTimeout as exc:
+        wall = time.perf_counter() - t0
+        return [
+            CheckResult(
+                q.text(),
+                None,
+                wall / len(queries),
+                tuple(sorted(q.formula.propositions())),
+                message=str(exc),
+            )
+            for q in queries
+        ]
+    wall = time.perf_counter() - t0
+    if len(raw) != len(queries):
+        raise ModelCheckerError(f"NuSMV checked {len(raw)} specifications, {len(queries)} expected")
+    overhead = max(0.0, wall - sum(r.seconds for r in raw)) / len(queries)
+    out = []
+    for q, r in zip(queries, raw):
+        props = tuple(sorted(q.formula.propositions() | (fixed_set if fixed is not None else set())))
+        seconds = r.seconds + overhead
+        word = None
+        if not r.holds:
+            if r.states is None or r.loop_start is None or not r.states:
+                raise ModelCheckerError(f"NuSMV refuted '{q.text()}' without a trace")
+            keep = frozenset(props)
+            word = Lasso(
+                tuple(s & keep for s in _decode(r.states, names, fixed, fixed_set)), r.loop_start
+            )
+            value = holds(q.formula, word)
+            expected = q.kind == "satisfiability"
+            if value != expected:
+                role = "witness" if expected else "counterexample"
+                raise ModelCheckerError(
+                    f"NuSMV's {role} for '{q.text()}' does not pass the evaluator (a bug): "
+                    f"{[sorted(s) for s in word.states]}, loop from {word.loop_start}"
+                )
+        if q.kind == "validity":
+            out.append(CheckResult(q.text(), r.holds, seconds, props, counterexample=word))
+        else:
+            out.append(CheckResult(q.text(), not r.holds, seconds, props, witness=word))
+    return out
+
+
+def is_valid(formula: Formula, timeout: float | None = nusmv.DEFAULT_TIMEOUT) -> CheckResult:
+    """Decide whether an LTL formula holds on every infinite word.
+
+    Examples
+    --------
+    >>> from hri_formal.ltl import parse
+    >>> is_valid(parse("G a -> F a")).holds
+    True
+    >>> r = is_valid(parse("F a -> G a"))
+    >>> r.holds, r.counterexample is not None
+    (False, True)
+    """
+    return check([Query(formula, "validity")], timeout)[0]
+
+
+def is_satisfiable(formula: Formula, timeout: float | None = nusmv.DEFAULT_TIMEOUT) -> CheckResult:
+    """Decide whether some infinite word satisfies an LTL formula (witness when it does).
+
+    Examples
+    --------
+    >>> from hri_formal.ltl import parse
+    >>> is_satisfiable(parse("G a & F !a")).holds
+    False
+    """
+    return check([Query(formula, "satisfiability")], timeout)[0]
