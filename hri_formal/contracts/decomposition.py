@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Mapping
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 from typing import Literal
 
@@ -315,7 +315,7 @@ class Verification:
         return [o for o in self.obligations if o.holds is False]
 
 
-def _robot_word(dec: Decomposition, rid: str, path: tuple, loop_start: int, props: frozenset[str]) -> Lasso:
+def _robot_word(dec: Decomposition, rid: str, path: tuple[Hashable, ...], loop_start: int, props: frozenset[str]) -> Lasso:
     ts = robot_system(dec.scenario, rid)
     states = tuple(
         frozenset(robot_prop(rid, lab) for lab in ts.labels(s)) & props for s in path
@@ -339,7 +339,7 @@ def _implementation(dec: Decomposition, rid: str, timeout: float | None) -> Obli
         res = CheckResult(f"plan of {rid}", None, time.perf_counter() - t0, message=str(exc))
         return Obligation(name, rid, "implementation", formula, res, "planning timed out")
     except NoPlanError as exc:
-        cex = _relaxed_counterexample(dec, rid, target, own, timeout)
+        cex, path = _relaxed_counterexample(dec, rid, target, own, timeout)
         props = tuple(sorted(target.propositions()))
         res = CheckResult(
             f"some plan of {rid} satisfies {rc.local_spec}",
@@ -351,7 +351,11 @@ def _implementation(dec: Decomposition, rid: str, timeout: float | None) -> Obli
         )
         detail = f"no path of {rid}'s transition system satisfies {rc.local_spec}: {exc.reason}"
         if cex is not None:
-            detail += " (counterexample: its shortest path to the goals ignoring the invariants)"
+            cells = " -> ".join(str(list(c)) for c in path)
+            detail += (
+                f"; counterexample: its shortest path to the goals ignoring the invariants, "
+                f"{cells}, then staying put"
+            )
         return Obligation(name, rid, "implementation", formula, res, detail)
     word = _robot_word(dec, rid, p.path, p.loop_start, own)
     (res,) = ltl_backend.check(
@@ -369,21 +373,21 @@ def _implementation(dec: Decomposition, rid: str, timeout: float | None) -> Obli
 
 def _relaxed_counterexample(
     dec: Decomposition, rid: str, target: Formula, own: frozenset[str], timeout: float | None
-) -> Lasso | None:
+) -> tuple[Lasso | None, tuple[Hashable, ...]]:
     """Return the robot's shortest path to its goals ignoring its invariants, if it refutes."""
     rc = dec.robots[rid]
     parts = reach_avoid_parts(rc.local_spec)
     if parts is None or not (parts.reach or parts.final):
-        return None
+        return None, ()
     relaxed = conj(
         [parts.initial, *(Finally(r) for r in parts.reach), *(Finally(Globally(f)) for f in parts.final)]
     )
     try:
         p = plan(robot_system(dec.scenario, rid), relaxed, "auto", timeout)
     except (NoPlanError, CheckTimeout):
-        return None
+        return None, ()
     word = _robot_word(dec, rid, p.path, p.loop_start, own)
-    return None if holds(target, word) else word
+    return (None, ()) if holds(target, word) else (word, p.path)
 
 
 def _env_detail(res: CheckResult, who: str, rid: str) -> str:
