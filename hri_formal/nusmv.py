@@ -41,6 +41,7 @@ __all__ = [
     "check_ltl",
     "shortest_path_to",
     "shutdown",
+    "worker_peak_memory_mb",
     "DEFAULT_TIMEOUT",
 ]
 
@@ -269,17 +270,28 @@ def _job_reach(model: str, target: str, reorder: bool) -> dict[str, Any]:
 def _run_job(job: dict[str, Any]) -> dict[str, Any]:
     from pynusmv.init import deinit_nusmv, init_nusmv
 
+    from pynusmv.exception import NuSMVBddPickingError
+
     t0 = time.perf_counter()
-    init_nusmv()
-    try:
-        if job["kind"] == "ltl":
-            payload: Any = _job_ltl(job["model"], job["reorder"])
-        elif job["kind"] == "reach":
-            payload = _job_reach(job["model"], job["target"], job["reorder"])
-        else:
-            raise ValueError(f"unknown job kind {job['kind']!r}")
-    finally:
-        deinit_nusmv()
+    reorder = job["reorder"]
+    while True:
+        init_nusmv()
+        try:
+            if job["kind"] == "ltl":
+                payload: Any = _job_ltl(job["model"], reorder)
+            elif job["kind"] == "reach":
+                payload = _job_reach(job["model"], job["target"], reorder)
+            else:
+                raise ValueError(f"unknown job kind {job['kind']!r}")
+            break
+        except NuSMVBddPickingError:
+            # With dynamic reordering, NuSMV 2.5.4 can lose its state masks and fail to
+            # extract a counterexample; the same job without reordering does not.
+            if not reorder:
+                raise
+            reorder = False
+        finally:
+            deinit_nusmv()
     return {"ok": True, "payload": payload, "seconds": time.perf_counter() - t0}
 
 
@@ -426,6 +438,24 @@ def _package_root_path() -> str:
 
 _WORKER = _Worker()
 atexit.register(_WORKER.shutdown)
+
+
+def worker_peak_memory_mb() -> float | None:
+    """Return the peak resident memory of the NuSMV worker so far, in MB (Linux only).
+
+    None when no worker runs or the figure cannot be read. :func:`shutdown` resets it.
+    """
+    proc = _WORKER._proc
+    if proc is None or proc.poll() is not None:
+        return None
+    try:
+        with open(f"/proc/{proc.pid}/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        return None
+    return None
 
 
 def shutdown() -> None:

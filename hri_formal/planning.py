@@ -184,7 +184,7 @@ def plan(
         path = tuple(model.decode(s) for s in res.states)
         loop_start = len(path) - 1
     else:
-        (result,) = nusmv.check_ltl(model.text, timeout=timeout)
+        (result,) = nusmv.check_ltl(model.text, timeout=timeout, reorder=False)
         if result.holds:
             raise NoPlanError(explain_no_plan(ts, spec))
         assert result.states is not None and result.loop_start is not None

@@ -56,12 +56,12 @@ class GridInfo:
 
     def edge_count(self) -> int:
         """Return the number of transitions of the full grid over the rectangle."""
-        return sum(
-            1
-            for c in self.cells()
-            for dx, dy in self.moves
-            if self.contains((c[0] + dx, c[1] + dy))
-        )
+        w = self.x_max - self.x_min + 1
+        h = self.y_max - self.y_min + 1
+        count = w * h + 2 * (w - 1) * h + 2 * w * (h - 1)
+        if self.connectivity == 8:
+            count += 4 * (w - 1) * (h - 1)
+        return count
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,12 +124,16 @@ class TransitionSystem:
             return False
         if self.graph.number_of_edges() != g.edge_count():
             return False
-        return all(g.contains(c) for c in self.graph.nodes) and all(
-            abs(u[0] - v[0]) <= 1
-            and abs(u[1] - v[1]) <= 1
-            and (g.connectivity == 8 or u[0] == v[0] or u[1] == v[1])
-            for u, v in self.graph.edges
-        )
+        diagonal = g.connectivity == 8
+        for u, nbrs in self.graph.adj.items():
+            if not g.contains(u):
+                return False
+            ux, uy = u
+            for vx, vy in nbrs:
+                dx, dy = vx - ux, vy - uy
+                if dx < -1 or dx > 1 or dy < -1 or dy > 1 or (dx and dy and not diagonal):
+                    return False
+        return True
 
 
 def _grid_graph(info: GridInfo) -> nx.DiGraph:
