@@ -88,6 +88,7 @@ class Progress:
         self.quiet = quiet
 
     def __call__(self, message: str) -> None:
+        """Print ``message`` unless quiet."""
         if not self.quiet:
             typer.echo(message, err=True)
 
@@ -97,7 +98,9 @@ def prepare_out_dir(path: Path) -> Path:
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ScenarioError(f"cannot create the output folder: {exc.strerror or exc}", str(path))
+        raise ScenarioError(
+            f"cannot create the output folder: {exc.strerror or exc}", str(path)
+        ) from None
     if not path.is_dir():
         raise ScenarioError("the output path exists and is not a folder", str(path))
     return path
@@ -122,7 +125,10 @@ _FLAT_LIST = re.compile(r"\[[^\[\]{}]*\]")
 def dumps_json(data: Any) -> str:
     """Return indented JSON with innermost lists (cells, rows of numbers) on one line."""
     text = json.dumps(data, indent=2)
-    return _FLAT_LIST.sub(lambda m: re.sub(r"\s*\n\s*", " ", m.group()).replace("[ ", "[").replace(" ]", "]"), text)
+    def flatten(m: re.Match[str]) -> str:
+        return re.sub(r"\s*\n\s*", " ", m.group()).replace("[ ", "[").replace(" ]", "]")
+
+    return _FLAT_LIST.sub(flatten, text)
 
 
 def write_json_atomic(path: Path, data: Any) -> None:

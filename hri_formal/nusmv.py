@@ -147,6 +147,7 @@ def _explain_ltl(spec: Any) -> tuple[bool, list[dict[str, str]] | None, int | No
     from pynusmv.fsm import BddFsm
     from pynusmv.prop import propTypes
     from pynusmv_lower_interface.nusmv.compile import compile as nscompile
+    from pynusmv_lower_interface.nusmv.compile.symb_table import symb_table as nssymb_table
     from pynusmv_lower_interface.nusmv.dd import dd as nsdd
     from pynusmv_lower_interface.nusmv.enc.bdd import bdd as nsencbdd
     from pynusmv_lower_interface.nusmv.fsm.bdd import bdd as nsfsmbdd
@@ -155,7 +156,6 @@ def _explain_ltl(spec: Any) -> tuple[bool, list[dict[str, str]] | None, int | No
     from pynusmv_lower_interface.nusmv.node import node as nsnode
     from pynusmv_lower_interface.nusmv.opt import opt as nsopt
     from pynusmv_lower_interface.nusmv.prop import prop as nsprop
-    from pynusmv_lower_interface.nusmv.compile.symb_table import symb_table as nssymb_table
 
     prop_ = nsprop.Prop_create_partial(spec._ptr, propTypes["LTL"])
     algo = nsopt.OptsHandler_get_enum_option_value(
@@ -268,9 +268,8 @@ def _job_reach(model: str, target: str, reorder: bool) -> dict[str, Any]:
 
 
 def _run_job(job: dict[str, Any]) -> dict[str, Any]:
-    from pynusmv.init import deinit_nusmv, init_nusmv
-
     from pynusmv.exception import NuSMVBddPickingError
+    from pynusmv.init import deinit_nusmv, init_nusmv
 
     t0 = time.perf_counter()
     reorder = job["reorder"]
@@ -348,7 +347,10 @@ class _Worker:
         to_child_r, to_child_w = os.pipe()
         from_child_r, from_child_w = os.pipe()
         self._log = tempfile.TemporaryFile()
-        code = f"from hri_formal.nusmv import _worker_entry; _worker_entry({to_child_r}, {from_child_w})"
+        code = (
+            "from hri_formal.nusmv import _worker_entry; "
+            f"_worker_entry({to_child_r}, {from_child_w})"
+        )
         self._proc = subprocess.Popen(
             [sys.executable, "-c", code],
             pass_fds=(to_child_r, from_child_w),

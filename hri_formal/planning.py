@@ -30,10 +30,24 @@ from hri_formal.errors import NoPlanError, PlanVerificationError, SpecError
 from hri_formal.ltl.ast import TRUE, Formula, Not, Prop, conj
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
-from hri_formal.smv import SmvModel, check_propositions, ltl_model, satisfying_states, shortest_model
+from hri_formal.smv import (
+    SmvModel,
+    check_propositions,
+    ltl_model,
+    satisfying_states,
+    shortest_model,
+)
 from hri_formal.transition import TransitionSystem
 
-__all__ = ["ENGINES", "Plan", "plan", "build_model", "choose_engine", "verify_plan", "explain_no_plan"]
+__all__ = [
+    "ENGINES",
+    "Plan",
+    "plan",
+    "build_model",
+    "choose_engine",
+    "verify_plan",
+    "explain_no_plan",
+]
 
 ENGINES = ("auto", "ltl", "shortest")
 
@@ -210,7 +224,7 @@ def verify_plan(ts: TransitionSystem, p: Plan) -> None:
         raise PlanVerificationError("empty plan")
     if p.path[0] != ts.initial:
         raise PlanVerificationError(f"plan starts in {p.path[0]}, not in {ts.initial}")
-    steps = list(zip(p.path, p.path[1:])) + [(p.path[-1], p.path[p.loop_start])]
+    steps = list(zip(p.path, p.path[1:], strict=False)) + [(p.path[-1], p.path[p.loop_start])]
     for a, b in steps:
         if not ts.graph.has_edge(a, b):
             raise PlanVerificationError(f"plan moves from {a} to {b}, not a transition")
@@ -261,14 +275,19 @@ def _explain_pattern(ts: TransitionSystem, spec: Formula, parts: ReachAvoid) -> 
         if not region & allowed:
             if only_obstacles:
                 return f"goal {r} ({_fmt_set(region)}) lies in an obstacle"
-            return f"goal {r}: every state where it holds ({_fmt_set(region)}) violates G ({allowed_f})"
+            where = _fmt_set(region)
+            return f"goal {r}: every state where it holds ({where}) violates G ({allowed_f})"
         if not region & reachable:
             return f"goal {r} ({_fmt_set(region)}) cannot be reached from {_fmt(s0)} {how}"
     if parts.final:
         final_f = conj(parts.final)
         region = satisfying_states(ts, final_f) & allowed
         if not region:
-            return f"no state satisfies every final goal and the invariants: F G ({final_f}) is impossible"
+            return (
+                f"no state satisfies every final goal and the invariants: "
+                f"F G ({final_f}) is impossible"
+            )
         if not region & reachable:
-            return f"final goal {final_f} ({_fmt_set(region)}) cannot be reached from {_fmt(s0)} {how}"
+            where = _fmt_set(region)
+            return f"final goal {final_f} ({where}) cannot be reached from {_fmt(s0)} {how}"
     return f"no single path visits every goal of {spec} (the goals are reachable one by one)"

@@ -98,12 +98,12 @@ def draw_path(
 ) -> None:
     """Draw a plan's path through cell midpoints, its start (circle) and its loop."""
     pts = [ws.center(c) for c in path]  # type: ignore[arg-type]
-    xs, ys = zip(*pts)
+    xs, ys = zip(*pts, strict=True)
     ax.plot(xs, ys, "-", color=color, lw=2, label=label, zorder=5)
     ax.plot(xs[0], ys[0], "o", color=color, ms=10, zorder=6)
     ax.text(xs[0], ys[0], label, color="white", ha="center", va="center", fontsize=6, zorder=7)
     if len(path) - loop_start > 1:
-        lx, ly = zip(*(pts[loop_start:] + [pts[loop_start]]))
+        lx, ly = zip(*(pts[loop_start:] + [pts[loop_start]]), strict=True)
         ax.plot(lx, ly, "--", color=color, lw=1.2, zorder=5)
     ax.plot(xs[-1], ys[-1], "s", color=color, ms=5, zorder=6)
 

@@ -52,7 +52,7 @@ __all__ = ["Goal", "Robot", "Scenario", "load_scenario", "scenario_from_dict"]
 
 # -- schema (pydantic: types and unknown keys) ----------------------------------------------
 
-_Num = Union[StrictInt, StrictFloat]
+_Num = Union[StrictInt, StrictFloat]  # noqa: UP007 - pydantic union of annotated types
 _CellIn = Annotated[list[StrictInt], Field(min_length=2, max_length=2)]
 _Point = Annotated[list[_Num], Field(min_length=2, max_length=2)]
 
@@ -70,11 +70,11 @@ class _WorkspaceIn(_Strict):
     rows: Annotated[StrictInt, Field(ge=1, le=2000)]
     cell_size: Annotated[_Num, Field(gt=0)] = 1.0
     connectivity: StrictInt = 4
-    obstacles: list[Union[_CellIn, _PolygonIn]] = []
-    regions: dict[str, Union[list[_CellIn], _PolygonIn]] = {}
+    obstacles: list[_CellIn | _PolygonIn] = []
+    regions: dict[str, list[_CellIn] | _PolygonIn] = {}
 
 
-_GoalIn = Union[_CellIn, str]
+_GoalIn = Union[_CellIn, str]  # noqa: UP007
 
 
 class _RobotIn(_Strict):
@@ -320,7 +320,7 @@ class _Builder:
         for i, ob in enumerate(w.obstacles):
             key = f"workspace.obstacles[{i}]"
             if isinstance(ob, _PolygonIn):
-                poly = self.polygon(key + ".polygon", ob.polygon)  # type: ignore[arg-type]
+                poly = self.polygon(key + ".polygon", ob.polygon)
                 bounds = Workspace(w.cols, w.rows, float(w.cell_size)).bounds
                 if not poly.intersects(bounds) or poly.intersection(bounds).area <= 0:
                     raise self.fail(key, f"polygon {ob.polygon} lies outside the workspace")
@@ -336,7 +336,7 @@ class _Builder:
             except ValueError as exc:
                 raise self.fail(key, str(exc)) from None
             if isinstance(reg, _PolygonIn):
-                covered = base.cells_covered(self.polygon(key + ".polygon", reg.polygon))  # type: ignore[arg-type]
+                covered = base.cells_covered(self.polygon(key + ".polygon", reg.polygon))
                 if not covered:
                     raise self.fail(key, "polygon covers no cell of the workspace")
                 regions[name] = covered
@@ -362,7 +362,7 @@ class _Builder:
                 raise self.fail(key, f"goal {list(c)} is inside an obstacle")
             return Goal(cell_prop(c), frozenset({c}))
 
-        robots = []
+        robots: list[Robot] = []
         starts: dict[Cell, str] = {}
         for i, rb in enumerate(r.robots):
             key = f"robots[{i}]"

@@ -19,7 +19,7 @@ from collections.abc import Hashable, Iterable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import jinja2
 
@@ -189,8 +189,8 @@ def satisfying_states(ts: TransitionSystem, formula: Formula) -> frozenset[Hasha
         if isinstance(f, Implies):
             return (everything - sat(f.left)) | sat(f.right)
         if isinstance(f, Iff):
-            a, b = sat(f.left), sat(f.right)
-            return (a & b) | (everything - a - b)
+            left, right = sat(f.left), sat(f.right)
+            return (left & right) | (everything - left - right)
         raise ValueError(f"not a propositional formula: {f}")
 
     return sat(formula)
@@ -259,7 +259,7 @@ def _system_context(ts: TransitionSystem, names: dict[Hashable, str]) -> dict[st
     if ts.is_full_grid():
         g = ts.grid
         assert g is not None
-        x0, y0 = ts.initial  # type: ignore[misc]
+        x0, y0 = cast(Cell, ts.initial)
         return {
             "kind": "grid",
             "cols": g.x_max - g.x_min + 1,

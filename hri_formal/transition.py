@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Iterable, Mapping
 from dataclasses import dataclass
+from typing import cast
 
 import networkx as nx
 
@@ -186,7 +187,12 @@ def _from_grid(workspace: Workspace, info: GridInfo, initial: Cell) -> Transitio
     props = {"obstacle", "risky", *workspace.regions}
     props.update(f"x{x}y{y}" for x, y in info.cells())
     return TransitionSystem(
-        _grid_graph(info), tuple(initial), workspace.labels, frozenset(props), info, workspace
+        _grid_graph(info),
+        (initial[0], initial[1]),
+        cast(Callable[[Hashable], frozenset[str]], workspace.labels),
+        frozenset(props),
+        info,
+        workspace,
     )
 
 
@@ -217,9 +223,9 @@ def local_subsystem(
         raise ValueError("local_subsystem needs a grid transition system")
     if margin < 0:
         raise ValueError(f"margin must be >= 0, got {margin}")
-    pts = [tuple(ts.initial), *[tuple(c) for c in cells]]
+    pts: list[Cell] = [cast(Cell, ts.initial), *[(c[0], c[1]) for c in cells]]
     for p in pts:
-        if not ts.grid.contains(p):  # type: ignore[arg-type]
+        if not ts.grid.contains(p):
             raise ValueError(f"cell {list(p)} is outside the transition system")
     g = ts.grid
     info = GridInfo(
@@ -229,7 +235,7 @@ def local_subsystem(
         min(g.y_max, max(p[1] for p in pts) + margin),
         g.connectivity,
     )
-    return _from_grid(ts.workspace, info, ts.initial)  # type: ignore[arg-type]
+    return _from_grid(ts.workspace, info, cast(Cell, ts.initial))
 
 
 def labels_of(ts: TransitionSystem) -> Mapping[Hashable, frozenset[str]]:

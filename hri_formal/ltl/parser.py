@@ -24,6 +24,7 @@ from hri_formal.errors import SpecSyntaxError
 from hri_formal.ltl.ast import (
     FALSE,
     TRUE,
+    And,
     Finally,
     Formula,
     Globally,
@@ -31,9 +32,8 @@ from hri_formal.ltl.ast import (
     Implies,
     Next,
     Not,
-    Prop,
-    And,
     Or,
+    Prop,
     Until,
 )
 
