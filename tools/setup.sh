@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Set up hri-formal on a fresh Debian machine: build packages, the virtual environment in
-# .venv/, pynusmv 1.0rc8 built from source (cached in .cache/pynusmv), the NuSMV executable
+# .venv/, pynusmv 1.0rc8 built from source (cached in ~/.cache/hri-formal), the NuSMV executable
 # on the environment's PATH, and the project with its Python dependencies.
 # Safe to run again: every step that is already done is skipped.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
 PY=${PYTHON:-python3}
+# The pynusmv build is cached per user, so every clone on this machine reuses it.
+PYV=$("$PY" -c 'import sys; print("%d.%d" % sys.version_info[:2])')
+CACHE=${HRI_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/hri-formal}/pynusmv-py$PYV
 
 APT_PKGS="gcc g++ make flex bison swig patchelf unzip libreadline-dev libexpat1-dev"
 missing=""
@@ -24,18 +27,18 @@ if [ ! -x .venv/bin/python ]; then
     .venv/bin/python -m pip install --quiet --upgrade pip
 fi
 
-tools/build_pynusmv.sh "$ROOT/.venv/bin/python" "$ROOT/.cache/pynusmv"
+tools/build_pynusmv.sh "$ROOT/.venv/bin/python" "$CACHE"
 
 if ! .venv/bin/python -c "import pynusmv" >/dev/null 2>&1; then
-    .venv/bin/python -m pip install --quiet --no-deps "$ROOT"/.cache/pynusmv/wheel/pynusmv-*.whl
+    .venv/bin/python -m pip install --quiet --no-deps "$CACHE"/wheel/pynusmv-*.whl
     .venv/bin/python -m pip install --quiet pyparsing
 fi
-install -m 755 .cache/pynusmv/bin/NuSMV .venv/bin/NuSMV
+install -m 755 "$CACHE/bin/NuSMV" .venv/bin/NuSMV
 
 stamp=.venv/.hri-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     echo "setup: installing hri-formal and its dependencies"
-    .venv/bin/python -m pip install --quiet --find-links "$ROOT/.cache/pynusmv/wheel" -e ".[dev]"
+    .venv/bin/python -m pip install --quiet --find-links "$CACHE/wheel" -e ".[dev]"
     touch "$stamp"
 fi
 .venv/bin/python -c "import hri_formal, pynusmv" && echo "setup: ready (.venv/bin/hri)"
