@@ -1,0 +1,128 @@
+"""Benchmark of the contract checks: LTL implication chains of growing size.
+
+Families, for n propositions p1..pn:
+
+- valid:   G(p1 -> F p2) & ... & G(p(n-1) -> F pn)  ->  G(p1 -> F pn)
+- invalid: the same premise without its middle link  ->  G(p1 -> F pn)
+
+Each implication is checked for validity by hri-formal (NuSMV in-process through pynusmv,
+in a persistent worker, BDD-based LTL checking with dynamic reordering) and, when the
+``chase_cps`` package is installed, by chase-cps (one NuSMV subprocess per query, bounded
+model checking first, then BDDs with ``-dynamic -coi``), on the same formulas. Seconds are
+wall time per check (median of ``--repeat`` runs; the first call that starts the worker is
+excluded and reported). Every verdict is compared with the expected one: a check reported
+as holding that does not, by either tool, is printed as UNSOUND and makes the exit code 1.
+
+Run::
+
+    .venv/bin/python benchmarks/bench_contracts.py [--sizes 4 8 16 24 32] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from hri_formal.contracts.ltl_backend import is_valid
+from hri_formal.ltl import Finally, Formula, Globally, Implies, Prop, conj
+
+
+def chain(n: int, valid: bool) -> tuple[Formula, Formula]:
+    """Return (premise, conclusion) of the chain family of size n."""
+    links = [Globally(Implies(Prop(f"p{i}"), Finally(Prop(f"p{i + 1}")))) for i in range(1, n)]
+    if not valid:
+        del links[len(links) // 2]
+    return conj(links), Globally(Implies(Prop("p1"), Finally(Prop(f"p{n}"))))
+
+
+def _ours(premise: Formula, conclusion: Formula, timeout: float) -> tuple[float, bool | None]:
+    t0 = time.perf_counter()
+    r = is_valid(Implies(premise, conclusion), timeout=timeout)
+    return time.perf_counter() - t0, r.holds
+
+
+def _chase_setup() -> object | None:
+    try:
+        import chase_cps
+    except ImportError:
+        return None
+    if "CHASE_NUSMV" not in os.environ:
+        local = Path(sys.executable).parent / "NuSMV"
+        exe = str(local) if local.exists() else shutil.which("NuSMV")
+        if exe is None:
+            return None
+        os.environ["CHASE_NUSMV"] = exe
+    return chase_cps
+
+
+def _chase(chase: object, premise: Formula, conclusion: Formula, n: int, timeout: float) -> tuple[float, bool | None]:
+    variables = {f"p{i}": "bool" for i in range(1, n + 1)}
+    t0 = time.perf_counter()
+    r = chase.implies(str(premise), str(conclusion), variables, backend="nusmv", timeout=timeout)  # type: ignore[attr-defined]
+    seconds = time.perf_counter() - t0
+    verdict = {"valid": True, "invalid": False}.get(r.status)
+    return seconds, verdict
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[4, 8, 12, 16, 20, 24, 28, 32])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--timeout", type=float, default=300.0, help="per check, seconds")
+    ap.add_argument("--no-chase", action="store_true", help="skip chase-cps even if installed")
+    args = ap.parse_args()
+
+    t0 = time.perf_counter()
+    is_valid(Implies(Prop("a"), Prop("a")))
+    print(f"hri-formal worker start-up (excluded): {time.perf_counter() - t0:.2f} s")
+    chase = None if args.no_chase else _chase_setup()
+    if chase is None:
+        print("chase-cps: not run (not installed, or no NuSMV executable)")
+    else:
+        print(f"chase-cps {chase.__version__} with NuSMV at {os.environ['CHASE_NUSMV']}")  # type: ignore[attr-defined]
+
+    verdict_text = {True: "valid", False: "invalid", None: "unknown"}
+    header = f"{'n':>3}  {'family':<8}  {'hri-formal s':>12}  {'verdict':<8}"
+    if chase is not None:
+        header += f"  {'chase-cps s':>11}  {'verdict':<8}  {'ratio':>7}"
+    print(header)
+    print("-" * len(header))
+    unsound = 0
+    for n in args.sizes:
+        for valid in (True, False):
+            premise, conclusion = chain(n, valid)
+            ours = [_ours(premise, conclusion, args.timeout) for _ in range(args.repeat)]
+            ours_s = statistics.median(s for s, _ in ours)
+            ours_v = ours[0][1]
+            family = "valid" if valid else "invalid"
+            line = f"{n:>3}  {family:<8}  {ours_s:>12.4f}  {verdict_text[ours_v]:<8}"
+            bad = [v for _, v in ours if v is not None and v != valid]
+            if any(v is True for v in bad):
+                unsound += 1
+                line += "  UNSOUND(hri-formal)"
+            elif bad:
+                line += "  WRONG(hri-formal)"
+            if chase is not None:
+                theirs = [_chase(chase, premise, conclusion, n, args.timeout) for _ in range(args.repeat)]
+                th_s = statistics.median(s for s, _ in theirs)
+                th_v = theirs[0][1]
+                ratio = th_s / ours_s if ours_s > 0 else float("inf")
+                line += f"  {th_s:>11.4f}  {verdict_text[th_v]:<8}  {ratio:>6.1f}x"
+                if any(v is True and not valid for _, v in theirs):
+                    unsound += 1
+                    line += "  UNSOUND(chase-cps)"
+            print(line, flush=True)
+    if unsound:
+        print(f"{unsound} check(s) reported as holding that do not")
+        return 1
+    print("no check reported as holding that does not")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
