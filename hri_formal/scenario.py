@@ -47,7 +47,16 @@ from hri_formal.ltl.ast import TRUE, Formula
 from hri_formal.ltl.parser import parse
 from hri_formal.workspace import Cell, Workspace, cell_prop, parse_cell_prop
 
-__all__ = ["Goal", "Robot", "Scenario", "load_scenario", "scenario_from_dict"]
+__all__ = [
+    "Goal",
+    "Robot",
+    "TrustParams",
+    "OperatorParams",
+    "ProtocolParams",
+    "Scenario",
+    "load_scenario",
+    "scenario_from_dict",
+]
 
 
 # -- schema (pydantic: types and unknown keys) ----------------------------------------------
@@ -82,6 +91,39 @@ class _RobotIn(_Strict):
     start: _CellIn
     goals: list[_GoalIn] = []
     final_goals: list[_GoalIn] = []
+    sensor_range: Annotated[_Num, Field(gt=0)] | None = None
+    comm_range: Annotated[_Num, Field(gt=0)] | None = None
+    priority: StrictInt | None = None
+    initial_trust: Annotated[_Num, Field(ge=0, le=1)] = 0.5
+
+
+class _TrustIn(_Strict):
+    A: _Num = 1.0
+    B1: _Num = 0.04
+    B2: _Num = 0.04
+    C1: _Num = 0.05
+    C2: _Num = 0.05
+    D1: _Num = 0.25
+    D2: _Num = 0.25
+    C_O: Annotated[_Num, Field(ge=0)] = 1.0
+    C_G: Annotated[_Num, Field(ge=0)] = 2.0
+    C_H: Annotated[_Num, Field(le=0)] = -1.0
+
+
+class _OperatorIn(_Strict):
+    consent_threshold: Annotated[_Num, Field(ge=0, le=1)] = 0.6
+    tau: Annotated[_Num, Field(ge=1)] = 50.0
+    release_distance: Annotated[_Num, Field(ge=0)] = 0.15
+    clearance: Annotated[_Num, Field(ge=0)] = 0.3
+    min_gain: Annotated[StrictInt, Field(ge=1)] = 2
+
+
+class _ProtocolIn(_Strict):
+    min_separation: Annotated[_Num, Field(ge=0)] | None = None
+    wait_bound: Annotated[StrictInt, Field(ge=1)] = 6
+    replan_bound: Annotated[StrictInt, Field(ge=1)] = 3
+    local_margin: Annotated[StrictInt, Field(ge=0)] = 2
+    steps_per_move: Annotated[StrictInt, Field(ge=2, le=200)] = 10
 
 
 class _ScenarioIn(_Strict):
@@ -94,6 +136,12 @@ class _ScenarioIn(_Strict):
     assignment: dict[str, list[_GoalIn]] | None = None
     spec: str | None = None
     seed: StrictInt = 0
+    obstacles_known: bool = False
+    trust: _TrustIn = _TrustIn()
+    operator: _OperatorIn = _OperatorIn()
+    protocol: _ProtocolIn = _ProtocolIn()
+    max_steps: Annotated[StrictInt, Field(ge=1)] = 5000
+    dt: Annotated[_Num, Field(gt=0, le=10)] = 0.1
 
 
 # -- domain values --------------------------------------------------------------------------
@@ -137,12 +185,99 @@ class Robot:
         Goals fixed for this robot (``F goal``).
     final_goals : tuple of Goal
         Final goals fixed for this robot (``F G goal``).
+    sensor_range : float
+        Metres within which the robot senses obstacles (default: 3 cells).
+    comm_range : float
+        Metres within which it exchanges maps and plans (default: its sensor range, as in
+        the thesis's section 4.5).
+    priority : int
+        Collision protocol rank: the higher wins; by default robots listed first rank
+        higher.
+    initial_trust : float
+        The operator's trust in the robot at step 0, in [0, 1].
     """
 
     id: str
     start: Cell
     goals: tuple[Goal, ...] = ()
     final_goals: tuple[Goal, ...] = ()
+    sensor_range: float = 3.0
+    comm_range: float = 3.0
+    priority: int = 0
+    initial_trust: float = 0.5
+
+
+@dataclass(frozen=True)
+class TrustParams:
+    """Coefficients of the trust model (thesis eqs. 4.3, 4.4 and 4.7).
+
+    ``T(k) = A T(k-1) + B1 P_R(k) - B2 P_R(k-1) + C1 P_H(k) - C2 P_H(k-1)
+    + D1 F(k) - D2 F(k-1)``, with ``P_R = C_O N_O + C_G N_G`` and ``F = C_H N_H``. The
+    defaults make trust grow by 0.04 per obstacle detected and 0.08 per goal reached,
+    follow the operator's performance, and drop by 0.25 per fault, kept in [0, 1].
+    """
+
+    A: float = 1.0
+    B1: float = 0.04
+    B2: float = 0.04
+    C1: float = 0.05
+    C2: float = 0.05
+    D1: float = 0.25
+    D2: float = 0.25
+    C_O: float = 1.0
+    C_G: float = 2.0
+    C_H: float = -1.0
+
+
+@dataclass(frozen=True)
+class OperatorParams:
+    """The simulated human operator.
+
+    Attributes
+    ----------
+    consent_threshold : float
+        Least trust in a robot for the operator to plan its path.
+    tau : float
+        Sensitivity of the utilization ratio (eq. 4.5), in decision steps.
+    release_distance : float
+        The robot drops a human plan when it comes this close to a true obstacle (metres).
+    clearance : float
+        Clearance the operator keeps from known obstacles at full performance (metres);
+        it scales with the operator's performance :math:`P_H`.
+    min_gain : int
+        Least number of moves a human path must save for the robot to ask for one.
+    """
+
+    consent_threshold: float = 0.6
+    tau: float = 50.0
+    release_distance: float = 0.15
+    clearance: float = 0.3
+    min_gain: int = 2
+
+
+@dataclass(frozen=True)
+class ProtocolParams:
+    """The collision avoidance protocol and the mission loop.
+
+    Attributes
+    ----------
+    min_separation : float
+        Least distance between two robots in continuous space (metres; default half a cell).
+    wait_bound : int
+        Decision steps a robot may wait on the same conflict before the supervisor steps in.
+    replan_bound : int
+        Replans for the same conflict before the supervisor steps in.
+    local_margin : int
+        Margin in cells of the local sub-space a robot plans over.
+    steps_per_move : int
+        Simulation steps of one move between cell midpoints.
+    """
+
+    min_separation: float = 0.5
+    wait_bound: int = 6
+    replan_bound: int = 3
+    local_margin: int = 2
+    steps_per_move: int = 10
 
 
 @dataclass(frozen=True)
@@ -167,6 +302,13 @@ class Scenario:
     seed : int
     source : str
         The file the scenario came from (or ``<dict>``).
+    obstacles_known : bool
+        Whether the robots know every obstacle at the start (the mission loop).
+    trust, operator, protocol : TrustParams, OperatorParams, ProtocolParams
+    max_steps : int
+        Simulation steps after which a mission stops.
+    dt : float
+        Simulation time step, seconds.
     """
 
     name: str
@@ -181,6 +323,12 @@ class Scenario:
     seed: int = 0
     source: str = "<dict>"
     description: str = ""
+    obstacles_known: bool = False
+    trust: TrustParams = TrustParams()
+    operator: OperatorParams = OperatorParams()
+    protocol: ProtocolParams = ProtocolParams()
+    max_steps: int = 5000
+    dt: float = 0.1
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
 
     def robot(self, robot_id: str) -> Robot:
@@ -378,12 +526,24 @@ class _Builder:
                     key + ".start", f"start {list(start)} is also robot {starts[start]!r}'s start"
                 )
             starts[start] = rb.id
+            sensor = float(rb.sensor_range) if rb.sensor_range is not None else 3.0 * ws.cell_size
+            comm = float(rb.comm_range) if rb.comm_range is not None else sensor
+            if comm < 2 * ws.cell_size:
+                raise self.fail(
+                    key + (".comm_range" if rb.comm_range is not None else ".sensor_range"),
+                    f"communication range {comm:g} m is shorter than two cells "
+                    f"({2 * ws.cell_size:g} m): robots could not see a collision coming",
+                )
             robots.append(
                 Robot(
                     rb.id,
                     start,
                     tuple(goal(f"{key}.goals[{j}]", g) for j, g in enumerate(rb.goals)),
                     tuple(goal(f"{key}.final_goals[{j}]", g) for j, g in enumerate(rb.final_goals)),
+                    sensor_range=sensor,
+                    comm_range=comm,
+                    priority=rb.priority if rb.priority is not None else len(r.robots) - i,
+                    initial_trust=float(rb.initial_trust),
                 )
             )
         goals = tuple(goal(f"goals[{j}]", g) for j, g in enumerate(r.goals))
@@ -440,5 +600,25 @@ class _Builder:
             seed=r.seed,
             source=self.source,
             description=r.description,
+            obstacles_known=r.obstacles_known,
+            trust=TrustParams(**{k: float(v) for k, v in r.trust.model_dump().items()}),
+            operator=OperatorParams(
+                consent_threshold=float(r.operator.consent_threshold),
+                tau=float(r.operator.tau),
+                release_distance=float(r.operator.release_distance),
+                clearance=float(r.operator.clearance),
+                min_gain=r.operator.min_gain,
+            ),
+            protocol=ProtocolParams(
+                min_separation=float(r.protocol.min_separation)
+                if r.protocol.min_separation is not None
+                else 0.5 * ws.cell_size,
+                wait_bound=r.protocol.wait_bound,
+                replan_bound=r.protocol.replan_bound,
+                local_margin=r.protocol.local_margin,
+                steps_per_move=r.protocol.steps_per_move,
+            ),
+            max_steps=r.max_steps,
+            dt=float(r.dt),
             raw=dict(self.data),
         )

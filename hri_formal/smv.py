@@ -15,7 +15,7 @@ variables with a comment naming its cells.
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Iterable
+from collections.abc import Hashable, Iterable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -35,7 +35,8 @@ from hri_formal.ltl.ast import (
     Prop,
     conj,
 )
-from hri_formal.ltl.patterns import ReachAvoid
+from hri_formal.ltl.ast import rename
+from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
 from hri_formal.transition import TransitionSystem
 from hri_formal.workspace import Cell, parse_cell_prop
 
@@ -48,6 +49,8 @@ __all__ = [
     "template_dir",
     "render",
     "state_name",
+    "TeamModel",
+    "team_model",
 ]
 
 #: Name of the DEFINE whose reachability the shortest encoding searches.
@@ -215,7 +218,9 @@ def _range_expr(var: str, lo: int, hi: int) -> str:
     return f"({var} >= {lo} & {var} <= {hi})"
 
 
-def _grid_set_expr(cells: Iterable[Cell], ts: TransitionSystem) -> str:
+def _grid_set_expr(
+    cells: Iterable[Cell], ts: TransitionSystem, xvar: str = "x", yvar: str = "y"
+) -> str:
     cells = set(cells)
     total = ts.graph.number_of_nodes()
     if not cells:
@@ -235,13 +240,13 @@ def _grid_set_expr(cells: Iterable[Cell], ts: TransitionSystem) -> str:
     terms = []
     for runs, ys in sorted(groups.items(), key=lambda kv: min(kv[1])):
         y_runs = _runs(ys)
-        y_part = " | ".join(_range_expr("y", lo, hi) for lo, hi in y_runs)
+        y_part = " | ".join(_range_expr(yvar, lo, hi) for lo, hi in y_runs)
         if len(y_runs) > 1:
             y_part = f"({y_part})"
         if runs == full_row:
             terms.append(y_part)
             continue
-        x_part = " | ".join(_range_expr("x", lo, hi) for lo, hi in runs)
+        x_part = " | ".join(_range_expr(xvar, lo, hi) for lo, hi in runs)
         if len(runs) > 1:
             x_part = f"({x_part})"
         terms.append(f"({y_part} & {x_part})")
@@ -291,13 +296,19 @@ def _system_context(ts: TransitionSystem, names: dict[Hashable, str]) -> dict[st
 
 
 def _labels_context(
-    ts: TransitionSystem, props: Iterable[str], kind: str, names: dict[Hashable, str]
+    ts: TransitionSystem,
+    props: Iterable[str],
+    kind: str,
+    names: dict[Hashable, str],
+    prefix: str = "",
 ) -> list[dict[str, str]]:
     out = []
+    # Team models name robot r's variables r#x, r#y ('#' cannot occur in a label name).
+    xvar, yvar = (f"{prefix[:-1]}#x", f"{prefix[:-1]}#y") if prefix else ("x", "y")
     for p in sorted(props):
         states = _label_states(ts, p)
         if kind == "grid":
-            expr = _grid_set_expr(states, ts)  # type: ignore[arg-type]
+            expr = _grid_set_expr(states, ts, xvar, yvar)  # type: ignore[arg-type]
         elif states:
             expr = "state in {" + ", ".join(sorted(names[s] for s in states)) + "}"
         else:
@@ -307,7 +318,7 @@ def _labels_context(
             comment = f"label {p}: the cell [{cell[0]}, {cell[1]}]"
         else:
             comment = f"label {p}: {_cells_comment(states)}"
-        out.append({"name": p, "expr": expr, "comment": comment})
+        out.append({"name": prefix + p, "expr": expr, "comment": comment})
     return out
 
 
@@ -401,3 +412,102 @@ def _expr(f: Formula) -> str:
     """Return a propositional formula as an SMV expression over the DEFINEd labels."""
     return f.to_smv()
 
+
+
+@dataclass(frozen=True)
+class TeamModel:
+    """A centralized model of several robots (see :func:`team_model`).
+
+    Attributes
+    ----------
+    text : str
+    robots : tuple of str
+        Robot ids, in the model's order.
+    target : str
+        The DEFINE to reach.
+    """
+
+    text: str
+    robots: tuple[str, ...]
+    target: str = TARGET
+
+    def decode(self, values: dict[str, str]) -> dict[str, Cell]:
+        """Return every robot's cell in one trace state."""
+        return {r: (int(values[f"{r}#x"]), int(values[f"{r}#y"])) for r in self.robots}
+
+
+def team_model(
+    systems: Mapping[str, TransitionSystem],
+    specs: Mapping[str, Formula],
+    title: str = "team plan",
+) -> TeamModel:
+    """Return the centralized shortest-plan model of several robots.
+
+    The product of the robots' grid systems, with the collision constraints (no two robots
+    in one cell, no swap in one step) and one reach / avoid / final-goal specification per
+    robot. A breadth-first reachability check gives a joint plan of the fewest steps.
+
+    Parameters
+    ----------
+    systems : mapping of robot id to TransitionSystem
+        Full grid systems (``is_full_grid()``), one per robot.
+    specs : mapping of robot id to Formula
+        Each robot's specification, of the reach / avoid / final-goal pattern.
+    title : str
+
+    Raises
+    ------
+    SpecError
+        When a specification does not fit the pattern or names an unknown label.
+    ValueError
+        When a system is not a full grid.
+    """
+    robots = []
+    for rid, ts in systems.items():
+        if not rid.replace("_", "").isalnum():
+            raise ValueError(f"robot id {rid!r} must be letters, digits or _")
+        if not ts.is_full_grid():
+            raise ValueError(f"robot {rid}: the team encoding needs a full grid system")
+        spec = specs[rid]
+        check_propositions(ts, spec)
+        parts = reach_avoid_parts(spec)
+        if parts is None:
+            raise SpecError(f"robot {rid}: {spec} is not a reach / avoid / final-goal formula")
+        prefix = f"{rid}_"
+        mapping = {p: prefix + p for p in spec.propositions()}
+        names = _names(ts)
+        goals = [
+            {
+                "define": f"{prefix}goal_{i}",
+                "flag": f"{rid}#visited_{i}",
+                "expr": rename(r, mapping).to_smv(),
+                "text": str(r),
+            }
+            for i, r in enumerate(parts.reach, start=1)
+        ]
+        robots.append(
+            {
+                "id": rid,
+                "x": f"{rid}#x",
+                "y": f"{rid}#y",
+                "sys": _system_context(ts, names),
+                "spec_text": str(spec),
+                "labels": _labels_context(ts, spec.propositions(), "grid", names, prefix),
+                "goals": goals,
+                "allowed": f"{prefix}allowed",
+                "allowed_expr": rename(conj(parts.invariants), mapping).to_smv(),
+                "final": f"{prefix}final",
+                "final_expr": rename(conj(parts.final), mapping).to_smv(),
+                "initial_expr": rename(parts.initial, mapping).to_smv(),
+            }
+        )
+    pairs = [(a, b) for i, a in enumerate(robots) for b in robots[i + 1 :]]
+    done = [g["flag"] for r in robots for g in r["goals"]] + [r["final"] for r in robots]
+    text = render(
+        "team_shortest.smv.j2",
+        title=title,
+        robots=robots,
+        pairs=pairs,
+        done_expr=" & ".join(done) if done else "TRUE",
+    )
+    return TeamModel(text, tuple(r["id"] for r in robots))

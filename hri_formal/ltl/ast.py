@@ -18,7 +18,7 @@ Examples
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 
 __all__ = [
@@ -42,6 +42,7 @@ __all__ = [
     "U",
     "conj",
     "disj",
+    "rename",
     "KEYWORDS",
     "IDENTIFIER",
 ]
@@ -345,3 +346,30 @@ def disj(parts: Iterable[Formula]) -> Formula:
     if not flat:
         return FALSE
     return flat[0] if len(flat) == 1 else Or(tuple(flat))
+
+
+def rename(formula: Formula, mapping: Mapping[str, str]) -> Formula:
+    """Return ``formula`` with its propositions renamed by ``mapping`` (others kept).
+
+    Examples
+    --------
+    >>> str(rename(F(Prop("goal")) & Prop("home"), {"goal": "r1_goal"}))
+    'F r1_goal & home'
+    """
+    memo: dict[Formula, Formula] = {}
+    for f in formula.subformulas():  # children first
+        out: Formula
+        if isinstance(f, Prop):
+            out = Prop(mapping.get(f.name, f.name))
+        elif isinstance(f, Const):
+            out = f
+        elif isinstance(f, _Unary):
+            out = type(f)(memo[f.arg])
+        elif isinstance(f, _NAry):
+            out = type(f)(tuple(memo[a] for a in f.args))
+        elif isinstance(f, _Binary):
+            out = type(f)(memo[f.left], memo[f.right])
+        else:  # pragma: no cover - every node type is handled above
+            raise TypeError(f"unknown formula node {type(f).__name__}")
+        memo[f] = out
+    return memo[formula]

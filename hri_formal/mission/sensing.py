@@ -1,0 +1,78 @@
+"""Obstacles as the robots meet them: sensing, maps, and what each map makes of the grid.
+
+Every obstacle of a scenario (a cell or a polygon) is one obstacle :math:`o` with its true
+geometry. A robot senses :math:`o` once the distance from its position to :math:`o` is at
+most its sensing range; it then knows :math:`o`'s geometry, hence the cells it covers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from shapely.geometry import Point
+from shapely.geometry.base import BaseGeometry
+from shapely.prepared import prep
+
+from hri_formal.workspace import Cell, Workspace
+
+__all__ = ["Obstacle", "obstacles_of", "sensed", "known_workspace"]
+
+
+@dataclass(frozen=True, eq=False)
+class Obstacle:
+    """One true obstacle.
+
+    Attributes
+    ----------
+    index : int
+        Position in the scenario's obstacle list (cells first, then polygons).
+    geometry : shapely geometry
+        Its shape in metres.
+    cell : Cell or None
+        The cell, for an obstacle given as a cell.
+    cells : frozenset of Cell
+        Cells it covers (over-approximation).
+    """
+
+    index: int
+    geometry: BaseGeometry
+    cell: Cell | None
+    cells: frozenset[Cell]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_prepared", prep(self.geometry))
+
+    def distance(self, point: tuple[float, float]) -> float:
+        """Distance in metres from a point to the obstacle (0 inside)."""
+        return float(self.geometry.distance(Point(point)))
+
+    def contains(self, point: tuple[float, float]) -> bool:
+        """Return True when the point touches or lies inside the obstacle."""
+        return bool(self._prepared.intersects(Point(point)))  # type: ignore[attr-defined]
+
+
+def obstacles_of(ws: Workspace) -> tuple[Obstacle, ...]:
+    """Return the workspace's obstacles, cells (sorted) then polygons."""
+    out: list[Obstacle] = []
+    for c in sorted(ws.obstacle_cells):
+        out.append(Obstacle(len(out), ws.cell_box(c), c, frozenset({c})))
+    for poly in ws.obstacle_polygons:
+        out.append(Obstacle(len(out), poly, None, ws.cells_covered(poly)))
+    return tuple(out)
+
+
+def sensed(
+    obstacles: Iterable[Obstacle], point: tuple[float, float], sensor_range: float
+) -> list[Obstacle]:
+    """Return the obstacles within ``sensor_range`` of ``point``."""
+    return [o for o in obstacles if o.distance(point) <= sensor_range]
+
+
+def known_workspace(ws: Workspace, known: Iterable[Obstacle]) -> Workspace:
+    """Return the workspace as a robot knows it: only the obstacles it has sensed or heard of."""
+    known = list(known)
+    return ws.with_obstacles(
+        cells=[o.cell for o in known if o.cell is not None],
+        polygons=[o.geometry for o in known if o.cell is None],
+    )
