@@ -99,12 +99,12 @@ class _RobotIn(_Strict):
 
 class _TrustIn(_Strict):
     A: _Num = 1.0
-    B1: _Num = 0.04
-    B2: _Num = 0.04
+    B1: _Num = 0.02
+    B2: _Num = 0.02
     C1: _Num = 0.05
     C2: _Num = 0.05
-    D1: _Num = 0.25
-    D2: _Num = 0.25
+    D1: _Num = 0.2
+    D2: _Num = 0.2
     C_O: Annotated[_Num, Field(ge=0)] = 1.0
     C_G: Annotated[_Num, Field(ge=0)] = 2.0
     C_H: Annotated[_Num, Field(le=0)] = -1.0
@@ -213,17 +213,17 @@ class TrustParams:
 
     ``T(k) = A T(k-1) + B1 P_R(k) - B2 P_R(k-1) + C1 P_H(k) - C2 P_H(k-1)
     + D1 F(k) - D2 F(k-1)``, with ``P_R = C_O N_O + C_G N_G`` and ``F = C_H N_H``. The
-    defaults make trust grow by 0.04 per obstacle detected and 0.08 per goal reached,
-    follow the operator's performance, and drop by 0.25 per fault, kept in [0, 1].
+    defaults make trust grow by 0.02 per obstacle detected and 0.04 per goal reached,
+    follow the operator's performance, and drop by 0.2 per fault, kept in [0, 1].
     """
 
     A: float = 1.0
-    B1: float = 0.04
-    B2: float = 0.04
+    B1: float = 0.02
+    B2: float = 0.02
     C1: float = 0.05
     C2: float = 0.05
-    D1: float = 0.25
-    D2: float = 0.25
+    D1: float = 0.2
+    D2: float = 0.2
     C_O: float = 1.0
     C_G: float = 2.0
     C_H: float = -1.0

@@ -1,0 +1,187 @@
+"""The robot collision avoidance protocol of section 4.3.1, as a pure function.
+
+At every decision step each robot states its intent: the cell it is in and the cells it
+will cross in the coming move (none if it stays). For robots :math:`i`, :math:`j` that
+can communicate (:math:`\\pi^c_i`), the exchanged intents and plans show an imminent
+collision (:math:`\\pi^o_i`) when
+
+- ``head_on``: they are about to swap cells, or each one's coming cells (a short look-ahead
+  of its plan) hold the other's cell: their paths run opposite along the same cells;
+- ``crossing``: both are about to enter the same cell;
+- ``blocked``: one is about to enter the cell of the other, which is not leaving it.
+
+Then :math:`\\pi^u_i` is false for the robot that gives way: it waits (crossing, blocked)
+or replans (head-on: the lower-priority robot). Priority policy: the higher ``priority``
+wins; ties go to the robot whose id sorts first. A robot that moves into a cell whose
+occupant ends up waiting must wait too; this is repeated until nothing changes, so no two
+robots end a move in one cell and none swap cells.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+from hri_formal.workspace import Cell
+
+__all__ = ["Intent", "Decision", "resolve", "outranks"]
+
+
+@dataclass(frozen=True)
+class Intent:
+    """What a robot means to do in the coming move.
+
+    Attributes
+    ----------
+    robot : str
+    cell : Cell
+        Where it is.
+    path : tuple of Cell
+        The cells it will cross in this move, ending in its next cell; empty if it stays.
+    ahead : tuple of Cell
+        Its plan's next few cells after that (look-ahead for head-on encounters).
+    priority : int
+    """
+
+    robot: str
+    cell: Cell
+    path: tuple[Cell, ...]
+    ahead: tuple[Cell, ...]
+    priority: int
+
+    @property
+    def moving(self) -> bool:
+        """True when the robot means to leave its cell."""
+        return bool(self.path)
+
+    @property
+    def target(self) -> Cell:
+        """The cell it ends the move in."""
+        return self.path[-1] if self.path else self.cell
+
+
+@dataclass(frozen=True)
+class Decision:
+    """The protocol's verdict for one robot.
+
+    Attributes
+    ----------
+    robot : str
+    communication : bool
+        :math:`\\pi^c`: another robot is within communication range.
+    observation : bool
+        :math:`\\pi^o`: an imminent collision is observed.
+    control : bool
+        :math:`\\pi^u`: the nominal (LQR) motion goes ahead; False means wait or replan.
+    action : str
+        ``"go"``, ``"stay"`` (no move was intended), ``"wait"`` or ``"replan"``.
+    conflict : str
+        ``"none"``, ``"head_on"``, ``"crossing"`` or ``"blocked"``.
+    others : tuple of str
+        The robots it gives way to.
+    """
+
+    robot: str
+    communication: bool
+    observation: bool
+    control: bool
+    action: str
+    conflict: str
+    others: tuple[str, ...]
+
+
+def outranks(a: Intent, b: Intent) -> bool:
+    """Return True when ``a`` has the right of way over ``b`` (see the module doc)."""
+    if a.priority != b.priority:
+        return a.priority > b.priority
+    return a.robot < b.robot
+
+
+def resolve(
+    intents: Mapping[str, Intent], in_range: Callable[[str, str], bool]
+) -> dict[str, Decision]:
+    """Decide who moves, who waits and who replans.
+
+    Parameters
+    ----------
+    intents : mapping of robot id to Intent
+    in_range : callable
+        ``in_range(i, j)`` tells whether robots ``i`` and ``j`` can communicate.
+
+    Returns
+    -------
+    dict of robot id to Decision
+    """
+    ids = sorted(intents)
+    comm = {i: any(in_range(i, j) for j in ids if j != i) for i in ids}
+    action: dict[str, str] = {i: ("go" if intents[i].moving else "stay") for i in ids}
+    conflict: dict[str, str] = {i: "none" for i in ids}
+    others: dict[str, list[str]] = {i: [] for i in ids}
+    observed: dict[str, bool] = {i: False for i in ids}
+
+    def give_way(loser: str, winner: str, kind: str, what: str) -> None:
+        observed[loser] = observed[winner] = True
+        if action[loser] in ("go", "stay") or (what == "replan" and action[loser] == "wait"):
+            if intents[loser].moving or what == "replan":
+                action[loser] = what
+        if conflict[loser] == "none" or kind == "head_on":
+            conflict[loser] = kind
+        if winner not in others[loser]:
+            others[loser].append(winner)
+
+    for n, i in enumerate(ids):
+        for j in ids[n + 1 :]:
+            if not in_range(i, j):
+                continue
+            a, b = intents[i], intents[j]
+            win, lose = (a, b) if outranks(a, b) else (b, a)
+            swap = a.moving and b.moving and a.target == b.cell and b.target == a.cell
+            a_next = set(a.path) | set(a.ahead)
+            b_next = set(b.path) | set(b.ahead)
+            opposite = a.moving and b.moving and b.cell in a_next and a.cell in b_next
+            if swap or opposite:
+                give_way(lose.robot, win.robot, "head_on", "replan")
+                continue
+            if a.moving and b.moving and set(a.path) & set(b.path):
+                give_way(lose.robot, win.robot, "crossing", "wait")
+                continue
+            if a.moving and b.cell in a.path and not b.moving:
+                give_way(i, j, "blocked", "wait")
+            if b.moving and a.cell in b.path and not a.moving:
+                give_way(j, i, "blocked", "wait")
+
+    # A robot whose move crosses the cell of a robot that does not leave it must wait.
+    changed = True
+    while changed:
+        changed = False
+        for i in ids:
+            if action[i] != "go":
+                continue
+            for j in ids:
+                if j == i:
+                    continue
+                stays = action[j] != "go"
+                hit = (stays and intents[j].cell in intents[i].path) or (
+                    action[j] == "go" and set(intents[i].path) & set(intents[j].path)
+                )
+                if hit:
+                    action[i] = "wait"
+                    observed[i] = True
+                    if conflict[i] == "none":
+                        conflict[i] = "blocked"
+                    if j not in others[i]:
+                        others[i].append(j)
+                    changed = True
+                    break
+    return {
+        i: Decision(
+            robot=i,
+            communication=comm[i],
+            observation=observed[i],
+            control=action[i] in ("go", "stay"),
+            action=action[i],
+            conflict=conflict[i],
+            others=tuple(others[i]),
+        )
+        for i in ids
+    }

@@ -1,0 +1,146 @@
+"""Independent checks of a mission's record, and its ``run.json`` document.
+
+:func:`check_log` decides the ``result`` of a run from the recorded data alone, not from the
+controller's own flags:
+
+- ``all_goals_reached``: every team goal lies on some robot's executed cells and every
+  robot's own goals on its own;
+- ``spec_satisfied``: the LTL evaluator on each robot's executed cells (a lasso that stays
+  in its last cell) for eq. 4.2: ``F g`` of each goal by some robot, ``F G f`` of each
+  final goal by some robot, each robot's own goals and the scenario's extra ``spec``, and
+  ``G !(obstacle & !risky)`` for every robot: robots never enter a cell an obstacle blocks
+  without free passage (under human plans they may cross ``risky`` cells, between
+  obstacles; the continuous check below guards those);
+- ``collisions``: decision steps where two robots are in one cell or swap cells, plus
+  simulation steps where two robots are closer than ``protocol.min_separation``;
+- ``obstacle_contacts``: simulation steps where a robot touches a true obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+
+from hri_formal.ltl.ast import And, Finally, Formula, Globally, Not, Prop, conj
+from hri_formal.ltl.evaluator import Lasso, holds
+from hri_formal.mission.sensing import obstacles_of
+from hri_formal.mission.sim import MissionLog
+from hri_formal.workspace import OBSTACLE, RISKY, Cell
+
+__all__ = ["check_log", "run_json"]
+
+
+def _decision_cells(log: MissionLog, rid: str) -> list[Cell]:
+    per = log.scenario.protocol.steps_per_move
+    return [(x, y) for step, x, y in log.robots[rid].cells if step % per == 0]
+
+
+def check_log(log: MissionLog) -> dict[str, Any]:
+    """Compute the ``result`` of a run from its record (see the module documentation)."""
+    sc = log.scenario
+    ws = sc.workspace
+    ids = [r.id for r in sc.robots]
+    tracks = {rid: _decision_cells(log, rid) for rid in ids}
+    lassos = {
+        rid: Lasso(tuple(ws.labels(c) for c in cells), len(cells) - 1)
+        for rid, cells in tracks.items()
+    }
+    ok = True
+    missing: list[Any] = []
+    for g in sc.goals:
+        if not any(holds(Finally(Prop(g.prop)), lassos[r]) for r in ids):
+            ok = False
+            missing.append(g.to_json())
+    for f in sc.final_goals:
+        if not any(holds(Finally(Globally(Prop(f.prop))), lassos[r]) for r in ids):
+            ok = False
+            missing.append(f.to_json())
+    safe: Formula = Globally(Not(And((Prop(OBSTACLE), Not(Prop(RISKY))))))
+    spec_ok = ok
+    violations: list[str] = []
+    for r in sc.robots:
+        own = conj(
+            [Finally(Prop(g.prop)) for g in r.goals]
+            + [Finally(Globally(Prop(g.prop))) for g in r.final_goals]
+        )
+        if not holds(own, lassos[r.id]):
+            ok = spec_ok = False
+            missing.extend(g.to_json() for g in r.goals + r.final_goals)
+        for name, f in (("safety", safe), ("spec", sc.spec)):
+            if not holds(f, lassos[r.id]):
+                spec_ok = False
+                violations.append(f"{r.id} violates {name}: {f}")
+    vertex = swaps = 0
+    n = min(len(t) for t in tracks.values()) if tracks else 0
+    for k in range(n):
+        cells = [tracks[r][k] for r in ids]
+        vertex += len(cells) - len(set(cells))
+        if k + 1 < n:
+            for a, b in combinations(ids, 2):
+                ta, tb = tracks[a], tracks[b]
+                if ta[k] != ta[k + 1] and ta[k + 1] == tb[k] and tb[k + 1] == ta[k]:
+                    swaps += 1
+    traj = {rid: np.array([row[1:] for row in log.robots[rid].trajectory]) for rid in ids}
+    close = 0
+    min_dist = math.inf
+    m = min(len(t) for t in traj.values()) if traj else 0
+    for a, b in combinations(ids, 2):
+        d = np.linalg.norm(traj[a][:m] - traj[b][:m], axis=1)
+        if len(d):
+            min_dist = min(min_dist, float(d.min()))
+            close += int((d < sc.protocol.min_separation - 1e-9).sum())
+    truth = obstacles_of(ws)
+    contacts = 0
+    for rid in ids:
+        for x, y in traj[rid]:
+            if any(o.contains((float(x), float(y))) for o in truth):
+                contacts += 1
+    reached = set()
+    for rid in ids:
+        reached |= set(tracks[rid])
+    return {
+        "all_goals_reached": ok,
+        "collisions": vertex + swaps + close,
+        "vertex_conflicts": vertex,
+        "swaps": swaps,
+        "too_close_steps": close,
+        "min_distance_m": round(min_dist, 4) if math.isfinite(min_dist) else None,
+        "obstacle_contacts": contacts,
+        "spec_satisfied": spec_ok and vertex + swaps + close == 0 and contacts == 0,
+        "missing_goals": missing,
+        "violations": violations,
+    }
+
+
+def run_json(log: MissionLog, result: dict[str, Any]) -> dict[str, Any]:
+    """Return the ``run.json`` document of a mission run."""
+    sc = log.scenario
+    robots = {}
+    for r in sc.robots:
+        rl = log.robots[r.id]
+        robots[r.id] = {
+            "cells": rl.cells,
+            "trajectory": [[t, round(x, 4), round(y, 4)] for t, x, y in rl.trajectory],
+            "goals_reached": rl.goals_reached,
+            "trust": rl.trust,
+            "propositions": rl.propositions,
+            "modes": rl.modes,
+        }
+    return {
+        "scenario": sc.name,
+        "seed": sc.seed,
+        "dt": sc.dt,
+        "steps": log.steps,
+        "decisions": log.decisions,
+        "steps_per_move": sc.protocol.steps_per_move,
+        "finished": log.finished,
+        "seconds": round(log.seconds, 3),
+        "robots": robots,
+        "utilization": log.utilization,
+        "events": log.events,
+        "assignments": log.assignments,
+        "result": result,
+    }

@@ -1,0 +1,742 @@
+"""The multi-robot ISR mission loop (thesis sections 4.2-4.5).
+
+A team of robots, supervised and possibly assisted by one human operator, must reach a
+set of goals in a workspace whose obstacles they discover as they go. Time advances in
+*decision steps*; in each one:
+
+1. **Sense.** Each robot senses the true obstacles within its ``sensor_range`` (each new
+   one is an ``obstacle_detected`` event and counts for trust, eq. 4.4).
+2. **Communicate.** Robots within ``comm_range`` of each other merge their obstacle maps
+   and see each other's plans (:math:`\\pi^c`).
+3. **Plan.** A robot in robot-planning mode (re)plans with the model checker when it has
+   no plan for its remaining goals or when a known obstacle now lies on its plan (Lemma 1:
+   every plan ends by reaching its goals or by discovering an obstacle). It plans over a
+   local sub-space around its cell, its goals and the obstacles it knows (the full map
+   when that fails), with :func:`hri_formal.planning.plan`.
+4. **Human planning switch** (section 4.4). When the operator is free, a robot trusted
+   at least ``operator.consent_threshold`` whose next goal the operator can reach in
+   ``operator.min_gain`` fewer moves through the gaps between obstacles asks for a human
+   plan; the operator takes the most trusted such robot (``human_plan_start``). The path
+   keeps a clearance ``operator.clearance * P_H`` from the obstacles the robot knows.
+5. **Collision avoidance** (section 4.3.1) by :func:`hri_formal.mission.protocol.resolve`:
+   crossing robots wait for the one with the right of way; head-on, the lower-priority one
+   replans around the other; a robot that waits or replans on the same conflict more than
+   ``protocol.wait_bound`` / ``protocol.replan_bound`` times goes, with the robots it
+   gives way to, to the human *supervisor*, who plans for them jointly
+   (:func:`hri_formal.planning.plan_joint`, a centralized model of just those robots).
+6. **Move.** ``protocol.steps_per_move`` simulation steps of :math:`\\dot x = u` (eq. 4.1)
+   under the LQR law towards the midpoint of the next cell (robot mode) or the point one
+   cell further along the human path (human mode). Every step checks the bisimulation
+   property: a robot is only ever in its cell or the cell(s) its move names, else
+   :class:`~hri_formal.errors.SimulationError`. Under a human plan, a robot that comes
+   within ``operator.release_distance`` of a true obstacle stops, goes back to its
+   previous cell and returns to robot planning: a ``fault`` (eq. 4.7), which lowers trust
+   and triggers a re-assignment of the goals.
+7. **Trust** (eqs. 4.3-4.7) of every robot and the operator's utilization are updated.
+
+Goals are assigned by trust (:mod:`hri_formal.mission.assign`) at the start and after every
+fault; each assignment is checked with the contract obligations of
+:mod:`hri_formal.contracts` on the map the team knows before it is used.
+
+The mission ends when every goal has been reached and every robot with final goals is in
+them, or after ``max_steps`` simulation steps. Everything random is seeded by the
+scenario's ``seed`` (the mission itself is deterministic).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from hri_formal.errors import CheckTimeout, NoPlanError, ScenarioError, SimulationError
+from hri_formal.ltl.ast import Formula, Not, Prop, conj
+from hri_formal.ltl.patterns import mission_spec
+from hri_formal.mission.assign import trust_assignment
+from hri_formal.mission.human import HumanPath, plan_human_path
+from hri_formal.mission.kinematics import LqrLaw, lqr_law
+from hri_formal.mission.protocol import Intent, resolve
+from hri_formal.mission.sensing import Obstacle, known_workspace, obstacles_of, sensed
+from hri_formal.mission.trust import TrustModel, human_performance, utilization
+from hri_formal.planning import plan, plan_joint
+from hri_formal.scenario import Goal, Robot, Scenario
+from hri_formal.transition import grid_transition_system, local_subsystem
+from hri_formal.workspace import OBSTACLE, Cell, Workspace, cell_prop
+
+__all__ = ["MissionLog", "RobotLog", "run_mission"]
+
+_LOOKAHEAD = 3
+
+
+@dataclass
+class RobotLog:
+    """What was recorded of one robot.
+
+    Attributes
+    ----------
+    cells : list of [step, x, y]
+        The cell the robot is in at every simulation step.
+    trajectory : list of [time, x, y]
+        Its position in metres at every simulation step.
+    trust : list of [step, trust]
+        Trust at every decision step.
+    goals_reached : list of goal JSON values
+        In the order reached.
+    propositions : list of [step, c, o, u]
+        :math:`\\pi^c`, :math:`\\pi^o`, :math:`\\pi^u` at every decision step.
+    modes : list of [step, mode]
+        ``robot``, ``human``, ``returning`` or ``done`` whenever it changes.
+    """
+
+    cells: list[list[int]] = field(default_factory=list)
+    trajectory: list[list[float]] = field(default_factory=list)
+    trust: list[list[float]] = field(default_factory=list)
+    goals_reached: list[Any] = field(default_factory=list)
+    propositions: list[list[Any]] = field(default_factory=list)
+    modes: list[list[Any]] = field(default_factory=list)
+
+
+@dataclass
+class MissionLog:
+    """The record of a mission run (turned into ``run.json`` by :mod:`.report`).
+
+    Attributes
+    ----------
+    scenario : Scenario
+    steps : int
+        Simulation steps run.
+    decisions : int
+        Decision steps run.
+    robots : dict of robot id to RobotLog
+    events : list of dict
+        ``{"step", "robot", "type", ...}``.
+    assignments : list of dict
+        ``{"step", "goals": {robot: [goal, ...]}, "verified": bool}``.
+    utilization : list of [step, gamma]
+    finished : bool
+        Whether every goal was reached before ``max_steps``.
+    seconds : float
+        Wall time.
+    """
+
+    scenario: Scenario
+    steps: int = 0
+    decisions: int = 0
+    robots: dict[str, RobotLog] = field(default_factory=dict)
+    events: list[dict[str, Any]] = field(default_factory=list)
+    assignments: list[dict[str, Any]] = field(default_factory=list)
+    utilization: list[list[float]] = field(default_factory=list)
+    finished: bool = False
+    seconds: float = 0.0
+
+
+@dataclass
+class _Robot:
+    spec: Robot
+    pos: np.ndarray
+    cell: Cell
+    known: set[int] = field(default_factory=set)
+    plan: list[Cell] = field(default_factory=list)
+    mode: str = "robot"
+    human: HumanPath | None = None
+    human_s: float = 0.0
+    return_cell: Cell | None = None
+    team_goals: list[Goal] = field(default_factory=list)
+    team_finals: list[Goal] = field(default_factory=list)
+    obstacles_detected: int = 0
+    goals_reached: int = 0
+    faults: int = 0
+    waits: int = 0
+    replans_on_conflict: int = 0
+    blocked: set[Cell] = field(default_factory=set)
+    needs_plan: bool = True
+    no_plan_reason: str | None = None
+    human_tried: set[tuple[Any, ...]] = field(default_factory=set)
+
+    @property
+    def id(self) -> str:
+        return self.spec.id
+
+
+class _Mission:
+    def __init__(self, scenario: Scenario, seed: int | None, timeout: float | None):
+        if scenario.connectivity != 4:
+            raise ScenarioError(
+                "the mission loop moves robots through cell sides: use connectivity 4",
+                scenario.source,
+                "workspace.connectivity",
+            )
+        self.sc = scenario
+        self.ws = scenario.workspace
+        self.seed = scenario.seed if seed is None else seed
+        self.rng = np.random.default_rng(self.seed)
+        self.timeout = timeout
+        self.truth: tuple[Obstacle, ...] = obstacles_of(self.ws)
+        self.law: LqrLaw = lqr_law(scenario.dt)
+        self.robots: dict[str, _Robot] = {}
+        for r in scenario.robots:
+            rb = _Robot(r, np.array(self.ws.center(r.start), dtype=float), r.start)
+            if scenario.obstacles_known:
+                rb.known = {o.index for o in self.truth}
+            self.robots[r.id] = rb
+        self.order = [r.id for r in scenario.robots]
+        self.trust = TrustModel(scenario.trust, {r.id: r.initial_trust for r in scenario.robots})
+        self.gamma = 0.0
+        self.operator_with: str | None = None
+        self.reached: dict[str, str] = {}  # goal prop -> robot that reached it
+        self.log = MissionLog(scenario, robots={r: _new_log() for r in self.order})
+        self.step = 0
+        self.k = 0
+
+    # -- bookkeeping ------------------------------------------------------------------------
+    def event(self, robot: str | None, kind: str, **data: Any) -> None:
+        entry: dict[str, Any] = {"step": self.step, "decision": self.k, "robot": robot}
+        entry["type"] = kind
+        entry.update(data)
+        self.log.events.append(entry)
+
+    def set_mode(self, rb: _Robot, mode: str) -> None:
+        if rb.mode != mode or not self.log.robots[rb.id].modes:
+            rb.mode = mode
+            self.log.robots[rb.id].modes.append([self.step, mode])
+
+    def known_ws(self, rb: _Robot | None = None) -> Workspace:
+        ids = rb.known if rb is not None else set().union(*(r.known for r in self.robots.values()))
+        return known_workspace(self.ws, [self.truth[i] for i in sorted(ids)])
+
+    # -- goals --------------------------------------------------------------------------------
+    def remaining(self, goals: list[Goal] | tuple[Goal, ...]) -> list[Goal]:
+        return [g for g in goals if g.prop not in self.reached]
+
+    def reach_goals(self, rb: _Robot) -> list[Goal]:
+        return self.remaining(list(rb.spec.goals) + rb.team_goals)
+
+    def final_goals(self, rb: _Robot) -> list[Goal]:
+        return list(rb.spec.final_goals) + rb.team_finals
+
+    def settled(self, rb: _Robot) -> bool:
+        if self.reach_goals(rb):
+            return False
+        return all(rb.cell in g.cells for g in self.final_goals(rb))
+
+    def all_done(self) -> bool:
+        team = [g.prop for g in self.sc.goals]
+        return all(p in self.reached for p in team) and all(
+            self.settled(rb) for rb in self.robots.values()
+        )
+
+    def check_goals(self, rb: _Robot) -> None:
+        for g in list(rb.spec.goals) + rb.team_goals + list(self.sc.goals):
+            if g.prop in self.reached or rb.cell not in g.cells:
+                continue
+            mine = g in rb.spec.goals or g in rb.team_goals
+            if not mine and g not in self.sc.goals:
+                continue
+            self.reached[g.prop] = rb.id
+            rb.goals_reached += 1
+            self.log.robots[rb.id].goals_reached.append(g.to_json())
+            self.event(rb.id, "goal_reached", goal=g.to_json(), cell=list(rb.cell))
+
+    # -- assignment ---------------------------------------------------------------------------
+    def distance(self, ws: Workspace, start: Cell, g: Goal) -> float:
+        ts = grid_transition_system(ws, start)
+        free = ts.graph.subgraph(ws.free_cells | {start})
+        best = math.inf
+        lengths = nx.single_source_shortest_path_length(free, start)
+        for c in g.cells:
+            best = min(best, lengths.get(c, math.inf))
+        return best
+
+    def assign(self, reason: str) -> None:
+        goals = [g for g in self.sc.goals if g.prop not in self.reached]
+        finals = list(self.sc.final_goals)
+        ws = self.known_ws()
+        if self.k == 0 and self.sc.assignment is not None:
+            given = {rid: tuple(self.sc.assignment.get(rid, ())) for rid in self.order}
+            final_props = {g.prop for g in finals}
+            asg = {
+                rid: tuple(g for g in gs if g.prop not in final_props) for rid, gs in given.items()
+            }
+            fin = {rid: tuple(g for g in gs if g.prop in final_props) for rid, gs in given.items()}
+        else:
+            trust = {rid: self.trust.trust(rid) for rid in self.order}
+            both = trust_assignment(
+                goals,
+                finals,
+                trust,
+                lambda rid, g: self.distance(ws, self.robots[rid].cell, g),
+                self.order,
+            )
+            final_props = {g.prop for g in finals}
+            asg = {rid: tuple(g for g in gs if g.prop not in final_props) for rid, gs in both.items()}
+            fin = {rid: tuple(g for g in gs if g.prop in final_props) for rid, gs in both.items()}
+        verified, detail = self.verify_assignment(ws, asg, fin)
+        changed = False
+        for rid, rb in self.robots.items():
+            new_goals, new_finals = list(asg.get(rid, ())), list(fin.get(rid, ()))
+            if [g.prop for g in new_goals] != [g.prop for g in rb.team_goals] or [
+                g.prop for g in new_finals
+            ] != [g.prop for g in rb.team_finals]:
+                changed = True
+                rb.needs_plan = True
+            rb.team_goals, rb.team_finals = new_goals, new_finals
+        goals_json = {
+            rid: [g.to_json() for g in asg.get(rid, ()) + fin.get(rid, ())] for rid in self.order
+        }
+        self.log.assignments.append(
+            {"step": self.step, "reason": reason, "goals": goals_json, "verified": verified,
+             "obligations": detail}
+        )
+        if self.k > 0 or reason != "start":
+            self.event(None, "reassignment", reason=reason, goals=goals_json, changed=changed,
+                       verified=verified)
+
+    def verify_assignment(
+        self,
+        ws: Workspace,
+        asg: dict[str, tuple[Goal, ...]],
+        fin: dict[str, tuple[Goal, ...]],
+    ) -> tuple[bool, str]:
+        """Check the contract obligations of an assignment on the map the team knows."""
+        from hri_formal.contracts.decomposition import check_obligations, decompose
+
+        robots = tuple(
+            dataclasses.replace(
+                rb.spec,
+                start=rb.cell,
+                goals=tuple(self.remaining(rb.spec.goals)),
+            )
+            for rb in (self.robots[rid] for rid in self.order)
+        )
+        goals = tuple(g for g in self.sc.goals if g.prop not in self.reached)
+        team = {rid: asg.get(rid, ()) + fin.get(rid, ()) for rid in self.order}
+        sub = dataclasses.replace(
+            self.sc,
+            workspace=ws,
+            robots=robots,
+            goals=goals,
+            assignment=team,
+        )
+        try:
+            verification = check_obligations(decompose(sub, team), self.timeout)
+        except CheckTimeout as exc:
+            return False, f"unknown: {exc}"
+        failed = [f"{o.name}: {o.detail}" for o in verification.failed()]
+        return verification.all_hold, "; ".join(failed) if failed else "all obligations hold"
+
+    # -- planning -----------------------------------------------------------------------------
+    def spec_for(self, rb: _Robot) -> Formula:
+        extra = [Not(Prop(cell_prop(c))) for c in sorted(rb.blocked) if self.ws.contains(c)]
+        return conj(
+            [
+                mission_spec(
+                    goals=[g.prop for g in self.reach_goals(rb)],
+                    final_goals=[g.prop for g in self.final_goals(rb)],
+                    obstacles=[OBSTACLE],
+                ),
+                *[conj([]) if not extra else _always(e) for e in extra],
+                self.sc.spec,
+            ]
+        )
+
+    def replan(self, rb: _Robot, reason: str) -> bool:
+        if not self.reach_goals(rb) and self.settled(rb):
+            rb.plan, rb.needs_plan = [], False
+            return True
+        ws = self.known_ws(rb)
+        spec = self.spec_for(rb)
+        full = grid_transition_system(ws, rb.cell)
+        around = [c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells]
+        around += [c for i in rb.known for c in self.truth[i].cells]
+        systems = [local_subsystem(full, around, self.sc.protocol.local_margin), full]
+        error: str | None = None
+        for ts in systems:
+            try:
+                p = plan(ts, spec, "auto", self.timeout, title=f"mission {self.sc.name}, {rb.id}")
+            except NoPlanError as exc:
+                error = exc.reason
+                continue
+            rb.plan = list(p.path[1 : p.loop_start + 1]) if p.loop_start > 0 else []
+            if p.loop_start + 1 < len(p.path):  # an LTL loop: keep going round it
+                rb.plan = list(p.path[1:])
+            rb.needs_plan = False
+            rb.no_plan_reason = None
+            self.event(rb.id, "replan", reason=reason, moves=p.moves, engine=p.engine,
+                       cells=ts.graph.number_of_nodes(), seconds=round(p.seconds, 4))
+            return True
+        rb.plan, rb.needs_plan = [], False
+        if rb.no_plan_reason != error:
+            self.event(rb.id, "no_plan", reason=error)
+        rb.no_plan_reason = error
+        return False
+
+    def plan_blocked(self, rb: _Robot) -> bool:
+        ws = self.known_ws(rb)
+        return any(c in ws.obstacles for c in rb.plan) or any(c in rb.blocked for c in rb.plan)
+
+    # -- the human operator -------------------------------------------------------------------
+    def p_human(self, rid: str) -> float:
+        rb = self.robots[rid]
+        near = len(sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range))
+        return human_performance(self.gamma, self.operator_with == rid, near)
+
+    def next_goal_cell(self, rb: _Robot) -> tuple[Goal, Cell, int] | None:
+        goals = self.reach_goals(rb)
+        for i, c in enumerate(rb.plan):
+            for g in goals:
+                if c in g.cells:
+                    return g, c, i + 1
+        return None
+
+    def consider_human(self) -> None:
+        if self.operator_with is not None:
+            return
+        op = self.sc.operator
+        candidates = []
+        for rid in self.order:
+            rb = self.robots[rid]
+            trust = self.trust.trust(rid)
+            if rb.mode != "robot" or trust < op.consent_threshold or not rb.plan:
+                continue
+            target = self.next_goal_cell(rb)
+            if target is None:
+                continue
+            goal, cell, robot_moves = target
+            clearance = op.clearance * self.p_human(rid)
+            key = (goal.prop, rb.cell, frozenset(rb.known), round(clearance, 3))
+            if key in rb.human_tried:
+                continue
+            rb.human_tried.add(key)
+            known = [self.truth[i].geometry for i in sorted(rb.known)]
+            path = plan_human_path(
+                self.ws, known, tuple(rb.pos), self.ws.center(cell), clearance
+            )
+            if path is None:
+                continue
+            human_moves = math.ceil(path.length / self.ws.cell_size - 1e-9)
+            if robot_moves - human_moves >= op.min_gain:
+                candidates.append((trust, rb.spec.priority, rid, path, goal, robot_moves))
+        if not candidates:
+            return
+        candidates.sort(key=lambda c: (-c[0], -c[1], self.order.index(c[2])))
+        trust, _, rid, path, goal, robot_moves = candidates[0]
+        rb = self.robots[rid]
+        rb.human, rb.human_s = path, 0.0
+        rb.return_cell = rb.cell
+        self.operator_with = rid
+        self.set_mode(rb, "human")
+        self.event(rid, "human_plan_start", goal=goal.to_json(), trust=round(trust, 4),
+                   length_m=round(path.length, 3), robot_moves=robot_moves,
+                   clearance=round(path.clearance, 4), cells=[list(c) for c in path.cells])
+
+    def end_human(self, rb: _Robot, kind: str, **data: Any) -> None:
+        rb.human = None
+        if self.operator_with == rb.id:
+            self.operator_with = None
+        self.event(rb.id, kind, **data)
+
+    # -- supervisor -----------------------------------------------------------------------------
+    def supervise(self, ids: list[str]) -> bool:
+        ws = self.known_ws()
+        others = {self.robots[o].cell for o in self.order if o not in ids}
+        blocked_ws = ws.with_obstacles(
+            cells=ws.obstacle_cells | others, polygons=ws.obstacle_polygons
+        )
+        systems, specs = {}, {}
+        around: list[Cell] = []
+        for rid in ids:
+            rb = self.robots[rid]
+            around.append(rb.cell)
+            nxt = self.next_goal_cell(rb)
+            goals = [nxt[0]] if nxt else self.reach_goals(rb)[:1]
+            finals = [] if goals else self.final_goals(rb)
+            for g in goals + finals:
+                around.extend(g.cells)
+            specs[rid] = mission_spec(
+                goals=[g.prop for g in goals],
+                final_goals=[g.prop for g in finals] if finals else [cell_prop(rb.cell)] if not goals else [],
+                obstacles=[OBSTACLE],
+            )
+        for rid in ids:
+            full = grid_transition_system(blocked_ws, self.robots[rid].cell)
+            systems[rid] = local_subsystem(full, around, self.sc.protocol.local_margin + 1)
+        try:
+            jp = plan_joint(systems, specs, self.timeout, title=f"mission {self.sc.name}: supervisor")
+        except (NoPlanError, ValueError) as exc:
+            self.event(ids[0], "supervisor", robots=ids, outcome="no_plan", reason=str(exc))
+            return False
+        for rid in ids:
+            rb = self.robots[rid]
+            path = list(jp.paths[rid][1:])
+            while path and path[-1] == (path[-2] if len(path) > 1 else rb.cell):
+                path.pop()
+            rb.plan, rb.needs_plan = path, False
+            rb.waits = rb.replans_on_conflict = 0
+            rb.blocked.clear()
+        self.event(ids[0], "supervisor", robots=ids, outcome="planned", makespan=jp.makespan)
+        return True
+
+    # -- one decision step --------------------------------------------------------------------
+    def sense_and_share(self) -> None:
+        for rid in self.order:
+            rb = self.robots[rid]
+            for o in sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range):
+                if o.index not in rb.known:
+                    rb.known.add(o.index)
+                    rb.obstacles_detected += 1
+                    first = o.cell if o.cell is not None else min(o.cells)
+                    self.event(rid, "obstacle_detected", obstacle=o.index, cell=list(first))
+        for n, a in enumerate(self.order):
+            for b in self.order[n + 1 :]:
+                ra, rb = self.robots[a], self.robots[b]
+                if self.in_range(a, b):
+                    union = ra.known | rb.known
+                    ra.known, rb.known = set(union), set(union)
+
+    def in_range(self, a: str, b: str) -> bool:
+        ra, rb = self.robots[a], self.robots[b]
+        reach = min(ra.spec.comm_range, rb.spec.comm_range)
+        return float(np.linalg.norm(ra.pos - rb.pos)) <= reach + 1e-9
+
+    def human_intent(self, rb: _Robot) -> tuple[tuple[Cell, ...], np.ndarray]:
+        assert rb.human is not None
+        s_next = min(rb.human_s + self.ws.cell_size, rb.human.length)
+        pts = [rb.human.point_at(rb.human_s + (s_next - rb.human_s) * t / 10) for t in range(11)]
+        cells: list[Cell] = []
+        for p in pts:
+            c = self.ws.cell_at(p)
+            if c != rb.cell and (not cells or cells[-1] != c):
+                cells.append(c)
+        return tuple(cells), np.array(pts[-1])
+
+    def decide(self) -> dict[str, tuple[tuple[Cell, ...], np.ndarray]]:
+        moves: dict[str, tuple[tuple[Cell, ...], np.ndarray]] = {}
+        intents: dict[str, Intent] = {}
+        for rid in self.order:
+            rb = self.robots[rid]
+            if rb.mode == "human" and rb.human is not None:
+                path, target = self.human_intent(rb)
+            elif rb.mode == "returning" and rb.return_cell is not None:
+                path = (rb.return_cell,) if rb.return_cell != rb.cell else ()
+                target = np.array(self.ws.center(rb.return_cell))
+            elif rb.plan:
+                path = (rb.plan[0],)
+                target = np.array(self.ws.center(rb.plan[0]))
+            else:
+                path, target = (), np.array(self.ws.center(rb.cell))
+            moves[rid] = (path, target)
+            ahead = tuple(rb.plan[1 : 1 + _LOOKAHEAD]) if rb.mode == "robot" else ()
+            intents[rid] = Intent(rid, rb.cell, path, ahead, rb.spec.priority)
+        decisions = resolve(intents, self.in_range)
+        out: dict[str, tuple[tuple[Cell, ...], np.ndarray]] = {}
+        for rid in self.order:
+            rb = self.robots[rid]
+            d = decisions[rid]
+            self.log.robots[rid].propositions.append(
+                [self.step, d.communication, d.observation, d.control]
+            )
+            if d.action in ("go", "stay"):
+                rb.waits = 0 if d.action == "go" else rb.waits
+                out[rid] = moves[rid] if d.action == "go" else ((), np.array(self.ws.center(rb.cell)))
+                continue
+            rb.waits += 1
+            out[rid] = ((), rb.pos.copy() if rb.mode == "human" else np.array(self.ws.center(rb.cell)))
+            if d.action == "wait":
+                self.event(rid, "wait", conflict=d.conflict, others=list(d.others))
+            if rb.mode != "robot":
+                continue
+            if d.action == "replan" or (
+                d.conflict == "blocked" and rb.waits >= 2 and all(self.settled(self.robots[o]) or not self.robots[o].plan for o in d.others)
+            ):
+                rb.replans_on_conflict += 1
+                rb.blocked = set()
+                for o in d.others:
+                    ro = self.robots[o]
+                    rb.blocked.add(ro.cell)
+                    rb.blocked.update(ro.plan[:_LOOKAHEAD])
+                rb.blocked.discard(rb.cell)
+                goal_cells = {c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells}
+                rb.blocked -= goal_cells
+                self.replan(rb, f"{d.conflict} with {', '.join(d.others)}")
+            bound = self.sc.protocol
+            if rb.waits > bound.wait_bound or rb.replans_on_conflict > bound.replan_bound:
+                involved = [rid] + [o for o in d.others if self.robots[o].mode == "robot"]
+                if len(involved) > 1 and self.supervise(involved):
+                    for o in involved:
+                        out[o] = ((), np.array(self.ws.center(self.robots[o].cell)))
+        return out
+
+    def move(self, moves: dict[str, tuple[tuple[Cell, ...], np.ndarray]]) -> None:
+        n = self.sc.protocol.steps_per_move
+        released: set[str] = set()
+        for _ in range(n):
+            self.step += 1
+            t = self.step * self.sc.dt
+            for rid in self.order:
+                rb = self.robots[rid]
+                path, target = moves[rid]
+                if rid not in released:
+                    rb.pos, _u = self.law.step(rb.pos, target)
+                here = self.ws.cell_at(tuple(rb.pos))
+                allowed = {rb.cell, *path}
+                if rb.mode == "human" and rb.human is not None:
+                    allowed |= set(rb.human.cells)
+                if here not in allowed:
+                    raise SimulationError(
+                        f"robot {rid} entered cell {list(here)} at step {self.step}; its move "
+                        f"named only {sorted(list(c) for c in allowed)} (bisimulation broken)"
+                    )
+                log = self.log.robots[rid]
+                log.cells.append([self.step, here[0], here[1]])
+                log.trajectory.append([round(t, 6), float(rb.pos[0]), float(rb.pos[1])])
+                if rb.mode == "human" and rid not in released:
+                    near = min(o.distance(tuple(rb.pos)) for o in self.truth) if self.truth else math.inf
+                    if near <= self.sc.operator.release_distance:
+                        released.add(rid)
+                        rb.faults += 1
+                        for o in self.truth:
+                            if o.distance(tuple(rb.pos)) <= rb.spec.sensor_range:
+                                if o.index not in rb.known:
+                                    rb.known.add(o.index)
+                                    rb.obstacles_detected += 1
+                        self.end_human(rb, "human_plan_release", distance=round(near, 4),
+                                       cell=list(here))
+                        self.event(rid, "fault", faults=rb.faults, cell=list(here))
+        for rid in self.order:
+            rb = self.robots[rid]
+            path, _target = moves[rid]
+            if rid in released:
+                rb.cell = self.ws.cell_at(tuple(rb.pos))
+                self.set_mode(rb, "returning")
+                continue
+            if rb.mode == "human" and rb.human is not None:
+                rb.cell = self.ws.cell_at(tuple(rb.pos))
+                if path:
+                    rb.human_s = min(rb.human_s + self.ws.cell_size, rb.human.length)
+                if rb.human_s >= rb.human.length - 1e-9:
+                    rb.cell = rb.human.cells[-1]
+                    self.end_human(rb, "human_plan_end", cell=list(rb.cell))
+                    self.set_mode(rb, "robot")
+                    rb.needs_plan = True
+            elif rb.mode == "returning":
+                rb.cell = self.ws.cell_at(tuple(rb.pos))
+                if rb.return_cell is not None and rb.cell == rb.return_cell:
+                    self.set_mode(rb, "robot")
+                    rb.needs_plan = True
+            elif path:
+                rb.cell = path[-1]
+                if rb.plan and rb.plan[0] == rb.cell:
+                    rb.plan.pop(0)
+            self.check_goals(rb)
+        if released:
+            self.assign(f"fault of {', '.join(sorted(released))}")
+
+    def update_trust(self) -> None:
+        collaborating = 1 if self.operator_with is not None else 0
+        self.gamma = utilization(self.gamma, collaborating, self.sc.operator.tau)
+        self.log.utilization.append([self.step, round(self.gamma, 6)])
+        for rid in self.order:
+            rb = self.robots[rid]
+            value = self.trust.update(
+                rid, rb.obstacles_detected, rb.goals_reached, self.p_human(rid), rb.faults
+            )
+            self.log.robots[rid].trust.append([self.step, round(value, 6)])
+
+    def record_start(self) -> None:
+        for rid in self.order:
+            rb = self.robots[rid]
+            log = self.log.robots[rid]
+            log.cells.append([0, rb.cell[0], rb.cell[1]])
+            log.trajectory.append([0.0, float(rb.pos[0]), float(rb.pos[1])])
+            log.trust.append([0, round(self.trust.trust(rid), 6)])
+            self.set_mode(rb, "robot")
+
+    def run(self, progress: Callable[[str], None] | None) -> MissionLog:
+        t0 = time.perf_counter()
+        self.record_start()
+        self.sense_and_share()
+        self.assign("start")
+        max_decisions = max(1, self.sc.max_steps // self.sc.protocol.steps_per_move)
+        for rb in self.robots.values():
+            self.check_goals(rb)
+        while self.k < max_decisions:
+            if self.all_done():
+                self.log.finished = True
+                break
+            self.k += 1
+            self.sense_and_share()
+            for rid in self.order:
+                rb = self.robots[rid]
+                if rb.mode != "robot":
+                    continue
+                if rb.needs_plan or self.plan_blocked(rb) or (not rb.plan and not self.settled(rb) and rb.no_plan_reason is None):
+                    reason = "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
+                    self.replan(rb, reason)
+            self.consider_human()
+            moves = self.decide()
+            self.move(moves)
+            self.update_trust()
+            if progress is not None and self.k % 50 == 0:
+                done = sum(1 for g in self.sc.goals if g.prop in self.reached)
+                progress(f"step {self.step}: {done}/{len(self.sc.goals)} team goals reached")
+        else:
+            self.log.finished = self.all_done()
+        self.log.steps = self.step
+        self.log.decisions = self.k
+        self.log.seconds = time.perf_counter() - t0
+        return self.log
+
+
+def _always(f: Formula) -> Formula:
+    from hri_formal.ltl.ast import Globally
+
+    return Globally(f)
+
+
+def _line(path: HumanPath) -> Any:
+    from shapely.geometry import LineString
+
+    return LineString(path.points)
+
+
+def _new_log() -> RobotLog:
+    return RobotLog()
+
+
+def run_mission(
+    scenario: Scenario,
+    seed: int | None = None,
+    timeout: float | None = 60.0,
+    progress: Callable[[str], None] | None = None,
+) -> MissionLog:
+    """Run the ISR mission of a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    seed : int, optional
+        Overrides the scenario's ``seed``.
+    timeout : float or None
+        Time limit of each model-checker call, seconds.
+    progress : callable, optional
+        Called with a short message every 50 decision steps.
+
+    Returns
+    -------
+    MissionLog
+        Check it with :func:`hri_formal.mission.report.check_log`.
+
+    Raises
+    ------
+    SimulationError
+        When a robot enters a cell its plan did not name.
+    ScenarioError
+        When the scenario cannot be run as a mission (e.g. 8-connectivity).
+    """
+    return _Mission(scenario, seed, timeout).run(progress)
