@@ -19,7 +19,7 @@ robots end a move in one cell and none swap cells.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from hri_formal.workspace import Cell
@@ -98,7 +98,9 @@ def outranks(a: Intent, b: Intent) -> bool:
 
 
 def resolve(
-    intents: Mapping[str, Intent], in_range: Callable[[str, str], bool]
+    intents: Mapping[str, Intent],
+    in_range: Callable[[str, str], bool],
+    groups: Sequence[frozenset[str]] = (),
 ) -> dict[str, Decision]:
     """Decide who moves, who waits and who replans.
 
@@ -107,6 +109,10 @@ def resolve(
     intents : mapping of robot id to Intent
     in_range : callable
         ``in_range(i, j)`` tells whether robots ``i`` and ``j`` can communicate.
+    groups : sequence of frozenset of str
+        Robots following one joint plan of the supervisor: no conflict is looked for
+        between members of a group (their plan is collision free), and if one member cannot
+        move, the whole group waits so that the joint plan stays in step.
 
     Returns
     -------
@@ -131,7 +137,7 @@ def resolve(
 
     for n, i in enumerate(ids):
         for j in ids[n + 1 :]:
-            if not in_range(i, j):
+            if not in_range(i, j) or any(i in g and j in g for g in groups):
                 continue
             a, b = intents[i], intents[j]
             win, lose = (a, b) if outranks(a, b) else (b, a)
@@ -150,15 +156,24 @@ def resolve(
             if b.moving and a.cell in b.path and not a.moving:
                 give_way(j, i, "blocked", "wait")
 
-    # A robot whose move crosses the cell of a robot that does not leave it must wait.
+    # A robot whose move crosses the cell of a robot that does not leave it must wait; a
+    # group waits as one.
     changed = True
     while changed:
         changed = False
+        for g in groups:
+            if any(action[m] in ("wait", "replan") for m in g if m in action):
+                for m in g:
+                    if m in action and action[m] == "go":
+                        action[m] = "wait"
+                        observed[m] = True
+                        conflict[m] = "blocked" if conflict[m] == "none" else conflict[m]
+                        changed = True
         for i in ids:
             if action[i] != "go":
                 continue
             for j in ids:
-                if j == i:
+                if j == i or any(i in g and j in g for g in groups):
                     continue
                 stays = action[j] != "go"
                 hit = (stays and intents[j].cell in intents[i].path) or (

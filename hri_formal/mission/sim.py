@@ -147,6 +147,7 @@ class _Robot:
     human: HumanPath | None = None
     human_s: float = 0.0
     return_cell: Cell | None = None
+    return_s: float = 0.0
     team_goals: list[Goal] = field(default_factory=list)
     team_finals: list[Goal] = field(default_factory=list)
     obstacles_detected: int = 0
@@ -154,7 +155,8 @@ class _Robot:
     faults: int = 0
     waits: int = 0
     replans_on_conflict: int = 0
-    blocked: set[Cell] = field(default_factory=set)
+    retry_at: int = 0
+    group: frozenset[str] = frozenset()
     needs_plan: bool = True
     no_plan_reason: str | None = None
     human_tried: set[tuple[Any, ...]] = field(default_factory=set)
@@ -244,6 +246,14 @@ class _Mission:
             self.event(rb.id, "goal_reached", goal=g.to_json(), cell=list(rb.cell))
 
     # -- assignment ---------------------------------------------------------------------------
+    def planning_cell(self, rb: _Robot) -> Cell:
+        """Where ``rb`` will next plan from: its cell, or the end of its return or human path."""
+        if rb.mode == "returning" and rb.return_cell is not None:
+            return rb.return_cell
+        if rb.mode == "human" and rb.human is not None:
+            return rb.human.cells[-1]
+        return rb.cell
+
     def distance(self, ws: Workspace, start: Cell, g: Goal) -> float:
         ts = grid_transition_system(ws, start)
         free = ts.graph.subgraph(ws.free_cells | {start})
@@ -270,7 +280,7 @@ class _Mission:
                 goals,
                 finals,
                 trust,
-                lambda rid, g: self.distance(ws, self.robots[rid].cell, g),
+                lambda rid, g: self.distance(ws, self.planning_cell(self.robots[rid]), g),
                 self.order,
             )
             final_props = {g.prop for g in finals}
@@ -309,7 +319,7 @@ class _Mission:
         robots = tuple(
             dataclasses.replace(
                 rb.spec,
-                start=rb.cell,
+                start=self.planning_cell(rb),
                 goals=tuple(self.remaining(rb.spec.goals)),
             )
             for rb in (self.robots[rid] for rid in self.order)
@@ -331,8 +341,8 @@ class _Mission:
         return verification.all_hold, "; ".join(failed) if failed else "all obligations hold"
 
     # -- planning -----------------------------------------------------------------------------
-    def spec_for(self, rb: _Robot) -> Formula:
-        extra = [Not(Prop(cell_prop(c))) for c in sorted(rb.blocked) if self.ws.contains(c)]
+    def spec_for(self, rb: _Robot, blocked: frozenset[Cell] = frozenset()) -> Formula:
+        extra = [Not(Prop(cell_prop(c))) for c in sorted(blocked) if self.ws.contains(c)]
         return conj(
             [
                 mission_spec(
@@ -345,12 +355,18 @@ class _Mission:
             ]
         )
 
-    def replan(self, rb: _Robot, reason: str) -> bool:
+    def replan(
+        self, rb: _Robot, reason: str, blocked: frozenset[Cell] = frozenset()
+    ) -> bool:
+        """Plan ``rb``'s remaining goals on its map; ``blocked`` cells are avoided too.
+
+        On failure with ``blocked`` cells (a conflict), the old plan is kept.
+        """
         if not self.reach_goals(rb) and self.settled(rb):
             rb.plan, rb.needs_plan = [], False
             return True
         ws = self.known_ws(rb)
-        spec = self.spec_for(rb)
+        spec = self.spec_for(rb, blocked)
         full = grid_transition_system(ws, rb.cell)
         around = [c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells]
         around += [c for i in rb.known for c in self.truth[i].cells]
@@ -370,7 +386,11 @@ class _Mission:
             self.event(rb.id, "replan", reason=reason, moves=p.moves, engine=p.engine,
                        cells=ts.graph.number_of_nodes(), seconds=round(p.seconds, 4))
             return True
+        if blocked:
+            self.event(rb.id, "no_plan", reason=f"{reason}: {error}", kept_plan=True)
+            return False
         rb.plan, rb.needs_plan = [], False
+        rb.retry_at = self.k + 5
         if rb.no_plan_reason != error:
             self.event(rb.id, "no_plan", reason=error)
         rb.no_plan_reason = error
@@ -378,7 +398,7 @@ class _Mission:
 
     def plan_blocked(self, rb: _Robot) -> bool:
         ws = self.known_ws(rb)
-        return any(c in ws.obstacles for c in rb.plan) or any(c in rb.blocked for c in rb.plan)
+        return any(c in ws.obstacles for c in rb.plan)
 
     # -- the human operator -------------------------------------------------------------------
     def p_human(self, rid: str) -> float:
@@ -436,10 +456,21 @@ class _Mission:
                    clearance=round(path.clearance, 4), cells=[list(c) for c in path.cells])
 
     def end_human(self, rb: _Robot, kind: str, **data: Any) -> None:
-        rb.human = None
         if self.operator_with == rb.id:
             self.operator_with = None
         self.event(rb.id, kind, **data)
+
+    def release(self, rb: _Robot, distance: float, here: Cell) -> None:
+        """The robot came too close to a true obstacle under a human plan (section 4.4)."""
+        rb.faults += 1
+        for o in sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range):
+            if o.index not in rb.known:
+                rb.known.add(o.index)
+                rb.obstacles_detected += 1
+                first = o.cell if o.cell is not None else min(o.cells)
+                self.event(rb.id, "obstacle_detected", obstacle=o.index, cell=list(first))
+        self.end_human(rb, "human_plan_release", distance=round(distance, 4), cell=list(here))
+        self.event(rb.id, "fault", faults=rb.faults, cell=list(here))
 
     # -- supervisor -----------------------------------------------------------------------------
     def supervise(self, ids: list[str]) -> bool:
@@ -471,14 +502,16 @@ class _Mission:
         except (NoPlanError, ValueError) as exc:
             self.event(ids[0], "supervisor", robots=ids, outcome="no_plan", reason=str(exc))
             return False
+        last = max(
+            (max((k for k, c in enumerate(jp.paths[r]) if c != jp.paths[r][-1]), default=-1) for r in ids),
+            default=-1,
+        )
         for rid in ids:
             rb = self.robots[rid]
-            path = list(jp.paths[rid][1:])
-            while path and path[-1] == (path[-2] if len(path) > 1 else rb.cell):
-                path.pop()
-            rb.plan, rb.needs_plan = path, False
+            rb.plan = list(jp.paths[rid][1 : last + 2])  # in step: stays kept, common end
+            rb.needs_plan = False
             rb.waits = rb.replans_on_conflict = 0
-            rb.blocked.clear()
+            rb.group = frozenset(ids)
         self.event(ids[0], "supervisor", robots=ids, outcome="planned", makespan=jp.makespan)
         return True
 
@@ -504,37 +537,65 @@ class _Mission:
         reach = min(ra.spec.comm_range, rb.spec.comm_range)
         return float(np.linalg.norm(ra.pos - rb.pos)) <= reach + 1e-9
 
-    def human_intent(self, rb: _Robot) -> tuple[tuple[Cell, ...], np.ndarray]:
+    def along_path(self, rb: _Robot, s_to: float) -> tuple[tuple[Cell, ...], list[np.ndarray]]:
+        """Cells crossed and per-step references from ``rb.human_s`` to ``s_to`` on the path.
+
+        The LQR law tracks a reference that slides along the operator's polyline, so the
+        robot follows the path's bends instead of cutting across them.
+        """
         assert rb.human is not None
-        s_next = min(rb.human_s + self.ws.cell_size, rb.human.length)
-        pts = [rb.human.point_at(rb.human_s + (s_next - rb.human_s) * t / 10) for t in range(11)]
+        n = self.sc.protocol.steps_per_move
+        s0 = rb.human_s
+        refs = [np.array(rb.human.point_at(s0 + (s_to - s0) * (j + 1) / n)) for j in range(n)]
         cells: list[Cell] = []
-        for p in pts:
-            c = self.ws.cell_at(p)
+        for j in range(41):
+            c = self.ws.cell_at(rb.human.point_at(s0 + (s_to - s0) * j / 40))
             if c != rb.cell and (not cells or cells[-1] != c):
                 cells.append(c)
-        return tuple(cells), np.array(pts[-1])
+        return tuple(cells), refs
 
-    def decide(self) -> dict[str, tuple[tuple[Cell, ...], np.ndarray]]:
-        moves: dict[str, tuple[tuple[Cell, ...], np.ndarray]] = {}
+    def start_return(self, rb: _Robot) -> None:
+        """After a release: pick the cell to go back to, the last free one behind the robot."""
+        assert rb.human is not None
+        known = self.known_ws(rb)
+        step = self.ws.cell_size / 40
+        s = rb.human_s
+        rb.return_cell, rb.return_s = rb.human.cells[0], 0.0
+        while s > 0:
+            s = max(0.0, s - step)
+            c = self.ws.cell_at(rb.human.point_at(s))
+            if c != rb.cell and c not in known.obstacles:
+                rb.return_cell, rb.return_s = c, s
+                break
+        self.set_mode(rb, "returning")
+
+    def decide(self) -> dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]]:
+        moves: dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]] = {}
         intents: dict[str, Intent] = {}
         for rid in self.order:
             rb = self.robots[rid]
+            n = self.sc.protocol.steps_per_move
             if rb.mode == "human" and rb.human is not None:
-                path, target = self.human_intent(rb)
+                path, target = self.along_path(
+                    rb, min(rb.human_s + self.ws.cell_size, rb.human.length)
+                )
+            elif rb.mode == "returning" and rb.human is not None and rb.human_s > rb.return_s:
+                path, target = self.along_path(rb, max(rb.human_s - self.ws.cell_size, rb.return_s))
             elif rb.mode == "returning" and rb.return_cell is not None:
                 path = (rb.return_cell,) if rb.return_cell != rb.cell else ()
-                target = np.array(self.ws.center(rb.return_cell))
-            elif rb.plan:
+                target = [np.array(self.ws.center(rb.return_cell))] * n
+            elif rb.plan and rb.plan[0] != rb.cell:
                 path = (rb.plan[0],)
-                target = np.array(self.ws.center(rb.plan[0]))
+                target = [np.array(self.ws.center(rb.plan[0]))] * n
             else:
-                path, target = (), np.array(self.ws.center(rb.cell))
+                path, target = (), [np.array(self.ws.center(rb.cell))] * n
             moves[rid] = (path, target)
             ahead = tuple(rb.plan[1 : 1 + _LOOKAHEAD]) if rb.mode == "robot" else ()
             intents[rid] = Intent(rid, rb.cell, path, ahead, rb.spec.priority)
-        decisions = resolve(intents, self.in_range)
-        out: dict[str, tuple[tuple[Cell, ...], np.ndarray]] = {}
+        groups = list({rb.group for rb in self.robots.values() if len(rb.group) > 1})
+        decisions = resolve(intents, self.in_range, groups)
+        out: dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]] = {}
+        n = self.sc.protocol.steps_per_move
         for rid in self.order:
             rb = self.robots[rid]
             d = decisions[rid]
@@ -543,10 +604,10 @@ class _Mission:
             )
             if d.action in ("go", "stay"):
                 rb.waits = 0 if d.action == "go" else rb.waits
-                out[rid] = moves[rid] if d.action == "go" else ((), np.array(self.ws.center(rb.cell)))
+                out[rid] = moves[rid] if d.action == "go" else self.hold(rb)
                 continue
             rb.waits += 1
-            out[rid] = ((), rb.pos.copy() if rb.mode == "human" else np.array(self.ws.center(rb.cell)))
+            out[rid] = self.hold(rb)
             if d.action == "wait":
                 self.event(rid, "wait", conflict=d.conflict, others=list(d.others))
             if rb.mode != "robot":
@@ -555,37 +616,43 @@ class _Mission:
                 d.conflict == "blocked" and rb.waits >= 2 and all(self.settled(self.robots[o]) or not self.robots[o].plan for o in d.others)
             ):
                 rb.replans_on_conflict += 1
-                rb.blocked = set()
+                blocked: set[Cell] = set()
                 for o in d.others:
                     ro = self.robots[o]
-                    rb.blocked.add(ro.cell)
-                    rb.blocked.update(ro.plan[:_LOOKAHEAD])
-                rb.blocked.discard(rb.cell)
+                    blocked.add(ro.cell)
+                    blocked.update(ro.plan[:_LOOKAHEAD])
+                blocked.discard(rb.cell)
                 goal_cells = {c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells}
-                rb.blocked -= goal_cells
-                self.replan(rb, f"{d.conflict} with {', '.join(d.others)}")
+                self.replan(rb, f"{d.conflict} with {', '.join(d.others)}", frozenset(blocked - goal_cells))
             bound = self.sc.protocol
             if rb.waits > bound.wait_bound or rb.replans_on_conflict > bound.replan_bound:
                 involved = [rid] + [o for o in d.others if self.robots[o].mode == "robot"]
                 if len(involved) > 1 and self.supervise(involved):
                     for o in involved:
-                        out[o] = ((), np.array(self.ws.center(self.robots[o].cell)))
+                        out[o] = self.hold(self.robots[o])
         return out
 
-    def move(self, moves: dict[str, tuple[tuple[Cell, ...], np.ndarray]]) -> None:
+    def hold(self, rb: _Robot) -> tuple[tuple[Cell, ...], list[np.ndarray]]:
+        """Stay: at the cell midpoint, or where it is on a human path."""
+        n = self.sc.protocol.steps_per_move
+        on_path = rb.mode in ("human", "returning") and rb.human is not None
+        spot = rb.pos.copy() if on_path else np.array(self.ws.center(rb.cell))
+        return (), [spot] * n
+
+    def move(self, moves: dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]]) -> None:
         n = self.sc.protocol.steps_per_move
         released: set[str] = set()
-        for _ in range(n):
+        for j in range(n):
             self.step += 1
             t = self.step * self.sc.dt
             for rid in self.order:
                 rb = self.robots[rid]
                 path, target = moves[rid]
                 if rid not in released:
-                    rb.pos, _u = self.law.step(rb.pos, target)
+                    rb.pos, _u = self.law.step(rb.pos, target[j])
                 here = self.ws.cell_at(tuple(rb.pos))
                 allowed = {rb.cell, *path}
-                if rb.mode == "human" and rb.human is not None:
+                if rb.mode in ("human", "returning") and rb.human is not None:
                     allowed |= set(rb.human.cells)
                 if here not in allowed:
                     raise SimulationError(
@@ -599,21 +666,13 @@ class _Mission:
                     near = min(o.distance(tuple(rb.pos)) for o in self.truth) if self.truth else math.inf
                     if near <= self.sc.operator.release_distance:
                         released.add(rid)
-                        rb.faults += 1
-                        for o in self.truth:
-                            if o.distance(tuple(rb.pos)) <= rb.spec.sensor_range:
-                                if o.index not in rb.known:
-                                    rb.known.add(o.index)
-                                    rb.obstacles_detected += 1
-                        self.end_human(rb, "human_plan_release", distance=round(near, 4),
-                                       cell=list(here))
-                        self.event(rid, "fault", faults=rb.faults, cell=list(here))
+                        self.release(rb, near, here)
         for rid in self.order:
             rb = self.robots[rid]
             path, _target = moves[rid]
             if rid in released:
                 rb.cell = self.ws.cell_at(tuple(rb.pos))
-                self.set_mode(rb, "returning")
+                self.start_return(rb)
                 continue
             if rb.mode == "human" and rb.human is not None:
                 rb.cell = self.ws.cell_at(tuple(rb.pos))
@@ -622,17 +681,33 @@ class _Mission:
                 if rb.human_s >= rb.human.length - 1e-9:
                     rb.cell = rb.human.cells[-1]
                     self.end_human(rb, "human_plan_end", cell=list(rb.cell))
+                    rb.human = None
                     self.set_mode(rb, "robot")
                     rb.needs_plan = True
             elif rb.mode == "returning":
                 rb.cell = self.ws.cell_at(tuple(rb.pos))
-                if rb.return_cell is not None and rb.cell == rb.return_cell:
+                if rb.human is not None and path and rb.human_s > rb.return_s:
+                    rb.human_s = max(rb.human_s - self.ws.cell_size, rb.return_s)
+                elif rb.return_cell is not None and rb.cell == rb.return_cell and (
+                    rb.human is None or rb.human_s <= rb.return_s + 1e-9
+                ) and not path:
+                    rb.human = None
                     self.set_mode(rb, "robot")
                     rb.needs_plan = True
-            elif path:
-                rb.cell = path[-1]
-                if rb.plan and rb.plan[0] == rb.cell:
+                elif path and rb.return_cell == path[-1]:
+                    rb.cell = rb.return_cell
+                    rb.human = None
+                    self.set_mode(rb, "robot")
+                    rb.needs_plan = True
+            else:
+                stayed = not path
+                if path:
+                    rb.cell = path[-1]
+                if rb.plan and rb.plan[0] == rb.cell and (path or moves_planned_stay(rb, stayed)):
                     rb.plan.pop(0)
+                if rb.group and not any(self.robots[m].plan for m in rb.group):
+                    for m in rb.group:
+                        self.robots[m].group = frozenset()
             self.check_goals(rb)
         if released:
             self.assign(f"fault of {', '.join(sorted(released))}")
@@ -675,7 +750,8 @@ class _Mission:
                 rb = self.robots[rid]
                 if rb.mode != "robot":
                     continue
-                if rb.needs_plan or self.plan_blocked(rb) or (not rb.plan and not self.settled(rb) and rb.no_plan_reason is None):
+                stuck = not rb.plan and not self.settled(rb) and self.k >= rb.retry_at
+                if rb.needs_plan or self.plan_blocked(rb) or stuck:
                     reason = "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
                     self.replan(rb, reason)
             self.consider_human()
@@ -691,6 +767,11 @@ class _Mission:
         self.log.decisions = self.k
         self.log.seconds = time.perf_counter() - t0
         return self.log
+
+
+def moves_planned_stay(rb: _Robot, stayed: bool) -> bool:
+    """True when the robot just stayed put as its (joint) plan said."""
+    return stayed and bool(rb.group)
 
 
 def _always(f: Formula) -> Formula:
