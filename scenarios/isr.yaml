@@ -1,32 +1,39 @@
-# Thesis section 4.5: the ISR mission. Three robots, six goals, sixteen obstacles on a
-# 12 x 12 grid of 1 m cells (our own placement matching the description: obstacles spread
-# over the workspace, two pairs of obstacles with gaps a human could route through, one of
-# them around cells (3, 10) and (4, 10) as in Fig. 4.6). Here all obstacles are known and
-# each robot plans alone; the mission with unknown obstacles and trust comes with `hri run`.
+# Thesis section 4.5: the ISR mission. Three robots, six goals and sixteen obstacles on a
+# 12 x 12 grid of 1 m cells, the obstacles unknown until sensed (sensor range 3 m,
+# communication range = sensor range, as in the thesis), equal initial trust.
+# Our own placement matching the description: a wall across row 6 with a 0.8 m gap
+# between two obstacles in cell [4, 6] (over-approximated: the cell is an obstacle, and
+# risky), and a small obstacle beyond the gap, too far to be sensed when the operator
+# plans a path through it. `hri plan` plans with every obstacle known; `hri run` runs the
+# mission (robots sense, share maps, replan, ask the operator, fault, are re-assigned).
 name: isr
-description: Three robots, six goals, sixteen obstacles (thesis section 4.5).
+description: Three robots, six goals, sixteen unknown obstacles, equal initial trust (thesis section 4.5).
 seed: 7
 workspace:
   cols: 12
   rows: 12
   cell_size: 1.0
   obstacles:
-    - [2, 2]
-    - [6, 1]
-    - [9, 3]
-    - [1, 5]
-    - [5, 4]
+    # the wall across row 6 and its gap at x 4.1 .. 4.9
+    - [0, 6]
+    - [1, 6]
+    - [2, 6]
+    - polygon: [[3.0, 6.1], [4.1, 6.1], [4.1, 6.9], [3.0, 6.9]]
+    - polygon: [[4.9, 6.1], [6.0, 6.1], [6.0, 6.9], [4.9, 6.9]]
+    - [6, 6]
     - [7, 6]
-    - [10, 6]
-    - [2, 8]
-    - [6, 8]
+    # beyond the gap, in cell [4, 8]
+    - polygon: [[4.55, 8.3], [4.85, 8.3], [4.85, 8.6], [4.55, 8.6]]
+    # near the starts
+    - [3, 1]
+    - [7, 1]
+    - [6, 3]
+    - [4, 3]
+    - [5, 2]
+    # north and east
     - [9, 9]
-    - [0, 10]
-    - [7, 10]
-    - polygon: [[3.0, 10.05], [3.6, 10.05], [3.6, 10.95], [3.0, 10.95]]
-    - polygon: [[4.4, 10.05], [5.0, 10.05], [5.0, 10.95], [4.4, 10.95]]
-    - polygon: [[4.0, 7.0], [4.9, 7.0], [4.9, 7.35], [4.0, 7.35]]
-    - polygon: [[4.0, 7.65], [4.9, 7.65], [4.9, 8.0], [4.0, 8.0]]
+    - [10, 5]
+    - [6, 9]
 robots:
   - id: r1
     start: [1, 0]
@@ -34,4 +41,5 @@ robots:
     start: [5, 0]
   - id: r3
     start: [10, 0]
-goals: [[3, 11], [6, 9], [10, 11], [2, 6], [8, 4], [11, 8]]
+goals: [[4, 9], [3, 11], [1, 4], [0, 3], [9, 2], [10, 8]]
+max_steps: 3000

@@ -15,9 +15,12 @@ set of goals in a workspace whose obstacles they discover as they go. Time advan
    when that fails), with :func:`hri_formal.planning.plan`.
 4. **Human planning switch** (section 4.4). When the operator is free, a robot trusted
    at least ``operator.consent_threshold`` whose next goal the operator can reach in
-   ``operator.min_gain`` fewer moves through the gaps between obstacles asks for a human
-   plan; the operator takes the most trusted such robot (``human_plan_start``). The path
-   keeps a clearance ``operator.clearance * P_H`` from the obstacles the robot knows.
+   ``operator.min_gain`` fewer moves through a gap between obstacles (the path crosses a
+   ``risky`` cell of the robot's map) asks for a human plan; the operator takes the most
+   trusted such robot (``human_plan_start``). The path keeps a clearance
+   ``operator.clearance * P_H`` from the obstacles the robots have reported. The operator plans
+   once per request: obstacles sensed later do not change the path, which is what makes
+   it risky.
 5. **Collision avoidance** (section 4.3.1) by :func:`hri_formal.mission.protocol.resolve`:
    crossing robots wait for the one with the right of way; head-on, the lower-priority one
    replans around the other; a robot that waits or replans on the same conflict more than
@@ -195,6 +198,7 @@ class _Mission:
         self.log = MissionLog(scenario, robots={r: _new_log() for r in self.order})
         self.step = 0
         self.k = 0
+        self.faulted: list[str] = []
 
     # -- bookkeeping ------------------------------------------------------------------------
     def event(self, robot: str | None, kind: str, **data: Any) -> None:
@@ -429,16 +433,22 @@ class _Mission:
                 continue
             goal, cell, robot_moves = target
             clearance = op.clearance * self.p_human(rid)
-            key = (goal.prop, rb.cell, frozenset(rb.known), round(clearance, 3))
+            seen_key = frozenset().union(*(r.known for r in self.robots.values()))
+            key = (goal.prop, rb.cell, seen_key, round(clearance, 3))
             if key in rb.human_tried:
                 continue
             rb.human_tried.add(key)
-            known = [self.truth[i].geometry for i in sorted(rb.known)]
+            # The operator sees every obstacle any robot has reported (the supervisor's view).
+            seen = set().union(*(r.known for r in self.robots.values()))
+            known = [self.truth[i].geometry for i in sorted(seen)]
             path = plan_human_path(
                 self.ws, known, tuple(rb.pos), self.ws.center(cell), clearance
             )
             if path is None:
                 continue
+            known_ws = self.known_ws(rb)
+            if not any(c in known_ws.risky for c in path.cells):
+                continue  # only paths through gaps between obstacles (section 4.4)
             human_moves = math.ceil(path.length / self.ws.cell_size - 1e-9)
             if robot_moves - human_moves >= op.min_gain:
                 candidates.append((trust, rb.spec.priority, rid, path, goal, robot_moves))
@@ -709,8 +719,7 @@ class _Mission:
                     for m in rb.group:
                         self.robots[m].group = frozenset()
             self.check_goals(rb)
-        if released:
-            self.assign(f"fault of {', '.join(sorted(released))}")
+        self.faulted.extend(sorted(released))
 
     def update_trust(self) -> None:
         collaborating = 1 if self.operator_with is not None else 0
@@ -758,6 +767,9 @@ class _Mission:
             moves = self.decide()
             self.move(moves)
             self.update_trust()
+            if self.faulted:  # after the trust update, so the fault's drop counts
+                self.assign(f"fault of {', '.join(self.faulted)}")
+                self.faulted = []
             if progress is not None and self.k % 50 == 0:
                 done = sum(1 for g in self.sc.goals if g.prop in self.reached)
                 progress(f"step {self.step}: {done}/{len(self.sc.goals)} team goals reached")
