@@ -131,13 +131,12 @@ def run_json(log: MissionLog, result: dict[str, Any]) -> dict[str, Any]:
         }
     return {
         "scenario": sc.name,
-        "seed": sc.seed,
+        "seed": log.seed,
         "dt": sc.dt,
         "steps": log.steps,
         "decisions": log.decisions,
         "steps_per_move": sc.protocol.steps_per_move,
         "finished": log.finished,
-        "seconds": round(log.seconds, 3),
         "robots": robots,
         "utilization": log.utilization,
         "events": log.events,

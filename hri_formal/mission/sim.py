@@ -125,7 +125,9 @@ class MissionLog:
     finished : bool
         Whether every goal was reached before ``max_steps``.
     seconds : float
-        Wall time.
+        Wall time (not written to ``run.json``, which depends only on the inputs).
+    seed : int
+        The seed the run used.
     """
 
     scenario: Scenario
@@ -137,6 +139,7 @@ class MissionLog:
     utilization: list[list[float]] = field(default_factory=list)
     finished: bool = False
     seconds: float = 0.0
+    seed: int = 0
 
 
 @dataclass
@@ -195,7 +198,7 @@ class _Mission:
         self.gamma = 0.0
         self.operator_with: str | None = None
         self.reached: dict[str, str] = {}  # goal prop -> robot that reached it
-        self.log = MissionLog(scenario, robots={r: _new_log() for r in self.order})
+        self.log = MissionLog(scenario, robots={r: _new_log() for r in self.order}, seed=self.seed)
         self.step = 0
         self.k = 0
         self.faulted: list[str] = []
@@ -388,7 +391,7 @@ class _Mission:
             rb.needs_plan = False
             rb.no_plan_reason = None
             self.event(rb.id, "replan", reason=reason, moves=p.moves, engine=p.engine,
-                       cells=ts.graph.number_of_nodes(), seconds=round(p.seconds, 4))
+                       cells=ts.graph.number_of_nodes())
             return True
         if blocked:
             self.event(rb.id, "no_plan", reason=f"{reason}: {error}", kept_plan=True)
