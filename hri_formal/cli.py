@@ -15,7 +15,7 @@ from typing import Annotated
 
 import typer
 
-from hri_formal import nusmv
+from hri_formal import cli_verify, nusmv
 from hri_formal.cli_common import (
     EXIT_CHECKER,
     EXIT_NEGATIVE,
@@ -163,6 +163,29 @@ def run(
     if not result["spec_satisfied"]:
         typer.echo(f"error: the mission did not satisfy its specification: {result}", err=True)
         raise typer.Exit(EXIT_NEGATIVE)
+
+
+app.command("verify")(cli_verify.verify)
+
+
+@app.command("import-movingai")
+def import_movingai(
+    map_file: Annotated[Path, typer.Argument(help="Moving AI .map file.", show_default=False)],
+    scen_file: Annotated[Path, typer.Argument(help="Moving AI .scen file.", show_default=False)],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Scenario YAML file to write.")],
+    agents: Annotated[int, typer.Option("--agents", "-k", min=1, help="First K agents.")] = 10,
+) -> None:
+    """Convert a Moving AI MAPF instance into a scenario (each agent's goal a final goal)."""
+    import yaml
+
+    from hri_formal.movingai import scenario_data
+
+    with reported_errors():
+        data = scenario_data(map_file, scen_file, agents)
+        prepare_out_dir(out.parent if str(out.parent) else Path("."))
+        write_text_atomic(out, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+        load_scenario(out)  # the file we wrote must load
+    typer.echo(f"wrote {out} ({agents} agents)", err=True)
 
 
 def _register_optional() -> None:

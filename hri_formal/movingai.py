@@ -1,0 +1,150 @@
+"""Moving AI multi-agent path-finding benchmarks (Sturtevant et al., SoCS 2019) as scenarios.
+
+``.map`` files: four header lines (``type octile``, ``height H``, ``width W``, ``map``),
+then ``H`` rows of ``W`` characters, row 0 at the TOP; ``.`` (and ``G``, ``S``) are free,
+``@``, ``T``, ``O``, ``W`` blocked. ``.scen`` files: ``version 1``, then one agent per
+line, tab separated: bucket, map, width, height, start x, start y, goal x, goal y,
+optimal length. Our cells count rows from the BOTTOM, so a map row ``r`` becomes
+``y = H - 1 - r``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hri_formal.errors import ScenarioError
+from hri_formal.workspace import Cell
+
+__all__ = ["MovingAiMap", "Agent", "read_map", "read_scen", "scenario_data"]
+
+_FREE = frozenset(".GS")
+
+
+@dataclass(frozen=True)
+class MovingAiMap:
+    """A benchmark map, in our coordinates.
+
+    Attributes
+    ----------
+    name : str
+    width, height : int
+    blocked : frozenset of Cell
+    """
+
+    name: str
+    width: int
+    height: int
+    blocked: frozenset[Cell]
+
+
+@dataclass(frozen=True)
+class Agent:
+    """One line of a ``.scen`` file, in our coordinates."""
+
+    start: Cell
+    goal: Cell
+    optimal_length: float
+
+
+def read_map(path: str | Path) -> MovingAiMap:
+    """Read a ``.map`` file.
+
+    Raises
+    ------
+    ScenarioError
+        When the file cannot be read or is not in the format.
+    """
+    src = str(path)
+    try:
+        lines = Path(path).read_text(encoding="ascii").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"cannot read the map: {exc}", src) from None
+    header: dict[str, str] = {}
+    i = 0
+    while i < len(lines) and lines[i].strip() != "map":
+        parts = lines[i].split()
+        if len(parts) == 2:
+            header[parts[0]] = parts[1]
+        i += 1
+    try:
+        height, width = int(header["height"]), int(header["width"])
+    except (KeyError, ValueError):
+        raise ScenarioError("missing or bad 'height' / 'width' header lines", src) from None
+    rows = lines[i + 1 : i + 1 + height]
+    if i >= len(lines) or len(rows) != height:
+        raise ScenarioError(f"expected {height} map rows after the 'map' line", src)
+    blocked = set()
+    for r, row in enumerate(rows):
+        if len(row) < width:
+            raise ScenarioError(f"map row {r} has {len(row)} characters, expected {width}", src)
+        for x, ch in enumerate(row[:width]):
+            if ch not in _FREE:
+                blocked.add((x, height - 1 - r))
+    return MovingAiMap(Path(path).stem, width, height, frozenset(blocked))
+
+
+def read_scen(path: str | Path, height: int) -> list[Agent]:
+    """Read a ``.scen`` file for a map of ``height`` rows.
+
+    Raises
+    ------
+    ScenarioError
+        When a line is not in the format.
+    """
+    src = str(path)
+    try:
+        lines = Path(path).read_text(encoding="ascii").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"cannot read the scenario: {exc}", src) from None
+    agents = []
+    for n, line in enumerate(lines, start=1):
+        if not line.strip() or line.startswith("version"):
+            continue
+        parts = line.split("\t")
+        if len(parts) < 9:
+            raise ScenarioError(f"line {n}: expected 9 tab-separated fields", src)
+        try:
+            sx, sy, gx, gy = (int(v) for v in parts[4:8])
+            opt = float(parts[8])
+        except ValueError:
+            raise ScenarioError(f"line {n}: bad number", src) from None
+        agents.append(Agent((sx, height - 1 - sy), (gx, height - 1 - gy), opt))
+    return agents
+
+
+def scenario_data(map_path: str | Path, scen_path: str | Path, agents: int) -> dict[str, Any]:
+    """Return scenario data (for YAML) of the first ``agents`` agents of a benchmark.
+
+    Each agent is a robot whose goal is its final goal (it stays once there), every
+    obstacle known: a plain multi-agent path-finding problem for ``hri run``.
+    """
+    m = read_map(map_path)
+    scen = read_scen(scen_path, m.height)
+    if agents < 1:
+        raise ScenarioError("--agents must be at least 1", str(scen_path))
+    if agents > len(scen):
+        raise ScenarioError(f"the file has only {len(scen)} agents, {agents} asked", str(scen_path))
+    chosen = scen[:agents]
+    for k, a in enumerate(chosen):
+        for what, c in (("start", a.start), ("goal", a.goal)):
+            if c in m.blocked or not (0 <= c[0] < m.width and 0 <= c[1] < m.height):
+                raise ScenarioError(f"agent {k + 1}: {what} {list(c)} is blocked or off the map",
+                                    str(scen_path))
+    return {
+        "name": f"{Path(scen_path).stem}-k{agents}",
+        "description": f"Moving AI benchmark {Path(map_path).name} / {Path(scen_path).name}, "
+        f"first {agents} agents (rows flipped to a bottom-left origin).",
+        "obstacles_known": True,
+        "workspace": {
+            "cols": m.width,
+            "rows": m.height,
+            "obstacles": [list(c) for c in sorted(m.blocked, key=lambda c: (c[1], c[0]))],
+        },
+        "robots": [
+            {"id": f"a{k + 1}", "start": list(a.start), "final_goals": [list(a.goal)]}
+            for k, a in enumerate(chosen)
+        ],
+        "max_steps": 20000,
+    }
