@@ -153,6 +153,9 @@ class SRSResult:
         Number of semidefinite programs solved.
     epsilon : float
         Redundancy tolerance used.
+    last_change : float
+        Largest relative change of the value function on the probe states in the last
+        step.
     """
 
     final: RiccatiSet
@@ -162,6 +165,7 @@ class SRSResult:
     elapsed_s: float
     sdp_solves: int
     epsilon: float
+    last_change: float = float("inf")
 
 
 @dataclass
@@ -374,9 +378,12 @@ def switched_riccati_sets(
 
     Each step applies every mode's Riccati map to every matrix of the current set
     (eq. 2.12), then prunes eps-redundant matrices. The set is declared converged when,
-    for ``patience`` consecutive steps, its size and mode labels are unchanged and every
-    matrix (after the relative-value shift, see module docstring) changes by less than
-    ``rtol`` relative to its norm.
+    for ``patience`` consecutive steps, the value function it represents (eq. 2.13, after
+    the relative-value shift, see module docstring) changes by less than ``rtol``
+    relative to its largest magnitude on a fixed bank of 256 random and n unit states. The value function, not
+    the list of matrices, is the criterion: sets that differ only in which of two
+    nearly equivalent matrices survived pruning represent the same policy (the pruned
+    set can cycle between such alternatives).
 
     Parameters
     ----------
@@ -386,7 +393,8 @@ def switched_riccati_sets(
     max_steps, min_steps : int
         Bounds on the number of backward steps.
     rtol : float
-        Per-step relative change below which a matrix counts as unchanged.
+        Per-step relative change of the value function below which the set counts as
+        unchanged.
     patience : int
         Consecutive unchanged steps required.
     tester : RedundancyTester, optional
@@ -410,6 +418,9 @@ def switched_riccati_sets(
     converged = False
     solves0 = tester.solves
     step = 0
+    last_change = float("inf")
+    probe = _sample_bank(n, 256, 2)
+    v_old = np.full(probe.shape[0], np.inf)
     for step in range(1, max_steps + 1):
         new_p, new_k, new_m = [], [], []
         for s, (a, b, q, r) in enumerate(zip(problem.A, problem.B, problem.Q, problem.R)):
@@ -426,12 +437,13 @@ def switched_riccati_sets(
         next_p = cand[keep]
         next_k = new_k[keep]
         next_m = new_m[keep]
-        same = False
-        if next_p.shape == mats.shape and np.array_equal(next_m, modes):
-            rel = np.linalg.norm(next_p - mats, axis=(1, 2)) / np.maximum(
-                np.linalg.norm(mats, axis=(1, 2)), 1e-300
-            )
-            same = bool(np.all(rel < rtol))
+        # value function (eq. 2.13) on the probe states
+        v_new = np.einsum("si,kij,sj->ks", probe, next_p, probe).min(axis=0)
+        last_change = float(
+            np.max(np.abs(v_new - v_old)) / max(float(np.max(np.abs(v_new))), 1e-300)
+        )
+        same = last_change < rtol
+        v_old = v_new
         mats, gains, modes = next_p, next_k, next_m
         sizes.append(len(keep))
         quiet = quiet + 1 if same else 0
@@ -446,6 +458,7 @@ def switched_riccati_sets(
         elapsed_s=time.perf_counter() - t0,
         sdp_solves=tester.solves - solves0,
         epsilon=epsilon,
+        last_change=last_change,
     )
 
 

@@ -338,6 +338,7 @@ def rk4_step(
     inputs: np.ndarray,
     dt: float,
     current: CurrentFn | None = None,
+    clip: bool = True,
 ) -> np.ndarray:
     """Advance the nonlinear model by one step with a zero-order-hold input (RK4).
 
@@ -351,12 +352,15 @@ def rk4_step(
         Step (s).
     current : callable, optional
         Water current field, see :func:`vehicle_derivative`.
+    clip : bool
+        Saturate the inputs first (False: the caller has limited them, e.g. reverse
+        thrust during a stop manoeuvre).
 
     Returns
     -------
     ndarray, shape (12,)
     """
-    uin = saturate(params, inputs)
+    uin = saturate(params, inputs) if clip else np.asarray(inputs, dtype=float)
     k1 = vehicle_derivative(params, state, uin, current)
     k2 = vehicle_derivative(params, state + 0.5 * dt * k1, uin, current)
     k3 = vehicle_derivative(params, state + 0.5 * dt * k2, uin, current)

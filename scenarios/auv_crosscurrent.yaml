@@ -1,0 +1,40 @@
+# Cross-current study (thesis section 2.4, Table 2.1, Figs. 2.4-2.6).
+# 8 waypoints on a semicircle of radius 300 m, 75 m apart along x; start at (-300, 0) at
+# rest heading along +y (psi = 90 deg in NED); a 0.3 m/s current along +y over a band
+# 200 m wide centred on x = 0. Copy this file and edit it; run with
+#   hri auv crosscurrent --scenario my.yaml --mode auto --out out/cc
+kind: crosscurrent
+name: cross current, section 2.4
+mode: collaborative       # auto | manual | collaborative (--mode overrides)
+waypoints:
+  - [-225.0, 198.43, 5.0]
+  - [-150.0, 259.81, 5.0]
+  - [-75.0, 290.47, 5.0]
+  - [0.0, 300.0, 5.0]
+  - [75.0, 290.47, 5.0]
+  - [150.0, 259.81, 5.0]
+  - [225.0, 198.43, 5.0]
+  - [300.0, 0.0, 5.0]
+start: {x: -300.0, y: 0.0, z: 5.0, psi_deg: 90.0, u: 0.0}
+radius_m: 5.0
+max_time_s: 1000.0
+current:
+  center_x_m: 0.0
+  width_m: 200.0
+  velocity_mps: [0.0, 0.3, 0.0]
+compensate_current: true  # the human model sees and compensates the current
+control:
+  u0: 2.0                 # cruise speed of the linearization, m/s (thesis: 2 m/s)
+  dt: 0.01
+  q_auto: [10, 0, 10, 1, 1, 1, 1, 1]
+  r_auto: [1000, 500, 1]
+  q_manual: [10, 0, 10, 1, 1, 1, 1, 1]
+  r_manual: [1250, 100, 10]
+  tau_s: 500.0            # operator sensitivity tau_gamma
+  gamma_weight: 100.0     # manual-mode cost q_gamma * gamma^2 per sample (not in the thesis)
+  engagement_weight: 1.0  # manual-mode cost per sample of engaging the operator (not in the thesis)
+  epsilon: 0.1            # redundancy tolerance of the pruning (scaled coordinates)
+  hold_steps: 100         # mode hold of the offline Riccati recursion, samples
+  q_xi: 200.0             # anti-chattering gain Q_xi (eq. 2.15)
+  t_xi_s: 10.0            # anti-chattering time T_xi
+  max_riccati_steps: 3000
