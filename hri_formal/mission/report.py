@@ -26,7 +26,7 @@ import numpy as np
 
 from hri_formal.ltl.ast import And, Finally, Formula, Globally, Not, Prop, conj
 from hri_formal.ltl.evaluator import Lasso, holds
-from hri_formal.mission.sensing import obstacles_of
+from hri_formal.mission.sensing import obstacles_of, touching
 from hri_formal.mission.sim import MissionLog
 from hri_formal.workspace import OBSTACLE, RISKY, Cell
 
@@ -95,9 +95,8 @@ def check_log(log: MissionLog) -> dict[str, Any]:
     truth = obstacles_of(ws)
     contacts = 0
     for rid in ids:
-        for x, y in traj[rid]:
-            if any(o.contains((float(x), float(y))) for o in truth):
-                contacts += 1
+        if len(traj[rid]):
+            contacts += int(touching(truth, traj[rid][:, 0], traj[rid][:, 1]).sum())
     reached = set()
     for rid in ids:
         reached |= set(tracks[rid])

@@ -7,16 +7,18 @@ most its sensing range; it then knows :math:`o`'s geometry, hence the cells it c
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+import shapely
 from shapely.geometry import Point
 from shapely.geometry.base import BaseGeometry
 from shapely.prepared import prep
 
 from hri_formal.workspace import Cell, Workspace
 
-__all__ = ["Obstacle", "obstacles_of", "sensed", "known_workspace"]
+__all__ = ["Obstacle", "obstacles_of", "sensed", "touching", "known_workspace"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,10 +65,22 @@ def obstacles_of(ws: Workspace) -> tuple[Obstacle, ...]:
 
 
 def sensed(
-    obstacles: Iterable[Obstacle], point: tuple[float, float], sensor_range: float
+    obstacles: Sequence[Obstacle], point: tuple[float, float], sensor_range: float
 ) -> list[Obstacle]:
-    """Return the obstacles within ``sensor_range`` of ``point``."""
-    return [o for o in obstacles if o.distance(point) <= sensor_range]
+    """Return the obstacles within ``sensor_range`` of ``point`` (one vectorized query)."""
+    if not obstacles:
+        return []
+    geoms = np.array([o.geometry for o in obstacles], dtype=object)
+    dist = shapely.distance(geoms, Point(point))
+    return [o for o, d in zip(obstacles, dist, strict=True) if d <= sensor_range]
+
+
+def touching(obstacles: Sequence[Obstacle], xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Return, for every point, whether it touches or lies inside some obstacle."""
+    hit = np.zeros(len(xs), dtype=bool)
+    for o in obstacles:
+        hit |= shapely.intersects_xy(o.geometry, xs, ys)
+    return hit
 
 
 def known_workspace(ws: Workspace, known: Iterable[Obstacle]) -> Workspace:

@@ -69,7 +69,7 @@ from hri_formal.mission.sensing import Obstacle, known_workspace, obstacles_of, 
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
 from hri_formal.planning import plan, plan_joint
 from hri_formal.scenario import Goal, Robot, Scenario
-from hri_formal.transition import grid_transition_system, local_subsystem
+from hri_formal.transition import TransitionSystem, grid_transition_system, local_subsystem
 from hri_formal.workspace import OBSTACLE, Cell, Workspace, cell_prop
 
 __all__ = ["MissionLog", "RobotLog", "run_mission"]
@@ -202,6 +202,8 @@ class _Mission:
         self.step = 0
         self.k = 0
         self.faulted: list[str] = []
+        self._ws_cache: dict[frozenset[int], Workspace] = {}
+        self._ts_cache: dict[int, TransitionSystem] = {}
 
     # -- bookkeeping ------------------------------------------------------------------------
     def event(self, robot: str | None, kind: str, **data: Any) -> None:
@@ -217,7 +219,20 @@ class _Mission:
 
     def known_ws(self, rb: _Robot | None = None) -> Workspace:
         ids = rb.known if rb is not None else set().union(*(r.known for r in self.robots.values()))
-        return known_workspace(self.ws, [self.truth[i] for i in sorted(ids)])
+        key = frozenset(ids)
+        ws = self._ws_cache.get(key)
+        if ws is None:
+            ws = known_workspace(self.ws, [self.truth[i] for i in sorted(ids)])
+            self._ws_cache[key] = ws
+        return ws
+
+    def grid(self, ws: Workspace, start: Cell) -> TransitionSystem:
+        """The grid system of a map (cached per map), starting in ``start``."""
+        ts = self._ts_cache.get(id(ws))
+        if ts is None:
+            ts = grid_transition_system(ws, start)
+            self._ts_cache[id(ws)] = ts
+        return ts.with_initial(start)
 
     # -- goals --------------------------------------------------------------------------------
     def remaining(self, goals: list[Goal] | tuple[Goal, ...]) -> list[Goal]:
@@ -262,7 +277,7 @@ class _Mission:
         return rb.cell
 
     def distance(self, ws: Workspace, start: Cell, g: Goal) -> float:
-        ts = grid_transition_system(ws, start)
+        ts = self.grid(ws, start)
         free = ts.graph.subgraph(ws.free_cells | {start})
         best = math.inf
         lengths = nx.single_source_shortest_path_length(free, start)
@@ -320,8 +335,15 @@ class _Mission:
         asg: dict[str, tuple[Goal, ...]],
         fin: dict[str, tuple[Goal, ...]],
     ) -> tuple[bool, str]:
-        """Check the contract obligations of an assignment on the map the team knows."""
+        """Check the contract obligations of an assignment on the map the team knows.
+
+        With no team goal there is nothing to assign (each robot has only its own goals, as
+        in a plain path-finding problem) and no check is made.
+        """
         from hri_formal.contracts.decomposition import check_obligations, decompose
+
+        if not self.sc.goals and not self.sc.final_goals:
+            return True, "no team goal to assign"
 
         robots = tuple(
             dataclasses.replace(
@@ -374,7 +396,7 @@ class _Mission:
             return True
         ws = self.known_ws(rb)
         spec = self.spec_for(rb, blocked)
-        full = grid_transition_system(ws, rb.cell)
+        full = self.grid(ws, rb.cell)
         around = [c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells]
         around += [c for i in rb.known for c in self.truth[i].cells]
         systems = [local_subsystem(full, around, self.sc.protocol.local_margin), full]
