@@ -1,0 +1,136 @@
+"""``hri auv``: the AUV studies of chapters 2 and 3 from the command line.
+
+Commands (each driven by a scenario YAML, by default ``scenarios/auv_<command>.yaml``)::
+
+    hri auv crosscurrent [--mode auto|manual|collaborative] --out DIR [--scenario FILE]
+    hri auv sweep --out DIR [--scheduler ADDRESS] [--workers N] [--scenario FILE]
+    hri auv obstacles --out DIR [--scenario FILE]
+    hri auv figure8 --out DIR [--scenario FILE]
+
+Each writes ``metrics.json`` and figures into ``DIR``. Input errors (any
+:class:`~hri_formal.errors.HriFormalError`) print one line on stderr and exit with code 2.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from enum import Enum
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from hri_formal.errors import HriFormalError
+
+__all__ = ["app", "EXIT_INPUT"]
+
+EXIT_INPUT = 2
+
+app = typer.Typer(
+    name="auv",
+    help="AUV studies: LQR waypoint following, switched-LQR human-robot collaboration.",
+    no_args_is_help=True,
+    add_completion=False,
+)
+
+
+class ModeChoice(str, Enum):
+    """Control modes of the cross-current study."""
+
+    auto = "auto"
+    manual = "manual"
+    collaborative = "collaborative"
+
+
+OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
+ScnOpt = Annotated[
+    Optional[Path], typer.Option("--scenario", help="Scenario YAML (default: scenarios/auv_*.yaml).")
+]
+
+
+@contextmanager
+def _input_errors() -> Iterator[None]:
+    """Turn library input errors into one message on stderr and exit code 2."""
+    try:
+        yield
+    except HriFormalError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(EXIT_INPUT) from None
+
+
+def _load(kind: str, scenario: Optional[Path]):  # noqa: ANN202 - a scenario model
+    from hri_formal.auv.scenario import default_scenario_path, load_scenario
+
+    return load_scenario(scenario or default_scenario_path(kind), kind=kind)
+
+
+def _report(files: list[Path], metrics: dict, keys: tuple[str, ...], echo: Callable = typer.echo) -> None:
+    echo(json.dumps({k: metrics[k] for k in keys if k in metrics}))
+    echo(f"wrote {len(files)} files to {files[0].parent}")
+
+
+@app.command()
+def crosscurrent(
+    out: OutOpt,
+    mode: Annotated[Optional[ModeChoice], typer.Option("--mode", help="Override the scenario's mode.")] = None,
+    scenario: ScnOpt = None,
+) -> None:
+    """Cross-current study (section 2.4) in one mode."""
+    from hri_formal.auv.studies import run_crosscurrent, write_crosscurrent
+
+    with _input_errors():
+        scn = _load("crosscurrent", scenario)
+        res = run_crosscurrent(scn, mode.value if mode else None)
+        files = write_crosscurrent(res, out, scn.current.field() if scn.current else None)
+        _report(files, res.metrics(), ("mode", "waypoints_reached", "waypoints_total",
+                                       "mission_time_s", "operator_time_s", "max_utilization",
+                                       "final_utilization"))
+
+
+@app.command()
+def sweep(
+    out: OutOpt,
+    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Dask scheduler address.")] = None,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Local Dask workers.")] = 2,
+    scenario: ScnOpt = None,
+) -> None:
+    """Robustness sweep (Table 2.2) over 27 band currents, in parallel on Dask."""
+    from hri_formal.auv.studies import run_sweep, write_sweep
+
+    with _input_errors():
+        scn = _load("sweep", scenario)
+        res = run_sweep(scn, scheduler=scheduler, workers=workers)
+        files = write_sweep(res, out)
+        typer.echo(json.dumps(res.summary))
+        typer.echo(f"wrote {len(files)} files to {out}")
+
+
+@app.command()
+def obstacles(out: OutOpt, scenario: ScnOpt = None) -> None:
+    """Obstacle avoidance with operator path updates (chapter 3, Algorithm 2)."""
+    from hri_formal.auv.studies import run_obstacles, write_obstacles
+
+    with _input_errors():
+        scn = _load("obstacles", scenario)
+        res = run_obstacles(scn)
+        files = write_obstacles(res, scn, out)
+        m = res.metrics()
+        _report(files, m, ("waypoints_reached", "waypoints_total", "finished", "collided",
+                           "min_clearance_m", "mission_time_s"))
+        for r in m["requests"]:  # type: ignore[union-attr]
+            typer.echo(f"request at {r['position']} {r['distance_m']} m from obstacle {r['obstacle']}")
+
+
+@app.command()
+def figure8(out: OutOpt, scenario: ScnOpt = None) -> None:
+    """Autonomous LQR through a 3-D figure eight (Figs. 2.2-2.3)."""
+    from hri_formal.auv.studies import run_figure8, write_figure8
+
+    with _input_errors():
+        scn = _load("figure8", scenario)
+        res = run_figure8(scn)
+        files = write_figure8(res, out)
+        _report(files, res.metrics(), ("mode", "waypoints_reached", "waypoints_total",
+                                       "mission_time_s", "closest_approach_m"))
