@@ -509,33 +509,46 @@ class _Mission:
 
     # -- supervisor -----------------------------------------------------------------------------
     def supervise(self, ids: list[str]) -> bool:
+        """The human supervisor plans for the robots of a conflict jointly.
+
+        Each moving robot must get a few cells further along its plan (or to its goal),
+        and a robot with no move left must come back to its cell; other robots are
+        obstacles. The joint plan (no shared cells, no swaps, fewest steps) comes from a
+        centralized model of just these robots over a local sub-space, grown when no plan
+        fits in it.
+        """
         ws = self.known_ws()
         others = {self.robots[o].cell for o in self.order if o not in ids}
         blocked_ws = ws.with_obstacles(
             cells=ws.obstacle_cells | others, polygons=ws.obstacle_polygons
         )
-        systems, specs = {}, {}
+        specs = {}
         around: list[Cell] = []
         for rid in ids:
             rb = self.robots[rid]
             around.append(rb.cell)
-            nxt = self.next_goal_cell(rb)
-            goals = [nxt[0]] if nxt else self.reach_goals(rb)[:1]
-            finals = [] if goals else self.final_goals(rb)
-            for g in goals + finals:
-                around.extend(g.cells)
-            specs[rid] = mission_spec(
-                goals=[g.prop for g in goals],
-                final_goals=[g.prop for g in finals] if finals else [cell_prop(rb.cell)] if not goals else [],
-                obstacles=[OBSTACLE],
-            )
-        for rid in ids:
-            full = grid_transition_system(blocked_ws, self.robots[rid].cell)
-            systems[rid] = local_subsystem(full, around, self.sc.protocol.local_margin + 1)
-        try:
-            jp = plan_joint(systems, specs, self.timeout, title=f"mission {self.sc.name}: supervisor")
-        except (NoPlanError, ValueError) as exc:
-            self.event(ids[0], "supervisor", robots=ids, outcome="no_plan", reason=str(exc))
+            free_plan = [c for c in rb.plan if c not in others]
+            if free_plan:
+                target = free_plan[min(len(free_plan) - 1, 5)]
+                around.append(target)
+                specs[rid] = mission_spec(goals=[cell_prop(target)], obstacles=[OBSTACLE])
+            else:
+                specs[rid] = mission_spec(final_goals=[cell_prop(rb.cell)], obstacles=[OBSTACLE])
+        full_sizes = (self.sc.protocol.local_margin + 1, self.sc.protocol.local_margin + 4, None)
+        jp = None
+        error = ""
+        for margin in full_sizes:
+            systems = {}
+            for rid in ids:
+                full = grid_transition_system(blocked_ws, self.robots[rid].cell)
+                systems[rid] = full if margin is None else local_subsystem(full, around, margin)
+            try:
+                jp = plan_joint(systems, specs, self.timeout, title=f"mission {self.sc.name}: supervisor")
+                break
+            except (NoPlanError, ValueError, CheckTimeout) as exc:
+                error = str(exc)
+        if jp is None:
+            self.event(ids[0], "supervisor", robots=ids, outcome="no_plan", reason=error)
             return False
         last = max(
             (max((k for k, c in enumerate(jp.paths[r]) if c != jp.paths[r][-1]), default=-1) for r in ids),
@@ -743,6 +756,7 @@ class _Mission:
                 if rb.group and not any(self.robots[m].plan for m in rb.group):
                     for m in rb.group:
                         self.robots[m].group = frozenset()
+                        self.robots[m].needs_plan = True
             self.check_goals(rb)
         self.faulted.extend(sorted(released))
 
