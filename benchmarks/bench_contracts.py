@@ -60,7 +60,9 @@ def _chase_setup() -> object | None:
     return chase_cps
 
 
-def _chase(chase: object, premise: Formula, conclusion: Formula, n: int, timeout: float) -> tuple[float, bool | None]:
+def _chase(
+    chase: object, premise: Formula, conclusion: Formula, n: int, timeout: float
+) -> tuple[float, bool | None]:
     variables = {f"p{i}": "bool" for i in range(1, n + 1)}
     t0 = time.perf_counter()
     r = chase.implies(str(premise), str(conclusion), variables, backend="nusmv", timeout=timeout)  # type: ignore[attr-defined]
@@ -108,7 +110,9 @@ def main() -> int:
             elif bad:
                 line += "  WRONG(hri-formal)"
             if chase is not None:
-                theirs = [_chase(chase, premise, conclusion, n, args.timeout) for _ in range(args.repeat)]
+                theirs = [
+                    _chase(chase, premise, conclusion, n, args.timeout) for _ in range(args.repeat)
+                ]
                 th_s = statistics.median(s for s, _ in theirs)
                 th_v = theirs[0][1]
                 ratio = th_s / ours_s if ours_s > 0 else float("inf")

@@ -65,7 +65,7 @@ DEFAULT_CHECK_TIMEOUT = 60.0
 
 @dataclass(frozen=True)
 class Question(Generic[T]):
-    """A question for a decision procedure: is ``assertion`` valid / satisfiable?
+    """A question for a decision procedure: is ``assertion`` valid (or satisfiable).
 
     Attributes
     ----------
@@ -188,12 +188,12 @@ class AGContract(Generic[T]):
             return NotImplemented
         return quotient(self, other)
 
-    def __le__(self, other: object) -> CheckResult:  # type: ignore[override]
+    def __le__(self, other: object) -> CheckResult:
         if not isinstance(other, type(self)):
             return NotImplemented
         return refines(self, other)
 
-    def __ge__(self, other: object) -> CheckResult:  # type: ignore[override]
+    def __ge__(self, other: object) -> CheckResult:
         if not isinstance(other, type(self)):
             return NotImplemented
         return refines(other, self)
@@ -211,7 +211,9 @@ class AGContract(Generic[T]):
         """Return ``self / other``, see :func:`quotient`."""
         return quotient(self, other)
 
-    def refines(self, other: AGContract[T], timeout: float | None = DEFAULT_CHECK_TIMEOUT) -> CheckResult:
+    def refines(
+        self, other: AGContract[T], timeout: float | None = DEFAULT_CHECK_TIMEOUT
+    ) -> CheckResult:
         """Return whether ``self`` refines ``other``, see :func:`refines`."""
         return refines(self, other, timeout)
 
@@ -268,7 +270,9 @@ def conjoin(c1: C, c2: C) -> C:
     A component meeting the conjunction implements both contracts.
     """
     th = _same_theory(c1, c2)
-    return type(c1)(th.disj([c1.assumptions, c2.assumptions]), th.conj([c1.saturated, c2.saturated]))
+    return type(c1)(
+        th.disj([c1.assumptions, c2.assumptions]), th.conj([c1.saturated, c2.saturated])
+    )
 
 
 def merge(c1: C, c2: C) -> C:
@@ -282,7 +286,9 @@ def merge(c1: C, c2: C) -> C:
     guarantees are promised (unlike :func:`conjoin`, which asks only one assumption).
     """
     th = _same_theory(c1, c2)
-    return type(c1)(th.conj([c1.assumptions, c2.assumptions]), th.conj([c1.saturated, c2.saturated]))
+    return type(c1)(
+        th.conj([c1.assumptions, c2.assumptions]), th.conj([c1.saturated, c2.saturated])
+    )
 
 
 def quotient(c: C, c2: C) -> C:
@@ -301,11 +307,17 @@ def quotient(c: C, c2: C) -> C:
     return type(c)(aq, gq)
 
 
-def _refinement_questions(c1: AGContract[Any], c2: AGContract[Any], tag: str) -> list[Question[Any]]:
+def _refinement_questions(
+    c1: AGContract[Any], c2: AGContract[Any], tag: str
+) -> list[Question[Any]]:
     th = _same_theory(c1, c2)
     return [
-        Question("validity", th.implies(c2.assumptions, c1.assumptions), f"{tag}assumptions: A2 -> A1"),
-        Question("validity", th.implies(c1.saturated, c2.saturated), f"{tag}guarantees: G1' -> G2'"),
+        Question(
+            "validity", th.implies(c2.assumptions, c1.assumptions), f"{tag}assumptions: A2 -> A1"
+        ),
+        Question(
+            "validity", th.implies(c1.saturated, c2.saturated), f"{tag}guarantees: G1' -> G2'"
+        ),
     ]
 
 

@@ -303,7 +303,7 @@ class Verification:
 
     @property
     def status(self) -> str:
-        """``"hold"``, ``"fail"`` (some obligation fails) or ``"unknown"`` (none fails, some unknown)."""
+        """``"hold"``, ``"fail"`` (one fails) or ``"unknown"`` (none fails, one is unknown)."""
         if any(o.holds is False for o in self.obligations):
             return "fail"
         if any(o.holds is None for o in self.obligations):
@@ -315,11 +315,11 @@ class Verification:
         return [o for o in self.obligations if o.holds is False]
 
 
-def _robot_word(dec: Decomposition, rid: str, path: tuple[Hashable, ...], loop_start: int, props: frozenset[str]) -> Lasso:
+def _robot_word(
+    dec: Decomposition, rid: str, path: tuple[Hashable, ...], loop_start: int, props: frozenset[str]
+) -> Lasso:
     ts = robot_system(dec.scenario, rid)
-    states = tuple(
-        frozenset(robot_prop(rid, lab) for lab in ts.labels(s)) & props for s in path
-    )
+    states = tuple(frozenset(robot_prop(rid, lab) for lab in ts.labels(s)) & props for s in path)
     return Lasso(states, loop_start)
 
 
@@ -334,7 +334,9 @@ def _implementation(dec: Decomposition, rid: str, timeout: float | None) -> Obli
     ts = robot_system(dec.scenario, rid)
     t0 = time.perf_counter()
     try:
-        p = plan(ts, rc.local_spec, "auto", timeout, title=f"scenario {dec.scenario.name}, robot {rid}")
+        p = plan(
+            ts, rc.local_spec, "auto", timeout, title=f"scenario {dec.scenario.name}, robot {rid}"
+        )
     except CheckTimeout as exc:
         res = CheckResult(f"plan of {rid}", None, time.perf_counter() - t0, message=str(exc))
         return Obligation(name, rid, "implementation", formula, res, "planning timed out")
@@ -351,7 +353,7 @@ def _implementation(dec: Decomposition, rid: str, timeout: float | None) -> Obli
         )
         detail = f"no path of {rid}'s transition system satisfies {rc.local_spec}: {exc.reason}"
         if cex is not None:
-            cells = " -> ".join(str(list(c)) for c in path)
+            cells = " -> ".join(str(list(c)) if isinstance(c, tuple) else str(c) for c in path)
             detail += (
                 f"; counterexample: its shortest path to the goals ignoring the invariants, "
                 f"{cells}, then staying put"
@@ -380,7 +382,11 @@ def _relaxed_counterexample(
     if parts is None or not (parts.reach or parts.final):
         return None, ()
     relaxed = conj(
-        [parts.initial, *(Finally(r) for r in parts.reach), *(Finally(Globally(f)) for f in parts.final)]
+        [
+            parts.initial,
+            *(Finally(r) for r in parts.reach),
+            *(Finally(Globally(f)) for f in parts.final),
+        ]
     )
     try:
         p = plan(robot_system(dec.scenario, rid), relaxed, "auto", timeout)
@@ -413,7 +419,11 @@ def _coverage(dec: Decomposition) -> Obligation:
             else:
                 stray.append(f"{g.prop} (given to {rid})")
     problems = [f"{g} is assigned to no robot" for g, o in owners.items() if not o]
-    problems += [f"{g} is assigned to {len(o)} robots ({', '.join(o)})" for g, o in owners.items() if len(o) > 1]
+    problems += [
+        f"{g} is assigned to {len(o)} robots ({', '.join(o)})"
+        for g, o in owners.items()
+        if len(o) > 1
+    ]
     problems += [f"{s} is not a team goal" for s in stray]
     formula = (
         "each team goal (" + ", ".join(team) + ") is assigned to exactly one robot"
@@ -422,7 +432,9 @@ def _coverage(dec: Decomposition) -> Obligation:
     )
     res = CheckResult("coverage of the team goals", not problems, 0.0, message="; ".join(problems))
     detail = "; ".join(problems) if problems else "every team goal has exactly one robot"
-    return Obligation("the assignment covers every team goal", None, "coverage", formula, res, detail)
+    return Obligation(
+        "the assignment covers every team goal", None, "coverage", formula, res, detail
+    )
 
 
 def check_obligations(
@@ -452,12 +464,16 @@ def check_obligations(
         queries.append(ltl_backend.Query(Implies(others, a), "validity", f"E_{rid} |= A_{rid}"))
         env_text.append(f"<true> E_{rid} <{a}>: {Implies(others, a)}")
     all_g = conj([dec.robots[r].contract.guarantees for r in ids])
-    queries.append(ltl_backend.Query(Implies(all_g, dec.team_spec), "validity", "G_1 & ... & G_n -> phi"))
-    results = ltl_backend.check(queries, timeout, title=f"scenario {dec.scenario.name}: decomposition")
+    queries.append(
+        ltl_backend.Query(Implies(all_g, dec.team_spec), "validity", "G_1 & ... & G_n -> phi")
+    )
+    results = ltl_backend.check(
+        queries, timeout, title=f"scenario {dec.scenario.name}: decomposition"
+    )
     environment = []
-    for rid, text, res in zip(ids, env_text, results):
-        others = [o for o in ids if o != rid]
-        who = ", ".join(others) if others else "no other robot"
+    for rid, text, res in zip(ids, env_text, results, strict=False):
+        names = [o for o in ids if o != rid]
+        who = ", ".join(names) if names else "no other robot"
         environment.append(
             Obligation(
                 f"{rid}'s environment satisfies its assumption",
@@ -474,10 +490,12 @@ def check_obligations(
         "composition",
         str(Implies(all_g, dec.team_spec)),
         results[-1],
-        {True: "the robots' guarantees together imply the team specification (eq. 4.2)",
-         False: "the robots' guarantees together do not imply the team specification: "
-         "the counterexample satisfies every guarantee and violates eq. 4.2",
-         None: "unknown: " + results[-1].message}[results[-1].holds],
+        {
+            True: "the robots' guarantees together imply the team specification (eq. 4.2)",
+            False: "the robots' guarantees together do not imply the team specification: "
+            "the counterexample satisfies every guarantee and violates eq. 4.2",
+            None: "unknown: " + results[-1].message,
+        }[results[-1].holds],
     )
     obligations = (*implementation, *environment, composition, _coverage(dec))
     return Verification(dec, tuple(obligations))

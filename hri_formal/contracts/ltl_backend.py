@@ -176,7 +176,10 @@ def free_model(
     to_smv = {p: smv_name(p) for p in props}
     names = {v: k for k, v in to_smv.items()}
     variables = [
-        {"name": to_smv[p], "comment": f"proposition {p}" if to_smv[p] == p else f"proposition {p} (renamed)"}
+        {
+            "name": to_smv[p],
+            "comment": f"proposition {p}" if to_smv[p] == p else f"proposition {p} (renamed)",
+        }
         for p in props
         if p not in fixed_set
     ]
@@ -216,7 +219,10 @@ def free_model(
 
 
 def _decode(
-    states: Sequence[dict[str, str]], names: dict[str, str], fixed: Lasso | None, fixed_set: frozenset[str]
+    states: Sequence[dict[str, str]],
+    names: dict[str, str],
+    fixed: Lasso | None,
+    fixed_set: frozenset[str],
 ) -> list[frozenset[str]]:
     out = []
     for values in states:
@@ -284,8 +290,10 @@ def check(
         raise ModelCheckerError(f"NuSMV checked {len(raw)} specifications, {len(queries)} expected")
     overhead = max(0.0, wall - sum(r.seconds for r in raw)) / len(queries)
     out = []
-    for q, r in zip(queries, raw):
-        props = tuple(sorted(q.formula.propositions() | (fixed_set if fixed is not None else set())))
+    for q, r in zip(queries, raw, strict=True):
+        props = tuple(
+            sorted(q.formula.propositions() | (fixed_set if fixed is not None else set()))
+        )
         seconds = r.seconds + overhead
         word = None
         if not r.holds:

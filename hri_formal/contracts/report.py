@@ -93,8 +93,11 @@ def verification_table(v: Verification) -> str:
             if text:
                 lines.append("  counterexample:")
                 lines.append(text)
-    status = {"hold": "every obligation holds", "fail": "some obligation fails",
-              "unknown": "some obligation is unknown (time-out)"}[v.status]
+    status = {
+        "hold": "every obligation holds",
+        "fail": "some obligation fails",
+        "unknown": "some obligation is unknown (time-out)",
+    }[v.status]
     lines.append("")
     lines.append(f"{v.decomposition.scenario.name}: {status}")
     return "\n".join(lines)

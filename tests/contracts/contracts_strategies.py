@@ -1,4 +1,4 @@
-"""Hypothesis strategies shared by the contract tests (small formulas: each check is a NuSMV call)."""
+"""Hypothesis strategies of the contract tests (small formulas: a check is a NuSMV call)."""
 
 from __future__ import annotations
 
@@ -12,9 +12,7 @@ PROPS = ("a", "b", "c")
 
 def formulas(props: tuple[str, ...] = PROPS, max_leaves: int = 4) -> st.SearchStrategy:
     """Random LTL formulas over ``props`` with every temporal operator."""
-    leaves = st.one_of(
-        st.sampled_from([Prop(p) for p in props]), st.sampled_from([TRUE, FALSE])
-    )
+    leaves = st.one_of(st.sampled_from([Prop(p) for p in props]), st.sampled_from([TRUE, FALSE]))
 
     def extend(children: st.SearchStrategy) -> st.SearchStrategy:
         return st.one_of(

@@ -120,7 +120,11 @@ def test_refinement_known_answers(c1: tuple[str, str], c2: tuple[str, str], expe
     if not expected:
         failing = next(p for p in r.parts if p.holds is False)
         assert r.counterexample is failing.counterexample is not None
-        implication = Implies(b.assumptions, a.assumptions) if "assumptions" in failing.question else Implies(a.saturated, b.saturated)
+        implication = (
+            Implies(b.assumptions, a.assumptions)
+            if "assumptions" in failing.question
+            else Implies(a.saturated, b.saturated)
+        )
         assert not holds(implication, r.counterexample)
 
 
@@ -153,7 +157,13 @@ def _strengthen(c: Contract, extra_a, extra_g) -> Contract:
 
 
 @LAWS
-@given(contracts(), formulas(max_leaves=2), formulas(max_leaves=2), formulas(max_leaves=2), formulas(max_leaves=2))
+@given(
+    contracts(),
+    formulas(max_leaves=2),
+    formulas(max_leaves=2),
+    formulas(max_leaves=2),
+    formulas(max_leaves=2),
+)
 def test_refinement_is_transitive(c1: Contract, x1, y1, x2, y2) -> None:
     c2 = _weaken(c1, x1, y1)
     c3 = _weaken(c2, x2, y2)
@@ -164,7 +174,9 @@ def test_refinement_is_transitive(c1: Contract, x1, y1, x2, y2) -> None:
 
 @LAWS
 @given(contracts(), contracts(), contracts())
-def test_refinement_is_transitive_on_random_triples(c1: Contract, c2: Contract, c3: Contract) -> None:
+def test_refinement_is_transitive_on_random_triples(
+    c1: Contract, c2: Contract, c3: Contract
+) -> None:
     if (c1 <= c2).holds and (c2 <= c3).holds:
         assert (c1 <= c3).holds is True
 
@@ -205,7 +217,9 @@ def test_conjunction_is_a_lower_bound(c1: Contract, c2: Contract) -> None:
 
 @LAWS
 @given(contracts(), contracts())
-def test_merge_refines_neither_assumption_side_but_keeps_both_promises(c1: Contract, c2: Contract) -> None:
+def test_merge_refines_neither_assumption_side_but_keeps_both_promises(
+    c1: Contract, c2: Contract
+) -> None:
     m = merge(c1, c2)
     # Under both assumptions, both saturated guarantees hold.
     from hri_formal.contracts import is_valid

@@ -61,7 +61,12 @@ def test_invalid_formulas_fail_with_a_counterexample(text: str) -> None:
 
 @pytest.mark.parametrize(
     ("text", "sat"),
-    [("G a & F !a", False), ("G F a & F G !b", True), ("a & X !a & G (a -> X a)", False), ("a U (b & !a)", True)],
+    [
+        ("G a & F !a", False),
+        ("G F a & F G !b", True),
+        ("a & X !a & G (a -> X a)", False),
+        ("a U (b & !a)", True),
+    ],
 )
 def test_satisfiability_with_witness(text: str, sat: bool) -> None:
     f = parse(text)
@@ -74,7 +79,11 @@ def test_satisfiability_with_witness(text: str, sat: bool) -> None:
 
 
 def test_batch_answers_in_order() -> None:
-    qs = [Query(parse("G a -> a")), Query(parse("a -> G a")), Query(parse("G a & F !a"), "satisfiability")]
+    qs = [
+        Query(parse("G a -> a")),
+        Query(parse("a -> G a")),
+        Query(parse("G a & F !a"), "satisfiability"),
+    ]
     rs = check(qs)
     assert [r.holds for r in rs] == [True, False, False]
     assert rs[1].question == "valid: a -> G a"
@@ -131,7 +140,9 @@ def test_real_timeout_is_unknown() -> None:
 
 
 def _all_lassos(props: tuple[str, ...], max_len: int):
-    letters = [frozenset(c) for n in range(len(props) + 1) for c in itertools.combinations(props, n)]
+    letters = [
+        frozenset(c) for n in range(len(props) + 1) for c in itertools.combinations(props, n)
+    ]
     for n in range(1, max_len + 1):
         for states in itertools.product(letters, repeat=n):
             for loop in range(n):

@@ -84,7 +84,9 @@ def test_bad_input_exits_2(app: typer.Typer, tmp_path: Path) -> None:
     assert not (tmp_path / "verify.json").exists()
 
 
-def test_default_out_is_the_current_folder(app: typer.Typer, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_default_out_is_the_current_folder(
+    app: typer.Typer, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.chdir(tmp_path)
     r = run(app, str(SCENARIOS / "fig43.yaml"))
     assert r.exit_code == 0, r.output

@@ -8,8 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from hri_formal.contracts import Contract
-from hri_formal.contracts import ltl_backend
+from hri_formal.contracts import Contract, ltl_backend
 from hri_formal.contracts.decomposition import (
     decompose,
     localize,
@@ -129,7 +128,9 @@ def test_default_assignment_is_used_without_one(fig43) -> None:
 def test_goal_given_to_two_robots_fails_coverage(fig43) -> None:
     goals = {g.prop: g for g in fig43.goals}
     v = verify_scenario(
-        fig43, timeout=60, assignment={"r1": (goals["region4"], goals["region8"]), "r2": (goals["region8"],)}
+        fig43,
+        timeout=60,
+        assignment={"r1": (goals["region4"], goals["region8"]), "r2": (goals["region8"],)},
     )
     assert [(o.kind, o.robot) for o in v.failed()] == [("coverage", None)]
     assert "region8 is assigned to 2 robots" in _by(v, "coverage").detail
