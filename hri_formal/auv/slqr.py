@@ -266,18 +266,18 @@ def prune(
     each is removed if it is eps-redundant with respect to the matrices still kept.
 
     Epsilon is applied in scaled coordinates when ``scaled`` (default): with
-    :math:`D = \operatorname{diag}(d)` from :func:`prune_scale`, matrices are tested as
+    :math:`D = \\operatorname{diag}(d)` from :func:`prune_scale`, matrices are tested as
     :math:`D^{-1/2} P D^{-1/2}`. Redundancy is coordinate dependent; an absolute
-    :math:`\varepsilon I` is meaningless when entries span 1e-2..1e5 as here (the cost
+    :math:`\\varepsilon I` is meaningless when entries span 1e-2..1e5 as here (the cost
     is summed over 100 samples per second). The guarantee then reads, for every z,
 
     .. math::
 
-        \min_{kept} z^T P z \le \min_{all} z^T P z + \varepsilon\, z^T D z ,
+        \\min_{kept} z^T P z \\le \\min_{all} z^T P z + \\varepsilon\\, z^T D z ,
 
     i.e. a relative error of at most epsilon on the largest diagonal cost of each
     coordinate (Zhang, Hu and Abate's bound in the scaled coordinates). ``scaled=False``
-    gives the literal :math:`P + \varepsilon I` test.
+    gives the literal :math:`P + \\varepsilon I` test.
 
     Parameters
     ----------
@@ -368,7 +368,7 @@ def switched_riccati_sets(
 
     Modelling choice (a deviation from a per-sample recursion): the mode is held for
     ``hold_steps`` samples in the offline recursion, i.e. each backward step of eq. 2.12
-    applies :math:`\rho_\sigma^{h}` (``h = hold_steps``) instead of :math:`\rho_\sigma`.
+    applies :math:`\\rho_\\sigma^{h}` (``h = hold_steps``) instead of :math:`\\rho_\\sigma`.
     With dt = 0.01 s and a per-sample recursion every possible switching instant within the
     closed-loop time constants (seconds, i.e. hundreds of samples) yields a distinct matrix
     that differs from its neighbours by one sample's cost, far more than epsilon = 0.1,
