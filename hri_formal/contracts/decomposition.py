@@ -31,7 +31,8 @@ The proof obligations (:func:`check_obligations`), each reported separately:
    comes from :func:`hri_formal.planning.plan` (existential model checking of the
    robot's system, complete: no plan means no path of the system satisfies
    :math:`G_i`); the universal part is then model-checked by NuSMV on the plan with the
-   environment's propositions free. A robot's system allows every path (it may stay put
+   environment's propositions free (together with :math:`G_i` alone, which must hold
+   on the plan whatever the environment does: obligation 2 relies on it). A robot's system allows every path (it may stay put
    for ever), so "every path satisfies :math:`G_i`" would be false for any reach goal;
    the obligation is about the robot's controlled behaviour, as in the thesis. When no
    plan exists the counterexample is the robot's shortest path to its goals that ignores
@@ -360,16 +361,30 @@ def _implementation(dec: Decomposition, rid: str, timeout: float | None) -> Obli
             )
         return Obligation(name, rid, "implementation", formula, res, detail)
     word = _robot_word(dec, rid, p.path, p.loop_start, own)
-    (res,) = ltl_backend.check(
-        [ltl_backend.Query(target, "validity", f"plan of {rid} || any environment |= A -> G")],
+    res, unconditional = ltl_backend.check(
+        [
+            ltl_backend.Query(target, "validity", f"plan of {rid} || any environment |= A -> G"),
+            ltl_backend.Query(c.guarantees, "validity", f"plan of {rid} || any environment |= G"),
+        ],
         timeout,
         fixed=word,
         fixed_props=own,
         title=f"scenario {dec.scenario.name}: {rid}'s plan against its contract",
     )
-    res = dataclasses.replace(res, seconds=res.seconds + p.seconds)
+    seconds = res.seconds + unconditional.seconds + p.seconds
     moves = f"{p.moves} moves" if p.moves != 1 else "1 move"
     detail = f"plan of {moves} ({p.engine} engine), checked against A -> G for every environment"
+    if res.holds and unconditional.holds is not True:
+        # Obligations 2 and 3 use G unconditionally; a plan that needs A for G would make
+        # that reasoning circular, so the obligation does not hold.
+        res = dataclasses.replace(
+            unconditional,
+            holds=False if unconditional.holds is False else None,
+            question=res.question,
+            message="the plan meets its guarantee only under its assumption",
+        )
+        detail += "; but G does not hold on the plan whatever the environment does"
+    res = dataclasses.replace(res, seconds=seconds)
     return Obligation(name, rid, "implementation", formula, res, detail)
 
 
