@@ -241,6 +241,13 @@ def decompose(
     robots: dict[str, RobotContract] = {}
     for r in scenario.robots:
         local = robot_spec(scenario, r.id, assignment)
+        for label in sorted(local.propositions() | {OBSTACLE}):
+            owner = _owner(robot_prop(r.id, label), ids)
+            if owner != r.id:
+                raise SpecError(
+                    f"robot ids {r.id!r} and {owner!r} make the team proposition "
+                    f"{robot_prop(r.id, label)!r} ambiguous; rename one of the robots"
+                )
         a = conj(
             [
                 *(Globally(Not(Prop(robot_prop(o, OBSTACLE)))) for o in ids if o != r.id),

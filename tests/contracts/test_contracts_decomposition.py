@@ -160,3 +160,18 @@ def test_scenario_files_say_what_they_test() -> None:
         text = (SCENARIOS / f"{name}.yaml").read_text()
         assert yaml.safe_load(text)["name"] == name
         assert text.startswith("# A wrong decomposition")
+
+
+def test_ambiguous_robot_ids_are_rejected() -> None:
+    sc = scenario_from_dict(
+        {
+            "name": "amb",
+            "workspace": {"cols": 3, "rows": 1, "regions": {"x_g": [[2, 0]]}},
+            "robots": [
+                {"id": "r", "start": [0, 0], "goals": ["x_g"]},
+                {"id": "r_x", "start": [1, 0]},
+            ],
+        }
+    )
+    with pytest.raises(SpecError, match="ambiguous"):
+        decompose(sc)
