@@ -32,9 +32,10 @@ The proof obligations (:func:`check_obligations`), each reported separately:
    robot's system, complete: no plan means no path of the system satisfies
    :math:`G_i`); the universal part is then model-checked by NuSMV on the plan with the
    environment's propositions free (together with :math:`G_i` alone, which must hold
-   on the plan whatever the environment does: obligation 2 relies on it). A robot's system allows every path (it may stay put
-   for ever), so "every path satisfies :math:`G_i`" would be false for any reach goal;
-   the obligation is about the robot's controlled behaviour, as in the thesis. When no
+   on the plan whatever the environment does: obligation 2 relies on it). A robot's
+   system allows every path (it may stay put for ever), so "every path satisfies
+   :math:`G_i`" would be false for any reach goal; the obligation is about the robot's
+   controlled behaviour, as in the thesis. When no
    plan exists the counterexample is the robot's shortest path to its goals that ignores
    its invariants (e.g. through the obstacle), re-checked to violate
    :math:`A_i \\rightarrow G_i`.
