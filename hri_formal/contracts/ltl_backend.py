@@ -228,7 +228,8 @@ def _decode(
     for values in states:
         true = {names[v] for v, val in values.items() if v in names and val == "TRUE"}
         if fixed is not None:
-            k = int(values["hri_step"])
+            # NuSMV drops a variable with a single value (a one-step word) from traces.
+            k = int(values["hri_step"]) if len(fixed.states) > 1 else 0
             true |= fixed.states[k] & fixed_set
         out.append(frozenset(true))
     return out

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import itertools
+import math
 
 import pytest
 from contracts_strategies import formulas
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hri_formal import nusmv
 from hri_formal.contracts import ltl_backend
@@ -183,3 +185,38 @@ def test_check_result_combines() -> None:
 
 def test_default_timeout_is_finite() -> None:
     assert nusmv.DEFAULT_TIMEOUT > 0
+
+
+def _at(word: Lasso, i: int) -> frozenset[str]:
+    if i < len(word.states):
+        return word.states[i]
+    period = len(word.states) - word.loop_start
+    return word.states[word.loop_start + (i - word.loop_start) % period]
+
+
+def _product(w1: Lasso, w2: Lasso) -> Lasso:
+    """The pointwise union of two lassos, as one lasso."""
+    prefix = max(w1.loop_start, w2.loop_start)
+    p1, p2 = len(w1.states) - w1.loop_start, len(w2.states) - w2.loop_start
+    period = p1 * p2 // math.gcd(p1, p2)
+    return Lasso(tuple(_at(w1, i) | _at(w2, i) for i in range(prefix + period)), prefix)
+
+
+FREE_O = list(_all_lassos(("o",), 3))
+
+
+@settings(max_examples=30, deadline=None)
+@given(formulas(("g", "o"), max_leaves=5), st.sampled_from(list(_all_lassos(("g",), 3))))
+def test_fixed_word_verdicts_agree_with_brute_force(f, fixed: Lasso) -> None:
+    """With g fixed to a lasso and o free: 'valid' means every small o-word satisfies f."""
+    (r,) = check([Query(f)], fixed=fixed, fixed_props={"g"})
+    small_cex = next((w for w in FREE_O if not holds(f, _product(fixed, w))), None)
+    if r.holds:
+        assert small_cex is None, f"{f} said valid on {fixed}; o-word {small_cex} violates it"
+    else:
+        assert r.holds is False and not holds(f, r.counterexample)
+        # The counterexample follows the fixed word on g.
+        for i, s in enumerate(r.counterexample.states):
+            assert ("g" in s) == ("g" in _at(fixed, i))
+    if small_cex is not None:
+        assert r.holds is False
