@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from enum import Enum
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -46,7 +46,7 @@ class ModeChoice(str, Enum):
 
 OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
 ScnOpt = Annotated[
-    Optional[Path], typer.Option("--scenario", help="Scenario YAML (default: scenarios/auv_*.yaml).")
+    Path | None, typer.Option("--scenario", help="Scenario YAML (default: scenarios/auv_*.yaml).")
 ]
 
 
@@ -60,13 +60,15 @@ def _input_errors() -> Iterator[None]:
         raise typer.Exit(EXIT_INPUT) from None
 
 
-def _load(kind: str, scenario: Optional[Path]):  # noqa: ANN202 - a scenario model
+def _load(kind: str, scenario: Path | None):  # noqa: ANN202 - a scenario model
     from hri_formal.auv.scenario import default_scenario_path, load_scenario
 
     return load_scenario(scenario or default_scenario_path(kind), kind=kind)
 
 
-def _report(files: list[Path], metrics: dict, keys: tuple[str, ...], echo: Callable = typer.echo) -> None:
+def _report(
+    files: list[Path], metrics: dict, keys: tuple[str, ...], echo: Callable = typer.echo
+) -> None:
     echo(json.dumps({k: metrics[k] for k in keys if k in metrics}))
     echo(f"wrote {len(files)} files to {files[0].parent}")
 
@@ -74,7 +76,9 @@ def _report(files: list[Path], metrics: dict, keys: tuple[str, ...], echo: Calla
 @app.command()
 def crosscurrent(
     out: OutOpt,
-    mode: Annotated[Optional[ModeChoice], typer.Option("--mode", help="Override the scenario's mode.")] = None,
+    mode: Annotated[
+        ModeChoice | None, typer.Option("--mode", help="Override the scenario's mode.")
+    ] = None,
     scenario: ScnOpt = None,
 ) -> None:
     """Cross-current study (section 2.4) in one mode."""
@@ -84,15 +88,27 @@ def crosscurrent(
         scn = _load("crosscurrent", scenario)
         res = run_crosscurrent(scn, mode.value if mode else None)
         files = write_crosscurrent(res, out, scn.current.field() if scn.current else None)
-        _report(files, res.metrics(), ("mode", "waypoints_reached", "waypoints_total",
-                                       "mission_time_s", "operator_time_s", "max_utilization",
-                                       "final_utilization"))
+        _report(
+            files,
+            res.metrics(),
+            (
+                "mode",
+                "waypoints_reached",
+                "waypoints_total",
+                "mission_time_s",
+                "operator_time_s",
+                "max_utilization",
+                "final_utilization",
+            ),
+        )
 
 
 @app.command()
 def sweep(
     out: OutOpt,
-    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Dask scheduler address.")] = None,
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", help="Dask scheduler address.")
+    ] = None,
     workers: Annotated[int, typer.Option("--workers", min=1, help="Local Dask workers.")] = 2,
     scenario: ScnOpt = None,
 ) -> None:
@@ -117,10 +133,22 @@ def obstacles(out: OutOpt, scenario: ScnOpt = None) -> None:
         res = run_obstacles(scn)
         files = write_obstacles(res, scn, out)
         m = res.metrics()
-        _report(files, m, ("waypoints_reached", "waypoints_total", "finished", "collided",
-                           "min_clearance_m", "mission_time_s"))
-        for r in m["requests"]:  # type: ignore[union-attr]
-            typer.echo(f"request at {r['position']} {r['distance_m']} m from obstacle {r['obstacle']}")
+        _report(
+            files,
+            m,
+            (
+                "waypoints_reached",
+                "waypoints_total",
+                "finished",
+                "collided",
+                "min_clearance_m",
+                "mission_time_s",
+            ),
+        )
+        for r in res.metrics_requests():
+            typer.echo(
+                f"request at {r['position']} {r['distance_m']} m from obstacle {r['obstacle']}"
+            )
 
 
 @app.command()
@@ -132,5 +160,14 @@ def figure8(out: OutOpt, scenario: ScnOpt = None) -> None:
         scn = _load("figure8", scenario)
         res = run_figure8(scn)
         files = write_figure8(res, out)
-        _report(files, res.metrics(), ("mode", "waypoints_reached", "waypoints_total",
-                                       "mission_time_s", "closest_approach_m"))
+        _report(
+            files,
+            res.metrics(),
+            (
+                "mode",
+                "waypoints_reached",
+                "waypoints_total",
+                "mission_time_s",
+                "closest_approach_m",
+            ),
+        )

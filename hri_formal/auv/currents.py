@@ -66,7 +66,7 @@ class BandCurrent:
             raise ScenarioError(f"band width must be > 0, got {self.width}", key="current.width_m")
 
     def __call__(self, x: float, y: float, z: float) -> tuple[float, float, float]:
-        """Current at ``(x, y, z)``."""
+        """Return the current at ``(x, y, z)``."""
         if abs(x - self.center_x) <= 0.5 * self.width:
             return self.velocity
         return (0.0, 0.0, 0.0)

@@ -117,7 +117,7 @@ def dlqr(
         a_new = ak @ w_a
         g_new = gk + ak @ w_g @ ak.T
         h_new = hk + ak.T @ hk @ w_a
-        done = np.linalg.norm(h_new - hk) <= tol * max(1.0, np.linalg.norm(h_new))
+        done = np.linalg.norm(h_new - hk) <= tol * max(1.0, float(np.linalg.norm(h_new)))
         ak, gk, hk = a_new, 0.5 * (g_new + g_new.T), 0.5 * (h_new + h_new.T)
         if done:
             k = lqr_gain(hk, A, B, R)

@@ -32,7 +32,6 @@ in the thesis; they are scenario parameters.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -154,7 +153,7 @@ class ControlDesign:
 
 
 def collaborative_problem(model: LinearModel, cfg: ControlConfig) -> SwitchedLQRProblem:
-    """The switched LQR problem on :math:`Z = [X', \\gamma, 1]` (module docstring)."""
+    """Build the switched LQR problem on :math:`Z = [X', \\gamma, 1]` (module docstring)."""
     a1 = block_diag(model.A, utilization_matrix(True, cfg.dt, cfg.tau_s))
     a2 = block_diag(model.A, utilization_matrix(False, cfg.dt, cfg.tau_s))
     b = np.vstack([model.B, np.zeros((2, 3))])
@@ -408,7 +407,13 @@ def simulate_mission(
             break
         gamma = utilization_step(gamma, engaged, dt, cfg.tau_s)
         max_gamma = max(max_gamma, gamma)
-    rec_t[j], rec_s[j], rec_u[j], rec_m[j], rec_g[j] = step * dt, state, rec_u[max(j - 1, 0)], sigma, gamma
+    rec_t[j], rec_s[j], rec_u[j], rec_m[j], rec_g[j] = (
+        step * dt,
+        state,
+        rec_u[max(j - 1, 0)],
+        sigma,
+        gamma,
+    )
     j += 1
     finished = k_wp >= len(wps)
     return MissionResult(
@@ -429,5 +434,3 @@ def simulate_mission(
         riccati_set_sizes=design.srs.sizes if (mode == "collaborative" and design.srs) else (),
         wall_time_s=time.perf_counter() - t_wall,
     )
-
-

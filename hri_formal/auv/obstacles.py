@@ -36,6 +36,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.linalg import block_diag
@@ -95,7 +96,7 @@ class BoxObstacle:
         return (cx - hx, cy - hy, cx + hx, cy + hy)
 
     def polygon(self, grow: float = 0.0):  # noqa: ANN201 - shapely Polygon
-        """The box as a shapely polygon, optionally grown by ``grow`` (mitred corners)."""
+        """Return the box as a shapely polygon, optionally grown by ``grow`` (mitred corners)."""
         poly = box(*self.bounds)
         return poly.buffer(grow, join_style=2) if grow > 0 else poly
 
@@ -108,7 +109,11 @@ class BoxObstacle:
 
 
 def forward_range(
-    x: float, y: float, psi: float, obstacles: Sequence[BoxObstacle], r_s: float,
+    x: float,
+    y: float,
+    psi: float,
+    obstacles: Sequence[BoxObstacle],
+    r_s: float,
     skip: frozenset[int] = frozenset(),
 ) -> tuple[float, int]:
     """Distance to the first obstacle along the heading within range (slab method).
@@ -306,7 +311,8 @@ def obstacle_problem(model: LinearModel, cfg: ObstacleConfig) -> SwitchedLQRProb
 
 
 def design_obstacle_controller(
-    params: VehicleParams, cfg: ObstacleConfig | None = None,
+    params: VehicleParams,
+    cfg: ObstacleConfig | None = None,
     tester: RedundancyTester | None = None,
 ) -> ObstacleDesign:
     """Linearize and compute the chapter-3 switched Riccati set."""
@@ -314,8 +320,11 @@ def design_obstacle_controller(
     model = linearize(params, cfg.u0, cfg.dt)
     auto = dlqr(model.A, model.B, np.diag(cfg.q_x), np.diag(cfg.r_auto))
     srs = switched_riccati_sets(
-        obstacle_problem(model, cfg), epsilon=cfg.epsilon, max_steps=cfg.max_riccati_steps,
-        hold_steps=cfg.hold_steps, tester=tester,
+        obstacle_problem(model, cfg),
+        epsilon=cfg.epsilon,
+        max_steps=cfg.max_riccati_steps,
+        hold_steps=cfg.hold_steps,
+        tester=tester,
     )
     return ObstacleDesign(params=params, config=cfg, model=model, auto=auto, srs=srs)
 
@@ -388,6 +397,20 @@ class ObstacleResult:
     riccati_set_sizes: tuple[int, ...] = field(default=())
     wall_time_s: float = 0.0
 
+    def metrics_requests(self) -> list[dict[str, Any]]:
+        """Return the requests as JSON-ready dictionaries."""
+        return [
+            {
+                "time_s": round(r.time_s, 2),
+                "position": [round(r.position[0], 2), round(r.position[1], 2)],
+                "obstacle": r.obstacle,
+                "distance_m": round(r.distance_m, 2),
+                "stop_distance_m": round(r.stop_distance_m, 2),
+                "detour": [[round(a, 2), round(b, 2)] for a, b in r.detour],
+            }
+            for r in self.requests
+        ]
+
     def metrics(self) -> dict[str, object]:
         """JSON-ready summary."""
         return {
@@ -397,17 +420,7 @@ class ObstacleResult:
             "collided": self.collided,
             "min_clearance_m": round(self.min_clearance_m, 3),
             "mission_time_s": round(self.mission_time_s, 2),
-            "requests": [
-                {
-                    "time_s": round(r.time_s, 2),
-                    "position": [round(r.position[0], 2), round(r.position[1], 2)],
-                    "obstacle": r.obstacle,
-                    "distance_m": round(r.distance_m, 2),
-                    "stop_distance_m": round(r.stop_distance_m, 2),
-                    "detour": [[round(a, 2), round(b, 2)] for a, b in r.detour],
-                }
-                for r in self.requests
-            ],
+            "requests": self.metrics_requests(),
             "riccati_set_sizes": list(self.riccati_set_sizes),
             "wall_time_s": round(self.wall_time_s, 2),
         }
@@ -483,8 +496,11 @@ def simulate_obstacle_mission(
         if stopping is not None:
             sigma = 1
             u_cmd = np.array([trim.alpha0, 0.0, stop_limits[1] if state[6] > 0.05 else 0.0])
-            u_sat = np.clip(u_cmd, [-params.fin_max, -params.fin_max, stop_limits[1]],
-                            [params.fin_max, params.fin_max, params.rpm_max])
+            u_sat = np.clip(
+                u_cmd,
+                [-params.fin_max, -params.fin_max, stop_limits[1]],
+                [params.fin_max, params.fin_max, params.rpm_max],
+            )
             if step * dt >= stopping["until"] and state[6] <= 0.05:
                 ob = int(stopping["obstacle"])
                 goal = (float(wps[k_route][0]), float(wps[k_route][1]))
@@ -517,14 +533,22 @@ def simulate_obstacle_mission(
                 u_cmd = trim.inputs + dec.input
                 if sigma == 1:
                     stopping = {
-                        "until": step * dt + cfg.planning_time_s, "obstacle": float(idx),
-                        "time": step * dt, "x": x, "y": y, "dist": dist,
+                        "until": step * dt + cfg.planning_time_s,
+                        "obstacle": float(idx),
+                        "time": step * dt,
+                        "x": x,
+                        "y": y,
+                        "dist": dist,
                     }
                     u_cmd = np.array([trim.alpha0, 0.0, stop_limits[1]])
             u_sat = (
-                saturate(params, u_cmd) if sigma == 2
-                else np.clip(u_cmd, [-params.fin_max] * 2 + [stop_limits[1]],
-                             [params.fin_max] * 2 + [params.rpm_max])
+                saturate(params, u_cmd)
+                if sigma == 2
+                else np.clip(
+                    u_cmd,
+                    [-params.fin_max] * 2 + [stop_limits[1]],
+                    [params.fin_max] * 2 + [params.rpm_max],
+                )
             )
         if step % record_every == 0:
             rec["t"].append(step * dt)

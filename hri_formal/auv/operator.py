@@ -53,8 +53,9 @@ def los_heading(state: np.ndarray, target: np.ndarray) -> float:
     return math.atan2(float(target[1] - state[1]), float(target[0] - state[0]))
 
 
-def crab_heading(state: np.ndarray, target: np.ndarray, current: tuple[float, float, float],
-                 speed: float) -> float:
+def crab_heading(
+    state: np.ndarray, target: np.ndarray, current: tuple[float, float, float], speed: float
+) -> float:
     """Heading whose velocity over ground points at ``target`` in a uniform current.
 
     Parameters
@@ -127,8 +128,12 @@ def error_state(
         cx, cy, cz = current
         # R^T c with R the ZYX body-to-NED rotation
         u += cps * cth * cx + sps * cth * cy - sth * cz
-        v += (cps * sth * sph - sps * cph) * cx + (cps * cph + sph * sth * sps) * cy + cth * sph * cz
-        w += (sps * sph + cps * cph * sth) * cx + (sth * sps * cph - cps * sph) * cy + cth * cph * cz
+        v += (
+            (cps * sth * sph - sps * cph) * cx + (cps * cph + sph * sth * sps) * cy + cth * sph * cz
+        )
+        w += (
+            (sps * sph + cps * cph * sth) * cx + (sth * sps * cph - cps * sph) * cy + cth * cph * cz
+        )
     return np.array(
         [
             float(state[2]) - z_goal,
@@ -157,14 +162,22 @@ class AutonomousPilot:
     K: np.ndarray
     trim: Trim
 
-    def error(self, state: np.ndarray, target: np.ndarray,
-              current: tuple[float, float, float]) -> np.ndarray:
+    def error(
+        self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
+    ) -> np.ndarray:
         """Error state as the autopilot sees it (shape (8,))."""
-        return error_state(self.trim, state, float(target[2]), los_heading(state, target),
-                           current, over_ground=True)
+        return error_state(
+            self.trim,
+            state,
+            float(target[2]),
+            los_heading(state, target),
+            current,
+            over_ground=True,
+        )
 
-    def command(self, state: np.ndarray, target: np.ndarray,
-                current: tuple[float, float, float]) -> np.ndarray:
+    def command(
+        self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
+    ) -> np.ndarray:
         """Absolute input ``[alpha, beta, rpm]`` (shape (3,), before saturation)."""
         return self.trim.inputs - self.K @ self.error(state, target, current)
 
@@ -186,17 +199,26 @@ class HumanOperator:
     trim: Trim
     compensate_current: bool = True
 
-    def error(self, state: np.ndarray, target: np.ndarray,
-              current: tuple[float, float, float]) -> np.ndarray:
+    def error(
+        self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
+    ) -> np.ndarray:
         """Error state as the operator sees it (shape (8,))."""
         if self.compensate_current:
             psi_g = crab_heading(state, target, current, self.trim.u0)
-            return error_state(self.trim, state, float(target[2]), psi_g, current,
-                               over_ground=False)
-        return error_state(self.trim, state, float(target[2]), los_heading(state, target),
-                           current, over_ground=True)
+            return error_state(
+                self.trim, state, float(target[2]), psi_g, current, over_ground=False
+            )
+        return error_state(
+            self.trim,
+            state,
+            float(target[2]),
+            los_heading(state, target),
+            current,
+            over_ground=True,
+        )
 
-    def command(self, state: np.ndarray, target: np.ndarray,
-                current: tuple[float, float, float]) -> np.ndarray:
+    def command(
+        self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
+    ) -> np.ndarray:
         """Absolute input ``[alpha, beta, rpm]`` (shape (3,), before saturation)."""
         return self.trim.inputs - self.K @ self.error(state, target, current)

@@ -167,8 +167,9 @@ def plot_obstacle_route(res: ObstacleResult, obstacles: Sequence[BoxObstacle], p
     return _save(fig, path)
 
 
-def mission_figures(res: MissionResult, out: Path, current: BandCurrent | None = None,
-                    prefix: str = "") -> list[Path]:
+def mission_figures(
+    res: MissionResult, out: Path, current: BandCurrent | None = None, prefix: str = ""
+) -> list[Path]:
     """All the figures of one mission into ``out``; returns their paths."""
     out.mkdir(parents=True, exist_ok=True)
     p = prefix

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
@@ -73,9 +73,11 @@ class CurrentSpec(_Strict):
     velocity_mps: Point3 = [0.0, 0.3, 0.0]
 
     def field(self) -> BandCurrent:
-        """The current field."""
+        """Return the current field."""
         v = self.velocity_mps
-        return BandCurrent(center_x=self.center_x_m, width=self.width_m, velocity=(v[0], v[1], v[2]))
+        return BandCurrent(
+            center_x=self.center_x_m, width=self.width_m, velocity=(v[0], v[1], v[2])
+        )
 
 
 class ControlSpec(_Strict):
@@ -84,10 +86,26 @@ class ControlSpec(_Strict):
     u0: Pos = 2.0
     dt: Annotated[float, Field(gt=0, le=0.1)] = 0.01
     q_auto: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=8, max_length=8)] = [
-        10, 0, 10, 1, 1, 1, 1, 1]
+        10,
+        0,
+        10,
+        1,
+        1,
+        1,
+        1,
+        1,
+    ]
     r_auto: Annotated[list[Pos], Field(min_length=3, max_length=3)] = [1000, 500, 1]
     q_manual: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=8, max_length=8)] = [
-        10, 0, 10, 1, 1, 1, 1, 1]
+        10,
+        0,
+        10,
+        1,
+        1,
+        1,
+        1,
+        1,
+    ]
     r_manual: Annotated[list[Pos], Field(min_length=3, max_length=3)] = [1250, 100, 10]
     tau_s: Pos = 500.0
     gamma_weight: Annotated[float, Field(ge=0)] = 100.0
@@ -123,7 +141,15 @@ class ObstacleControlSpec(_Strict):
     u0: Pos = 2.0
     dt: Annotated[float, Field(gt=0, le=0.1)] = 0.01
     q_x: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=8, max_length=8)] = [
-        10, 0, 10, 1, 1, 1, 1, 1]
+        10,
+        0,
+        10,
+        1,
+        1,
+        1,
+        1,
+        1,
+    ]
     q_r_auto: Annotated[float, Field(ge=0)] = 10.0
     q_r_manual: Annotated[float, Field(ge=0)] = 0.0
     r_auto: Annotated[list[Pos], Field(min_length=3, max_length=3)] = [50, 50, 1]
@@ -202,7 +228,7 @@ class Figure8Scenario(_Route):
     control: ControlSpec = ControlSpec()
 
 
-Scenario = Union[CrosscurrentScenario, SweepScenario, ObstaclesScenario, Figure8Scenario]
+Scenario = CrosscurrentScenario | SweepScenario | ObstaclesScenario | Figure8Scenario
 _KINDS: dict[str, type[_Route]] = {
     "crosscurrent": CrosscurrentScenario,
     "sweep": SweepScenario,
@@ -248,11 +274,13 @@ def parse_scenario(data: Any, source: str = "<scenario>", kind: str | None = Non
     if got not in _KINDS:
         raise ScenarioError(
             f"unknown or missing kind {got!r}; expected one of {sorted(_KINDS)}",
-            source=source, key="kind",
+            source=source,
+            key="kind",
         )
     if kind is not None and got != kind:
-        raise ScenarioError(f"this command needs kind {kind!r}, got {got!r}", source=source,
-                            key="kind")
+        raise ScenarioError(
+            f"this command needs kind {kind!r}, got {got!r}", source=source, key="kind"
+        )
     try:
         return _KINDS[got].model_validate(data)  # type: ignore[return-value]
     except ValidationError as exc:
@@ -305,5 +333,5 @@ def default_scenario_path(kind: str) -> Path:
     """
     p = SCENARIO_DIR / f"auv_{kind if kind != 'figure8' else 'figure8'}.yaml"
     if not p.exists():
-        raise ScenarioError(f"default scenario not found; pass --scenario FILE", source=str(p))
+        raise ScenarioError("default scenario not found; pass --scenario FILE", source=str(p))
     return p

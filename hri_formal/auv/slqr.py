@@ -41,7 +41,6 @@ from dataclasses import dataclass, field
 import cvxpy as cp
 import numpy as np
 
-from hri_formal.auv.lqr import lqr_gain, riccati_map
 from hri_formal.errors import ScenarioError, SimulationError
 
 __all__ = [
@@ -191,9 +190,9 @@ class RedundancyTester:
 
     tol: float = 1e-7
     solves: int = 0
-    _cache: dict[tuple[int, int], tuple[cp.Problem, cp.Parameter, list[cp.Parameter], cp.Variable]] = (
-        field(default_factory=dict, repr=False)
-    )
+    _cache: dict[
+        tuple[int, int], tuple[cp.Problem, cp.Parameter, list[cp.Parameter], cp.Variable]
+    ] = field(default_factory=dict, repr=False)
 
     def _problem(
         self, n: int, k: int
@@ -220,7 +219,7 @@ class RedundancyTester:
         scale = max(np.abs(p0).max(), max(np.abs(o).max() for o in others), 1e-300)
         prob, par0, pars, _ = self._problem(n, k)
         par0.value = (p0 + eps * np.eye(n)) / scale
-        for par, o in zip(pars, others):
+        for par, o in zip(pars, others, strict=True):
             par.value = o / scale
         self.solves += 1
         try:
@@ -260,7 +259,7 @@ def prune(
     order: np.ndarray | None = None,
     scaled: bool = True,
 ) -> np.ndarray:
-    """Indices of the matrices kept after removing eps-redundant ones.
+    """Return the indices of the matrices kept after removing eps-redundant ones.
 
     Matrices are examined one at a time (largest trace first unless ``order`` is given);
     each is removed if it is eps-redundant with respect to the matrices still kept.
@@ -380,10 +379,10 @@ def switched_riccati_sets(
     (eq. 2.12), then prunes eps-redundant matrices. The set is declared converged when,
     for ``patience`` consecutive steps, the value function it represents (eq. 2.13, after
     the relative-value shift, see module docstring) changes by less than ``rtol``
-    relative to its largest magnitude on a fixed bank of 256 random and n unit states. The value function, not
-    the list of matrices, is the criterion: sets that differ only in which of two
-    nearly equivalent matrices survived pruning represent the same policy (the pruned
-    set can cycle between such alternatives).
+    relative to its largest magnitude on a fixed bank of 256 random and n unit states.
+    The value function, not the list of matrices, is the criterion: sets that differ
+    only in which of two nearly equivalent matrices survived pruning represent the same
+    policy (the pruned set can cycle between such alternatives).
 
     Parameters
     ----------
@@ -422,15 +421,18 @@ def switched_riccati_sets(
     probe = _sample_bank(n, 256, 2)
     v_old = np.full(probe.shape[0], np.inf)
     for step in range(1, max_steps + 1):
-        new_p, new_k, new_m = [], [], []
-        for s, (a, b, q, r) in enumerate(zip(problem.A, problem.B, problem.Q, problem.R)):
+        new_p: list[np.ndarray] = []
+        new_kl: list[np.ndarray] = []
+        new_ml: list[np.ndarray] = []
+        mode_data = zip(problem.A, problem.B, problem.Q, problem.R, strict=True)
+        for s, (a, b, q, r) in enumerate(mode_data):
             ps, ks = _riccati_hold(mats, a, b, q, r, hold_steps)
             new_p.append(ps)
-            new_k.append(ks)
-            new_m.append(np.full(len(mats), s + 1))
+            new_kl.append(ks)
+            new_ml.append(np.full(len(mats), s + 1))
         cand = np.concatenate(new_p)
-        new_k = np.concatenate(new_k)
-        new_m = np.concatenate(new_m)
+        new_k = np.concatenate(new_kl)
+        new_m = np.concatenate(new_ml)
         if problem.constant_state:
             cand[:, -1, -1] -= cand[:, -1, -1].min()
         keep = prune(cand, epsilon, tester, samples)

@@ -79,12 +79,17 @@ def run_crosscurrent(
     """
     mode = mode or scn.mode
     if design is None:
-        design = design_controllers(_vehicle(scn.vehicle_file), scn.control.config(),
-                                    with_slqr=(mode == "collaborative"))
+        design = design_controllers(
+            _vehicle(scn.vehicle_file), scn.control.config(), with_slqr=(mode == "collaborative")
+        )
     return simulate_mission(
-        design, scn.waypoint_array(), scn.start.state(), mode,
+        design,
+        scn.waypoint_array(),
+        scn.start.state(),
+        mode,
         current=scn.current.field() if scn.current else None,
-        max_time_s=scn.max_time_s, radius_m=scn.radius_m,
+        max_time_s=scn.max_time_s,
+        radius_m=scn.radius_m,
         compensate_current=scn.compensate_current,
     )
 
@@ -92,16 +97,27 @@ def run_crosscurrent(
 def run_figure8(scn: Figure8Scenario) -> MissionResult:
     """Autonomous (or manual-weight) LQR through the figure eight in still water."""
     design = design_controllers(_vehicle(scn.vehicle_file), scn.control.config(), with_slqr=False)
-    return simulate_mission(design, scn.waypoint_array(), scn.start.state(), scn.mode,
-                            max_time_s=scn.max_time_s, radius_m=scn.radius_m)
+    return simulate_mission(
+        design,
+        scn.waypoint_array(),
+        scn.start.state(),
+        scn.mode,
+        max_time_s=scn.max_time_s,
+        radius_m=scn.radius_m,
+    )
 
 
 def run_obstacles(scn: ObstaclesScenario) -> ObstacleResult:
     """Chapter 3: Algorithm 2 through the box obstacles."""
     design = design_obstacle_controller(_vehicle(scn.vehicle_file), scn.control.config())
-    return simulate_obstacle_mission(design, scn.waypoint_array(), [o.box() for o in scn.obstacles],
-                                     scn.start.state(), max_time_s=scn.max_time_s,
-                                     radius_m=scn.radius_m)
+    return simulate_obstacle_mission(
+        design,
+        scn.waypoint_array(),
+        [o.box() for o in scn.obstacles],
+        scn.start.state(),
+        max_time_s=scn.max_time_s,
+        radius_m=scn.radius_m,
+    )
 
 
 @dataclass(frozen=True)
@@ -149,17 +165,27 @@ def sweep_cases(scn: SweepScenario) -> list[tuple[float, float, float]]:
     return list(itertools.product(s.widths_m, s.centers_m, s.strengths_mps))
 
 
-def _sweep_task(design: ControlDesign, scn: SweepScenario, index: int, width: float,
-                center: float, strength: float) -> SweepRun:
+def _sweep_task(
+    design: ControlDesign,
+    scn: SweepScenario,
+    index: int,
+    width: float,
+    center: float,
+    strength: float,
+) -> SweepRun:
     d = np.asarray(scn.sweep.direction, dtype=float)
     norm = float(np.linalg.norm(d))
     if norm == 0:
         raise ScenarioError("sweep direction must be non-zero", key="sweep.direction")
     v = d / norm * strength
     res = simulate_mission(
-        design, scn.waypoint_array(), scn.start.state(), scn.mode,
+        design,
+        scn.waypoint_array(),
+        scn.start.state(),
+        scn.mode,
         current=BandCurrent(center, width, (float(v[0]), float(v[1]), float(v[2]))),
-        max_time_s=scn.max_time_s, radius_m=scn.radius_m,
+        max_time_s=scn.max_time_s,
+        radius_m=scn.radius_m,
         compensate_current=scn.compensate_current,
     )
     return SweepRun(index, width, center, strength, res.metrics())
@@ -173,7 +199,9 @@ def summarize_sweep(runs: list[SweepRun]) -> dict[str, Any]:
     n_wp = len(runs[0].metrics["deviation_m"])
     dev_mean, dev_std, dev_n = [], [], []
     for i in range(n_wp):
-        vals = [r.metrics["deviation_m"][i] for r in runs if r.metrics["deviation_m"][i] is not None]
+        vals = [
+            r.metrics["deviation_m"][i] for r in runs if r.metrics["deviation_m"][i] is not None
+        ]
         dev_mean.append(round(float(np.mean(vals)), 3) if vals else None)
         dev_std.append(round(float(np.std(vals)), 3) if vals else None)
         dev_n.append(len(vals))
@@ -232,16 +260,20 @@ def run_sweep(
         raise ScenarioError(f"workers must be >= 1, got {workers}", key="workers")
     t0 = time.perf_counter()
     if design is None:
-        design = design_controllers(_vehicle(scn.vehicle_file), scn.control.config(),
-                                    with_slqr=(scn.mode == "collaborative"))
+        design = design_controllers(
+            _vehicle(scn.vehicle_file),
+            scn.control.config(),
+            with_slqr=(scn.mode == "collaborative"),
+        )
     grid = cases if cases is not None else sweep_cases(scn)
     cluster = None
     try:
         if scheduler:
             client = Client(scheduler)
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+            cluster = LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
             client = Client(cluster)
     except OSError as exc:
         raise ScenarioError(f"cannot reach Dask scheduler: {exc}", key="scheduler") from exc
@@ -263,16 +295,21 @@ def run_sweep(
         if cluster is not None:
             cluster.close()
     runs.sort(key=lambda r: r.index)
-    return SweepResult(runs=tuple(runs), summary=summarize_sweep(runs),
-                       wall_time_s=time.perf_counter() - t0, workers=n_workers)
+    return SweepResult(
+        runs=tuple(runs),
+        summary=summarize_sweep(runs),
+        wall_time_s=time.perf_counter() - t0,
+        workers=n_workers,
+    )
 
 
 def _write_json(path: Path, data: Any) -> None:
     path.write_text(json.dumps(data, indent=2) + "\n")
 
 
-def write_crosscurrent(res: MissionResult, out: Path,
-                       current: BandCurrent | None = None) -> list[Path]:
+def write_crosscurrent(
+    res: MissionResult, out: Path, current: BandCurrent | None = None
+) -> list[Path]:
     """Write ``metrics.json`` and the figures; returns the files written."""
     from hri_formal.auv.plotting import mission_figures
 
@@ -306,26 +343,56 @@ def write_sweep(res: SweepResult, out: Path) -> list[Path]:
     n_wp = len(res.runs[0].metrics["deviation_m"]) if res.runs else 0
     with (out / "runs.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["index", "width_m", "center_m", "strength_mps", "finished",
-                    "waypoints_reached", "mission_time_s", "operator_time_s", "operator_share",
-                    "max_utilization", "final_utilization",
-                    *[f"deviation_{i + 1}_m" for i in range(n_wp)]])
+        w.writerow(
+            [
+                "index",
+                "width_m",
+                "center_m",
+                "strength_mps",
+                "finished",
+                "waypoints_reached",
+                "mission_time_s",
+                "operator_time_s",
+                "operator_share",
+                "max_utilization",
+                "final_utilization",
+                *[f"deviation_{i + 1}_m" for i in range(n_wp)],
+            ]
+        )
         for r in res.runs:
             m = r.metrics
-            w.writerow([r.index, r.width_m, r.center_m, r.strength_mps, m["finished"],
-                        m["waypoints_reached"], m["mission_time_s"], m["operator_time_s"],
-                        m["operator_share"], m["max_utilization"], m["final_utilization"],
-                        *["" if d is None else d for d in m["deviation_m"]]])
-    _write_json(out / "metrics.json", {
-        "summary": res.summary,
-        "wall_time_s": round(res.wall_time_s, 2),
-        "workers": res.workers,
-        "runs": [
-            {"index": r.index, "width_m": r.width_m, "center_m": r.center_m,
-             "strength_mps": r.strength_mps, **r.metrics}
-            for r in res.runs
-        ],
-    })
+            w.writerow(
+                [
+                    r.index,
+                    r.width_m,
+                    r.center_m,
+                    r.strength_mps,
+                    m["finished"],
+                    m["waypoints_reached"],
+                    m["mission_time_s"],
+                    m["operator_time_s"],
+                    m["operator_share"],
+                    m["max_utilization"],
+                    m["final_utilization"],
+                    *["" if d is None else d for d in m["deviation_m"]],
+                ]
+            )
+    _write_json(
+        out / "metrics.json",
+        {
+            "summary": res.summary,
+            "wall_time_s": round(res.wall_time_s, 2),
+            "workers": res.workers,
+            "runs": [
+                {
+                    "index": r.index,
+                    "width_m": r.width_m,
+                    "center_m": r.center_m,
+                    "strength_mps": r.strength_mps,
+                    **r.metrics,
+                }
+                for r in res.runs
+            ],
+        },
+    )
     return [out / "runs.csv", out / "metrics.json"]
-
-

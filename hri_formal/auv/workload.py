@@ -48,7 +48,7 @@ def utilization_step(gamma: float, engaged: bool, dt: float, tau: float = 500.0)
 
 
 def utilization_matrix(engaged: bool, dt: float, tau: float = 500.0) -> np.ndarray:
-    """The 2x2 matrix of eq. 2.9 acting on ``[gamma, 1]``.
+    """Return the 2x2 matrix of eq. 2.9 acting on ``[gamma, 1]``.
 
     Returns
     -------

@@ -14,7 +14,9 @@ def test_appendix_b_kinematic_rows(model):
     """Rows of Appendix B that follow from the kinematics alone."""
     t = model.trim
     ac = model.Ac
-    assert ac[0, 1] == pytest.approx(-t.u0 * math.cos(t.theta0) - t.w0 * math.sin(t.theta0), rel=1e-6)
+    assert ac[0, 1] == pytest.approx(
+        -t.u0 * math.cos(t.theta0) - t.w0 * math.sin(t.theta0), rel=1e-6
+    )
     assert ac[0, 3] == pytest.approx(-math.sin(t.theta0), rel=1e-5)
     assert ac[0, 5] == pytest.approx(math.cos(t.theta0), rel=1e-6)
     assert ac[1, 6] == pytest.approx(1.0, rel=1e-6)  # theta' = q
@@ -75,7 +77,11 @@ def _compare(vehicle, model, x, inputs, steps):
     "x,du,steps",
     [
         # depth / pitch / speed for 3 s (stern plane and rpm)
-        ([0.5, 0.02, 0.0, 0.05, 0.0, 0.01, 0.005, 0.0], lambda k: [0.02 * math.sin(0.05 * k), 0, 20.0], 300),
+        (
+            [0.5, 0.02, 0.0, 0.05, 0.0, 0.01, 0.005, 0.0],
+            lambda k: [0.02 * math.sin(0.05 * k), 0, 20.0],
+            300,
+        ),
     ],
 )
 def test_discrete_model_tracks_nonlinear_model(vehicle, model, x, du, steps):
@@ -87,8 +93,13 @@ def test_discrete_model_tracks_nonlinear_model(vehicle, model, x, du, steps):
     """
     errs = []
     for amp in (0.02, 0.01):
-        xn, xd = _compare(vehicle, model, amp * np.array(x),
-                          lambda k: amp * np.array(du(k), dtype=float), steps)
+        xn, xd = _compare(
+            vehicle,
+            model,
+            amp * np.array(x),
+            lambda k, amp=amp: amp * np.array(du(k), dtype=float),
+            steps,
+        )
         errs.append(np.linalg.norm(xn - xd))
         assert errs[-1] < 0.06 * np.linalg.norm(xn)
     assert 3.0 < errs[0] / errs[1] < 5.0
@@ -98,8 +109,9 @@ def test_discrete_model_tracks_nonlinear_lateral(vehicle, model):
     """Heading / sway / yaw for 1 s. Roll, dropped from the model as in the thesis, is
     excited at first order in a turn (m z_g u r), so here the bound is a plain 10 %."""
     x = 0.02 * np.array([0.0, 0.0, 0.05, 0.0, 0.02, 0.0, 0.0, 0.01])
-    xn, xd = _compare(vehicle, model, x,
-                      lambda k: np.array([0.0, 0.0002 * math.cos(0.03 * k), 0.0]), 100)
+    xn, xd = _compare(
+        vehicle, model, x, lambda k: np.array([0.0, 0.0002 * math.cos(0.03 * k), 0.0]), 100
+    )
     assert np.linalg.norm(xn - xd) < 0.10 * np.linalg.norm(xn)
 
 

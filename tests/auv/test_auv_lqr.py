@@ -27,7 +27,7 @@ def test_lqr_matches_scipy_dare(model, q, r):
 def test_hand_derived_scalar_case():
     # x+ = x + u, q = r = 1: P = (1 + sqrt 5) / 2, K = P / (1 + P)
     res = dlqr(np.array([[1.0]]), np.array([[1.0]]), np.eye(1), np.eye(1))
-    p = (1 + 5 ** 0.5) / 2
+    p = (1 + 5**0.5) / 2
     assert res.P[0, 0] == pytest.approx(p, rel=1e-12)
     assert res.K[0, 0] == pytest.approx(p / (1 + p), rel=1e-12)
     assert lqr_gain(res.P, np.eye(1), np.eye(1), np.eye(1))[0, 0] == pytest.approx(p / (1 + p))

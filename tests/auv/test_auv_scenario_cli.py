@@ -28,7 +28,11 @@ def _base(kind="crosscurrent"):
         (lambda d: d.update(colour="red"), "colour", "unknown key"),
         (lambda d: d["control"].update(r_auto=[1000, "x", 1]), "control.r_auto[1]", "number"),
         (lambda d: d["control"].update(r_auto=[1000, 500]), "control.r_auto", "at least 3"),
-        (lambda d: d["control"].update(r_auto=[1000, -5, 1]), "control.r_auto[1]", "greater than 0"),
+        (
+            lambda d: d["control"].update(r_auto=[1000, -5, 1]),
+            "control.r_auto[1]",
+            "greater than 0",
+        ),
         (lambda d: d.update(max_time_s="long"), "max_time_s", "number"),
         (lambda d: d["start"].update(psi="north"), "start.psi", "unknown key"),
         (lambda d: d.update(mode="telepathic"), "mode", "auto"),
@@ -83,8 +87,9 @@ def test_cli_bad_scenario_exits_2_without_traceback(tmp_path, name, cli, prefix)
     d["control"]["q_xi"] = "lots"
     p = tmp_path / "bad.yaml"
     p.write_text(yaml.safe_dump(d))
-    res = CliRunner().invoke(cli, [*prefix, "crosscurrent", "--scenario", str(p), "--out",
-                                   str(tmp_path / "o")])
+    res = CliRunner().invoke(
+        cli, [*prefix, "crosscurrent", "--scenario", str(p), "--out", str(tmp_path / "o")]
+    )
     assert res.exit_code == 2
     text = res.output + (res.stderr if res.stderr_bytes is not None else "")
     assert "control.q_xi" in text and "Traceback" not in text
@@ -93,8 +98,17 @@ def test_cli_bad_scenario_exits_2_without_traceback(tmp_path, name, cli, prefix)
 
 @pytest.mark.parametrize("name,cli,prefix", _apps())
 def test_cli_wrong_kind_and_help(tmp_path, name, cli, prefix):
-    res = CliRunner().invoke(cli, [*prefix, "sweep", "--scenario",
-                                   str(SCENARIO_DIR / "auv_figure8.yaml"), "--out", str(tmp_path)])
+    res = CliRunner().invoke(
+        cli,
+        [
+            *prefix,
+            "sweep",
+            "--scenario",
+            str(SCENARIO_DIR / "auv_figure8.yaml"),
+            "--out",
+            str(tmp_path),
+        ],
+    )
     assert res.exit_code == 2
     res = CliRunner().invoke(cli, [*prefix, "--help"])
     assert res.exit_code == 0

@@ -129,7 +129,7 @@ def test_constant_shift_commutes_with_riccati_map(model):
     p = _pd(rng, 10)
     e = np.zeros((10, 10))
     e[-1, -1] = 1.0
-    for a, b, q, r in zip(prob.A, prob.B, prob.Q, prob.R):
+    for a, b, q, r in zip(prob.A, prob.B, prob.Q, prob.R, strict=True):
         lhs = riccati_map(p + 7.5 * e, a, b, q, r)
         assert np.allclose(lhs, riccati_map(p, a, b, q, r) + 7.5 * e, rtol=1e-10, atol=1e-8)
 
@@ -172,7 +172,7 @@ def _two_mode_set():
 
 def _switches(policy, zs, dt=0.01):
     modes = [policy.decide(z, dt).mode for z in zs]
-    return modes, sum(m1 != m0 for m0, m1 in zip(modes, modes[1:]))
+    return modes, sum(m1 != m0 for m0, m1 in zip(modes, modes[1:], strict=False))
 
 
 def test_anti_chattering_suppresses_switching_within_t_xi():
@@ -186,7 +186,7 @@ def test_anti_chattering_suppresses_switching_within_t_xi():
     # at most one switch per T_xi = 2 s = 200 samples
     assert n_damped <= 600 // 200 + 1
     idx = [k for k in range(1, 600) if modes[k] != modes[k - 1]]
-    assert all(b - a >= 100 for a, b in zip(idx, idx[1:]))
+    assert all(b - a >= 100 for a, b in zip(idx, idx[1:], strict=False))
 
 
 def test_anti_chattering_still_allows_large_gains():

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from hri_formal.auv.missions import initial_state
 from hri_formal.auv.obstacles import (
     BoxObstacle,
     ObstacleConfig,
@@ -11,7 +12,6 @@ from hri_formal.auv.obstacles import (
     plan_detour,
     simulate_obstacle_mission,
 )
-from hri_formal.auv.missions import initial_state
 from hri_formal.auv.scenario import SCENARIO_DIR, load_scenario
 from hri_formal.auv.studies import run_crosscurrent, run_sweep, summarize_sweep
 
@@ -27,7 +27,7 @@ def test_autonomy_alone_gets_stuck(cross):
     assert not r.finished and r.waypoints_reached < 8
     assert r.mission_time_s == pytest.approx(1000.0, abs=0.02)  # stopped at the time limit
     assert r.operator_time_s == 0.0
-    assert r.deviation_m[r.waypoints_reached:] == [None] * (8 - r.waypoints_reached)
+    assert r.deviation_m[r.waypoints_reached :] == [None] * (8 - r.waypoints_reached)
 
 
 def test_manual_finishes_with_operator_engaged_throughout(cross):
@@ -46,8 +46,17 @@ def test_collaborative_finishes_with_less_operator_time(cross):
     assert {1, 2} <= set(np.unique(c.mode).tolist())  # it really switched
     assert all(0.0 <= g <= 1.0 for g in c.gamma)
     metrics = c.metrics()
-    for key in ("mode", "waypoints_total", "waypoints_reached", "deviation_m", "mission_time_s",
-                "operator_time_s", "max_utilization", "final_utilization", "riccati_set_sizes"):
+    for key in (
+        "mode",
+        "waypoints_total",
+        "waypoints_reached",
+        "deviation_m",
+        "mission_time_s",
+        "operator_time_s",
+        "max_utilization",
+        "final_utilization",
+        "riccati_set_sizes",
+    ):
         assert key in metrics
     assert all(d is not None and d <= 5.0 for d in metrics["deviation_m"])
 
@@ -64,8 +73,13 @@ def test_operator_is_engaged_in_the_current_band(cross):
 def test_sweep_on_local_dask_two_cases(design):
     scn = load_scenario(SCENARIO_DIR / "auv_sweep.yaml")
     scn = scn.model_copy(update={"max_time_s": 60.0})
-    res = run_sweep(scn, workers=2, progress=False, design=design,
-                    cases=[(100.0, -150.0, 0.1), (300.0, 150.0, 0.3)])
+    res = run_sweep(
+        scn,
+        workers=2,
+        progress=False,
+        design=design,
+        cases=[(100.0, -150.0, 0.1), (300.0, 150.0, 0.3)],
+    )
     assert [r.index for r in res.runs] == [0, 1]
     assert res.workers == 2
     assert res.summary["runs"] == 2
@@ -97,8 +111,13 @@ def test_detour_avoids_obstacle_with_clearance():
 def test_obstacle_request_stop_and_detour(vehicle):
     design = design_obstacle_controller(vehicle, ObstacleConfig(max_riccati_steps=40))
     ob = [BoxObstacle((120.0, 0.0), (16.0, 16.0))]
-    res = simulate_obstacle_mission(design, np.array([[200.0, 0.0, 5.0]]), ob,
-                                    initial_state(0.0, 0.0, 5.0, 0.0, u=2.0), max_time_s=250.0)
+    res = simulate_obstacle_mission(
+        design,
+        np.array([[200.0, 0.0, 5.0]]),
+        ob,
+        initial_state(0.0, 0.0, 5.0, 0.0, u=2.0),
+        max_time_s=250.0,
+    )
     assert res.finished and not res.collided
     assert len(res.requests) == 1
     req = res.requests[0]

@@ -30,8 +30,9 @@ def test_data_file_cites_prestero(vehicle):
 def test_trim_is_an_equilibrium(vehicle, model):
     d = vehicle_derivative(vehicle, model.trim.state, model.trim.inputs)
     assert np.abs(d[2:]).max() < 1e-8  # no depth or attitude change, no accelerations
-    assert d[0] == pytest.approx(model.trim.u0 * math.cos(model.trim.theta0)
-                                 + model.trim.w0 * math.sin(model.trim.theta0))
+    assert d[0] == pytest.approx(
+        model.trim.u0 * math.cos(model.trim.theta0) + model.trim.w0 * math.sin(model.trim.theta0)
+    )
 
 
 def test_positive_stern_plane_pitches_nose_down_and_dives(vehicle, model):

@@ -9,8 +9,12 @@ from hri_formal.auv.workload import utilization_matrix, utilization_series, util
 from hri_formal.errors import ScenarioError
 
 
-@given(st.lists(st.booleans(), min_size=1, max_size=400), st.floats(0.0, 1.0),
-       st.floats(0.001, 5.0), st.floats(5.0, 1000.0))
+@given(
+    st.lists(st.booleans(), min_size=1, max_size=400),
+    st.floats(0.0, 1.0),
+    st.floats(0.001, 5.0),
+    st.floats(5.0, 1000.0),
+)
 def test_utilization_stays_in_unit_interval(engaged, g0, dt, tau):
     g = utilization_series(np.array(engaged), dt, tau, g0)
     assert np.all(g >= 0.0) and np.all(g <= 1.0)
