@@ -391,6 +391,8 @@ class _Mission:
 
         On failure with ``blocked`` cells (a conflict), the old plan is kept.
         """
+        if rb.group:
+            self.dissolve(rb.group)
         if not self.reach_goals(rb) and self.settled(rb):
             rb.plan, rb.needs_plan = [], False
             return True
@@ -424,6 +426,12 @@ class _Mission:
             self.event(rb.id, "no_plan", reason=error)
         rb.no_plan_reason = error
         return False
+
+    def dissolve(self, group: frozenset[str]) -> None:
+        """End a joint plan: its robots plan on their own again."""
+        for m in group:
+            self.robots[m].group = frozenset()
+            self.robots[m].needs_plan = True
 
     def plan_blocked(self, rb: _Robot) -> bool:
         ws = self.known_ws(rb)
@@ -658,10 +666,15 @@ class _Mission:
             out[rid] = self.hold(rb)
             if d.action == "wait":
                 self.event(rid, "wait", conflict=d.conflict, others=list(d.others))
-            if rb.mode != "robot":
-                continue
+            if rb.mode != "robot" or rb.group:
+                continue  # a robot on a joint plan waits with its group rather than replan
             if d.action == "replan" or (
-                d.conflict == "blocked" and rb.waits >= 2 and all(self.settled(self.robots[o]) or not self.robots[o].plan for o in d.others)
+                d.conflict == "blocked"
+                and rb.waits >= 2
+                and (
+                    rb.waits >= max(2, self.sc.protocol.wait_bound // 2)
+                    or all(self.settled(self.robots[o]) or not self.robots[o].plan for o in d.others)
+                )
             ):
                 rb.replans_on_conflict += 1
                 blocked: set[Cell] = set()
@@ -674,10 +687,27 @@ class _Mission:
                 self.replan(rb, f"{d.conflict} with {', '.join(d.others)}", frozenset(blocked - goal_cells))
             bound = self.sc.protocol
             if rb.waits > bound.wait_bound or rb.replans_on_conflict > bound.replan_bound:
-                involved = [rid] + [o for o in d.others if self.robots[o].mode == "robot"]
-                if len(involved) > 1 and self.supervise(involved):
-                    for o in involved:
-                        out[o] = self.hold(self.robots[o])
+                involved = self.conflict_set(rid, decisions)
+                if len(involved) > 1 and not any(self.robots[o].group for o in involved):
+                    if self.supervise(involved):
+                        for o in involved:
+                            out[o] = self.hold(self.robots[o])
+                    else:
+                        rb.waits = 0  # try again after another wait bound
+        return out
+
+    def conflict_set(self, rid: str, decisions: dict[str, Any], limit: int = 4) -> list[str]:
+        """The robots a conflict involves: who ``rid`` gives way to, and so on, up to ``limit``."""
+        out = [rid]
+        frontier = [rid]
+        while frontier and len(out) < limit:
+            nxt = []
+            for r in frontier:
+                for o in decisions[r].others:
+                    if o not in out and self.robots[o].mode == "robot" and len(out) < limit:
+                        out.append(o)
+                        nxt.append(o)
+            frontier = nxt
         return out
 
     def hold(self, rb: _Robot) -> tuple[tuple[Cell, ...], list[np.ndarray]]:
@@ -754,9 +784,7 @@ class _Mission:
                 if rb.plan and rb.plan[0] == rb.cell and (path or moves_planned_stay(rb, stayed)):
                     rb.plan.pop(0)
                 if rb.group and not any(self.robots[m].plan for m in rb.group):
-                    for m in rb.group:
-                        self.robots[m].group = frozenset()
-                        self.robots[m].needs_plan = True
+                    self.dissolve(rb.group)
             self.check_goals(rb)
         self.faulted.extend(sorted(released))
 
