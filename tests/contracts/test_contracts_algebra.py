@@ -225,3 +225,13 @@ def test_merge_refines_neither_assumption_side_but_keeps_both_promises(
     from hri_formal.contracts import is_valid
 
     assert is_valid(Implies(m.assumptions & m.saturated, c1.saturated & c2.saturated)).holds is True
+
+
+@LAWS
+@given(contracts(), contracts(), formulas(max_leaves=2), formulas(max_leaves=2))
+def test_quotient_is_the_largest_solution(c: Contract, c2: Contract, x, y) -> None:
+    """Every C' with C2 * C' <= C refines C / C2 (candidates built near the quotient, so
+    that the premise holds for a good share of the examples)."""
+    candidate = Contract(c.assumptions & c2.saturated & x, Or((c.saturated, y)))
+    if (c2 * candidate <= c).holds:
+        assert (candidate <= c / c2).holds is True
