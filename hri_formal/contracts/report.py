@@ -7,7 +7,13 @@ from typing import Any
 from hri_formal.contracts.decomposition import Obligation, Verification
 from hri_formal.contracts.result import CheckResult, lasso_json
 
-__all__ = ["obligation_json", "verification_json", "verification_table", "trace_text"]
+__all__ = [
+    "obligation_json",
+    "verification_json",
+    "verification_table",
+    "contracts_text",
+    "trace_text",
+]
 
 
 def obligation_json(o: Obligation) -> dict[str, Any]:
@@ -71,13 +77,26 @@ def trace_text(r: CheckResult, indent: str = "    ") -> str:
     return "\n".join(lines)
 
 
+def contracts_text(v: Verification) -> str:
+    """Return the team specification and each robot's contract, one per line."""
+    dec = v.decomposition
+    lines = [f"team specification: {dec.team_spec}"]
+    for rid, rc in dec.robots.items():
+        c = rc.contract
+        lines.append(f"{rid}: assumes {c.assumptions}; guarantees {c.guarantees}")
+    return "\n".join(lines)
+
+
 def verification_table(v: Verification) -> str:
-    """Return the table (obligation, robot, verdict, seconds), then each failure's reason."""
+    """Return the contracts, the obligation table, then each failure and its counterexample.
+
+    The table has one row per obligation: name, robot, verdict, seconds.
+    """
     rows = [("obligation", "robot", "verdict", "seconds")]
     for o in v.obligations:
         rows.append((o.name, o.robot or "-", o.result.verdict, f"{o.result.seconds:.3f}"))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
-    lines = []
+    lines = [contracts_text(v), ""]
     for i, r in enumerate(rows):
         lines.append(
             f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:<{widths[2]}}  {r[3]:>{widths[3]}}"

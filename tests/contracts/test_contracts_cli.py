@@ -39,6 +39,7 @@ def test_fig43_holds(app: typer.Typer, tmp_path: Path) -> None:
     r = run(app, str(SCENARIOS / "fig43.yaml"), "--out", str(tmp_path))
     assert r.exit_code == 0, r.output
     assert "r1 implements its contract" in r.output and "holds" in r.output
+    assert "r1: assumes G !r2_obstacle; guarantees F r1_region4 & G !r1_obstacle" in r.output
     doc = json.loads((tmp_path / "verify.json").read_text())
     assert doc["scenario"] == "fig43" and doc["all_hold"] is True
     o = doc["obligations"][0]
