@@ -6,9 +6,10 @@ reuses and, on a crash or a time-out, kills and replaces. The caller never hosts
 always gets an answer or a clear exception: :class:`~hri_formal.errors.CheckTimeout` or
 :class:`~hri_formal.errors.ModelCheckerError`.
 
-Inside the worker, each job runs on a thread with a large stack (NuSMV recurses deeply on
-big models), between ``init_nusmv()`` and ``deinit_nusmv()``, with dynamic BDD variable
-reordering on unless the job asks otherwise.
+Inside the worker, each job runs in a process forked for it (so no NuSMV state carries
+over between jobs, and a crash takes down only that job), on a thread with a large stack
+(NuSMV recurses deeply on big models), with dynamic BDD variable reordering on unless the
+job asks otherwise.
 
 Two kinds of job:
 
@@ -22,7 +23,9 @@ Two kinds of job:
 from __future__ import annotations
 
 import atexit
+import contextlib
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -294,8 +297,36 @@ def _run_job(job: dict[str, Any]) -> dict[str, Any]:
     return {"ok": True, "payload": payload, "seconds": time.perf_counter() - t0}
 
 
+def _run_in_thread(job: dict[str, Any]) -> dict[str, Any]:
+    """Run a job on a thread with a large stack; exceptions become an error result."""
+    box: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            box["result"] = _run_job(job)
+        except Exception as exc:  # reported to the caller, which raises
+            box["result"] = {
+                "ok": False,
+                "error": f"{type(exc).__name__}: {exc}",
+                "trace": traceback.format_exc(),
+            }
+
+    t = threading.Thread(target=target, name="nusmv")
+    t.start()
+    t.join()
+    return box["result"]
+
+
 def _worker_entry(read_fd: int, write_fd: int) -> None:
-    """Serve jobs from the parent until it sends None or closes the pipe (child side)."""
+    """Serve jobs from the caller until it sends None or closes the pipe (worker side).
+
+    The worker imports pynusmv once, then forks a fresh child for every job: NuSMV's
+    global state never carries over from one job to the next (repeated jobs in one
+    process were seen to slow down by two orders of magnitude), and a crash of NuSMV
+    kills only that child, which the worker reports.
+    """
+    import pynusmv  # noqa: F401 - imported once, inherited by every forked child
+
     inbox = Connection(read_fd, writable=False)
     outbox = Connection(write_fd, readable=False)
     threading.stack_size(_STACK_BYTES)
@@ -306,22 +337,29 @@ def _worker_entry(read_fd: int, write_fd: int) -> None:
             return
         if job is None:
             return
-        box: dict[str, Any] = {}
-
-        def target(job: dict[str, Any] = job, box: dict[str, Any] = box) -> None:
-            try:
-                box["result"] = _run_job(job)
-            except Exception as exc:  # reported to the parent, which raises
-                box["result"] = {
-                    "ok": False,
-                    "error": f"{type(exc).__name__}: {exc}",
-                    "trace": traceback.format_exc(),
-                }
-
-        t = threading.Thread(target=target, name="nusmv")
-        t.start()
-        t.join()
-        outbox.send(box["result"])
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the job's own process
+            os.close(r)
+            inbox.close()
+            outbox.close()  # only the worker answers the caller: if it dies, the caller sees EOF
+            result = _run_in_thread(job)
+            Connection(w, readable=False).send(result)
+            os._exit(0)
+        os.close(w)
+        reply = Connection(r, writable=False)
+        try:
+            result = reply.recv()
+        except EOFError:
+            result = None
+        reply.close()
+        _, status = os.waitpid(pid, 0)
+        if result is None:
+            sig = os.WTERMSIG(status) if os.WIFSIGNALED(status) else None
+            code = os.WEXITSTATUS(status) if os.WIFEXITED(status) else None
+            how = f"signal {sig}" if sig is not None else f"exit code {code}"
+            result = {"ok": False, "crash": how, "error": f"NuSMV crashed ({how})"}
+        outbox.send(result)
 
 
 # ------------------------------------------------------------------------------------------
@@ -358,6 +396,7 @@ class _Worker:
             stdout=self._log,
             stderr=self._log,
             env={**os.environ, "PYTHONPATH": _package_root_path()},
+            start_new_session=True,
         )
         os.close(to_child_r)
         os.close(from_child_w)
@@ -368,6 +407,8 @@ class _Worker:
     def _kill(self) -> None:
         if self._proc is not None:
             if self._proc.poll() is None:
+                with contextlib.suppress(ProcessLookupError, PermissionError):
+                    os.killpg(self._proc.pid, signal.SIGKILL)  # the worker and its job
                 self._proc.kill()
             self._proc.wait(timeout=5)
         for c in (self._send, self._conn):
@@ -412,6 +453,10 @@ class _Worker:
                 how = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
                 detail = f": {tail}" if tail else ""
                 raise ModelCheckerError(f"NuSMV crashed ({how}){detail}") from None
+        if not result["ok"] and "crash" in result:
+            tail = self._log_tail()
+            detail = f": {tail}" if tail else ""
+            raise ModelCheckerError(f"{result['error']}{detail}")
         if not result["ok"]:
             tail = self._log_tail()
             self.shutdown()  # NuSMV's global state may be inconsistent after an error
