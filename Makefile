@@ -12,6 +12,8 @@ demo: setup
 	$(HRI) plan scenarios/isr.yaml --out out/isr
 	$(HRI) plan scenarios/fig43.yaml --out out/fig43
 	$(HRI) plan scenarios/fig44.yaml --out out/fig44
+	$(HRI) verify scenarios/fig43.yaml --out out/fig43
+	$(HRI) run scenarios/isr.yaml --out out/isr-run
 
 test: setup
 	$(PY) -m pytest -q -n 2
@@ -22,6 +24,9 @@ lint: setup
 
 bench: setup
 	$(PY) benchmarks/bench_planning.py
+	$(PY) benchmarks/bench_contracts.py
+	$(PY) benchmarks/bench_mapf.py
+	$(PY) benchmarks/bench_scaling.py
 
 clean:
 	rm -rf out .pytest_cache .mypy_cache .ruff_cache .hypothesis
