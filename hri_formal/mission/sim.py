@@ -625,12 +625,15 @@ class _Mission:
                 break
         self.set_mode(rb, "returning")
 
-    def decide(self) -> dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]]:
+    def intents(
+        self,
+    ) -> tuple[dict[str, Intent], dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]]]:
+        """Every robot's intent for the coming move, and the move itself (cells, references)."""
+        n = self.sc.protocol.steps_per_move
         moves: dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]] = {}
         intents: dict[str, Intent] = {}
         for rid in self.order:
             rb = self.robots[rid]
-            n = self.sc.protocol.steps_per_move
             if rb.mode == "human" and rb.human is not None:
                 path, target = self.along_path(
                     rb, min(rb.human_s + self.ws.cell_size, rb.human.length)
@@ -648,10 +651,46 @@ class _Mission:
             moves[rid] = (path, target)
             ahead = tuple(rb.plan[1 : 1 + _LOOKAHEAD]) if rb.mode == "robot" else ()
             intents[rid] = Intent(rid, rb.cell, path, ahead, rb.spec.priority)
+        return intents, moves
+
+    def decide(self) -> dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]]:
+        """Run the collision protocol; return the move of every robot.
+
+        Robots that replan to get out of a conflict are given a second round of the
+        protocol with their new plans, so a successful replan costs no extra step.
+        """
         groups = list({rb.group for rb in self.robots.values() if len(rb.group) > 1})
+        intents, moves = self.intents()
         decisions = resolve(intents, self.in_range, groups)
+        replanned = False
+        for rid in self.order:
+            rb = self.robots[rid]
+            d = decisions[rid]
+            if d.action in ("go", "stay") or rb.mode != "robot" or rb.group:
+                continue
+            blocker_idle = all(
+                self.settled(self.robots[o]) or not self.robots[o].plan for o in d.others
+            )
+            waited = rb.waits + 1
+            if d.action == "replan" or (
+                d.conflict == "blocked"
+                and (blocker_idle or waited >= max(2, self.sc.protocol.wait_bound // 2))
+            ):
+                rb.replans_on_conflict += 1
+                blocked: set[Cell] = set()
+                for o in d.others:
+                    ro = self.robots[o]
+                    blocked.add(ro.cell)
+                    blocked.update(ro.plan[:_LOOKAHEAD])
+                blocked.discard(rb.cell)
+                goals = {c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells}
+                reason = f"{d.conflict} with {', '.join(d.others)}"
+                replanned |= self.replan(rb, reason, frozenset(blocked - goals))
+        if replanned:
+            groups = list({rb.group for rb in self.robots.values() if len(rb.group) > 1})
+            intents, moves = self.intents()
+            decisions = resolve(intents, self.in_range, groups)
         out: dict[str, tuple[tuple[Cell, ...], list[np.ndarray]]] = {}
-        n = self.sc.protocol.steps_per_move
         for rid in self.order:
             rb = self.robots[rid]
             d = decisions[rid]
@@ -664,28 +703,10 @@ class _Mission:
                 continue
             rb.waits += 1
             out[rid] = self.hold(rb)
-            if d.action == "wait":
-                self.event(rid, "wait", conflict=d.conflict, others=list(d.others))
-            if rb.mode != "robot" or rb.group:
-                continue  # a robot on a joint plan waits with its group rather than replan
-            if d.action == "replan" or (
-                d.conflict == "blocked"
-                and rb.waits >= 2
-                and (
-                    rb.waits >= max(2, self.sc.protocol.wait_bound // 2)
-                    or all(self.settled(self.robots[o]) or not self.robots[o].plan for o in d.others)
-                )
-            ):
-                rb.replans_on_conflict += 1
-                blocked: set[Cell] = set()
-                for o in d.others:
-                    ro = self.robots[o]
-                    blocked.add(ro.cell)
-                    blocked.update(ro.plan[:_LOOKAHEAD])
-                blocked.discard(rb.cell)
-                goal_cells = {c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells}
-                self.replan(rb, f"{d.conflict} with {', '.join(d.others)}", frozenset(blocked - goal_cells))
+            self.event(rid, "wait", conflict=d.conflict, others=list(d.others))
             bound = self.sc.protocol
+            if rb.mode != "robot" or rb.group:
+                continue  # a robot on a joint plan waits with its group
             if rb.waits > bound.wait_bound or rb.replans_on_conflict > bound.replan_bound:
                 involved = self.conflict_set(rid, decisions)
                 if len(involved) > 1 and not any(self.robots[o].group for o in involved):
