@@ -275,6 +275,17 @@ class MissionResult:
             "finished": self.finished,
             "deviation_m": self.deviation_m,
             "closest_approach_m": [round(d, 3) for d in self.closest_m],
+            "final_position_m": [round(float(v), 2) for v in self.states[-1, :3]],
+            "next_waypoint_distance_m": (
+                None
+                if self.finished
+                else round(
+                    float(
+                        np.linalg.norm(self.states[-1, :3] - self.waypoints[self.waypoints_reached])
+                    ),
+                    2,
+                )
+            ),
             "mission_time_s": round(self.mission_time_s, 2),
             "operator_time_s": round(self.operator_time_s, 2),
             "operator_share": round(self.operator_time_s / max(self.mission_time_s, 1e-9), 4),

@@ -27,6 +27,14 @@ limits) and requests a path update; the simulated operator plans a detour with s
 (shortest path through the corners of the obstacles grown by a clearance, a visibility
 graph) from where the vehicle stopped to the active route waypoint, after a planning time;
 the obstacle counts as handled until that route waypoint is reached.
+
+Convergence of the offline recursion (measured, not assumed): unlike chapter 2, the pruned
+set of this problem does not settle. It enters a cycle of 6 backward steps (3 to 5
+matrices) in which a newly born manual-mode matrix lowers the value function by about
+3.5 % beyond the epsilon band once per cycle, an amplitude that decays only slowly.
+The recursion therefore stops at ``max_riccati_steps`` (300 steps = 300 s of look-ahead
+by default) and reports ``converged = False``; the request distance it produces is the
+same at 300 and at 1000 steps in our runs.
 """
 
 from __future__ import annotations

@@ -153,8 +153,11 @@ class SRSResult:
     epsilon : float
         Redundancy tolerance used.
     last_change : float
-        Largest relative change of the value function on the probe states in the last
-        step.
+        Largest change of the value function on the probe states in the last step beyond
+        the epsilon band, relative to its largest magnitude (see
+        :func:`switched_riccati_sets`).
+    changes : tuple of float
+        The same measure after every step.
     """
 
     final: RiccatiSet
@@ -165,6 +168,7 @@ class SRSResult:
     sdp_solves: int
     epsilon: float
     last_change: float = float("inf")
+    changes: tuple[float, ...] = ()
 
 
 @dataclass
@@ -378,11 +382,19 @@ def switched_riccati_sets(
     Each step applies every mode's Riccati map to every matrix of the current set
     (eq. 2.12), then prunes eps-redundant matrices. The set is declared converged when,
     for ``patience`` consecutive steps, the value function it represents (eq. 2.13, after
-    the relative-value shift, see module docstring) changes by less than ``rtol``
-    relative to its largest magnitude on a fixed bank of 256 random and n unit states.
-    The value function, not the list of matrices, is the criterion: sets that differ
-    only in which of two nearly equivalent matrices survived pruning represent the same
-    policy (the pruned set can cycle between such alternatives).
+    the relative-value shift, see module docstring) changes, beyond the pruning tolerance,
+    by less than ``rtol`` relative to its largest magnitude on a fixed bank of 256 random
+    and n unit states z:
+
+    .. math::
+
+        \\max_z \\big(|V_k(z) - V_{k+1}(z)| - \\varepsilon z^T D z\\big)_+
+        \\le \\text{rtol} \\max_z |V_k(z)| .
+
+    The value function, not the list of matrices, is the criterion, and changes within
+    the epsilon band are not counted: the pruned set is only determined up to that band
+    (which of two nearly equivalent matrices survives depends on the examination order),
+    and in practice it can cycle between such alternatives.
 
     Parameters
     ----------
@@ -420,6 +432,7 @@ def switched_riccati_sets(
     last_change = float("inf")
     probe = _sample_bank(n, 256, 2)
     v_old = np.full(probe.shape[0], np.inf)
+    changes: list[float] = []
     for step in range(1, max_steps + 1):
         new_p: list[np.ndarray] = []
         new_kl: list[np.ndarray] = []
@@ -439,12 +452,13 @@ def switched_riccati_sets(
         next_p = cand[keep]
         next_k = new_k[keep]
         next_m = new_m[keep]
-        # value function (eq. 2.13) on the probe states
+        # value function (eq. 2.13) on the probe states, change beyond the epsilon band
         v_new = np.einsum("si,kij,sj->ks", probe, next_p, probe).min(axis=0)
-        last_change = float(
-            np.max(np.abs(v_new - v_old)) / max(float(np.max(np.abs(v_new))), 1e-300)
-        )
+        band = epsilon * np.einsum("si,i,si->s", probe, prune_scale(cand), probe)
+        excess = np.maximum(np.abs(v_new - v_old) - band, 0.0)
+        last_change = float(np.max(excess) / max(float(np.max(np.abs(v_new))), 1e-300))
         same = last_change < rtol
+        changes.append(last_change)
         v_old = v_new
         mats, gains, modes = next_p, next_k, next_m
         sizes.append(len(keep))
@@ -461,6 +475,7 @@ def switched_riccati_sets(
         sdp_solves=tester.solves - solves0,
         epsilon=epsilon,
         last_change=last_change,
+        changes=tuple(changes),
     )
 
 
