@@ -124,3 +124,70 @@ def test_obstacle_request_stop_and_detour(vehicle):
     assert req.obstacle == 0 and 10.0 < req.distance_m < 25.0
     assert len(req.detour) >= 1
     assert res.min_clearance_m > 2.0
+
+
+def test_crosscurrent_outputs(cross, tmp_path):
+    import json
+
+    from hri_formal.auv.currents import BandCurrent
+    from hri_formal.auv.studies import write_crosscurrent
+
+    files = write_crosscurrent(cross["collaborative"], tmp_path, BandCurrent())
+    names = {f.name for f in files}
+    assert {
+        "metrics.json",
+        "path3d.png",
+        "mode_time.png",
+        "mode_position.png",
+        "utilization.png",
+        "inputs.png",
+        "depth.png",
+    } <= names
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["mode"] == "collaborative" and m["waypoints_total"] == 8
+    assert len(m["riccati_set_sizes"]) > 0
+
+
+def test_unfinished_run_reports_progress(cross):
+    m = cross["auto"].metrics()
+    assert m["finished"] is False
+    assert m["next_waypoint_distance_m"] > 5.0
+    assert len(m["final_position_m"]) == 3
+
+
+def test_obstacle_study_finishes_without_contact():
+    from hri_formal.auv.studies import run_obstacles
+
+    scn = load_scenario(SCENARIO_DIR / "auv_obstacles.yaml")
+    res = run_obstacles(scn)
+    assert res.finished and not res.collided
+    assert res.min_clearance_m > 1.0
+    assert len(res.reached_time_s) == 4
+    assert sorted(r.obstacle for r in res.requests) == [0, 1, 2]
+    for r in res.requests:
+        assert 15.0 < r.distance_m < 25.0  # thesis: about 20 m
+        assert r.stop_distance_m > 0.0 and len(r.detour) >= 1
+
+
+def test_cli_sweep_small_grid(tmp_path):
+    import json
+
+    import yaml
+    from typer.testing import CliRunner
+
+    from hri_formal.cli_auv import app
+
+    d = yaml.safe_load((SCENARIO_DIR / "auv_sweep.yaml").read_text())
+    d["sweep"] = {"widths_m": [200.0], "centers_m": [0.0], "strengths_mps": [0.1, 0.3]}
+    d["max_time_s"] = 40.0
+    p = tmp_path / "sweep.yaml"
+    p.write_text(yaml.safe_dump(d))
+    out = tmp_path / "out"
+    res = CliRunner().invoke(
+        app, ["sweep", "--scenario", str(p), "--out", str(out), "--workers", "1"]
+    )
+    assert res.exit_code == 0, res.output
+    rows = (out / "runs.csv").read_text().strip().splitlines()
+    assert len(rows) == 3  # header + 2 runs
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["summary"]["runs"] == 2 and len(m["runs"]) == 2
