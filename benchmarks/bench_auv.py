@@ -4,6 +4,10 @@ Run from the repository root::
 
     .venv/bin/python benchmarks/bench_auv.py            # everything, ~10 min on 2 cores
     .venv/bin/python benchmarks/bench_auv.py --quick    # sweep on 6 of the 27 cases
+    .venv/bin/python benchmarks/bench_auv.py --sweep-only [--quick]
+
+The sweep comparison needs an otherwise idle machine: on a 2-core machine shared with
+other jobs, two workers only compete with them for the same cores.
 
 Prints:
 - offline switched-Riccati computation to convergence: time, steps, set sizes, SDP solves
@@ -136,9 +140,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="sweep over 6 cases only")
     ap.add_argument("--skip-sweep", action="store_true")
+    ap.add_argument("--sweep-only", action="store_true", help="only the 1 vs 2 workers sweep")
     args = ap.parse_args()
     params = load_vehicle()
     out: dict = {}
+    if args.sweep_only:
+        bench_sweep(design_controllers(params, ControlConfig()), out, args.quick)
+        s1, s2 = out["sweep_1_workers"], out["sweep_2_workers"]
+        print(f"sweep {s1['runs']} runs: 1 worker {s1['wall_s']} s, 2 workers {s2['wall_s']} s")
+        return
     bench_offline(params, out)
     print(json.dumps({k: out[k] for k in ("offline_ch2", "offline_ch3")}), flush=True)
     design = design_controllers(params, ControlConfig())
