@@ -320,7 +320,11 @@ def load_scenario(path: str | Path, kind: str | None = None) -> Scenario:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ScenarioError(f"invalid YAML: {exc}", source=str(p)) from None
-    return parse_scenario(data, source=str(p), kind=kind)
+    scn = parse_scenario(data, source=str(p), kind=kind)
+    if scn.vehicle_file is not None and not Path(scn.vehicle_file).is_absolute():
+        # a relative vehicle data file is relative to the scenario file
+        scn = scn.model_copy(update={"vehicle_file": str(p.parent / scn.vehicle_file)})
+    return scn
 
 
 def default_scenario_path(kind: str) -> Path:
@@ -331,7 +335,7 @@ def default_scenario_path(kind: str) -> Path:
     ScenarioError
         If it does not exist (e.g. an installed package): pass ``--scenario``.
     """
-    p = SCENARIO_DIR / f"auv_{kind if kind != 'figure8' else 'figure8'}.yaml"
+    p = SCENARIO_DIR / f"auv_{kind}.yaml"
     if not p.exists():
         raise ScenarioError("default scenario not found; pass --scenario FILE", source=str(p))
     return p

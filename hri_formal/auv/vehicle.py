@@ -180,6 +180,8 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
         )
     except KeyError as exc:
         raise ScenarioError(f"missing key {exc}", source=str(p), key=str(exc)) from exc
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise ScenarioError(f"bad value: {exc}", source=str(p)) from exc
     except ScenarioError as exc:
         raise ScenarioError(exc.message, source=str(p), key=exc.key) from exc
 

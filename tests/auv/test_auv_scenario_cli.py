@@ -138,3 +138,20 @@ def test_mode_option_is_validated(tmp_path):
 
 def test_scenario_dir_exists():
     assert Path(SCENARIO_DIR).is_dir()
+
+
+def test_relative_vehicle_file_and_bad_vehicle_value(tmp_path):
+    from hri_formal.auv.studies import run_figure8
+    from hri_formal.auv.vehicle import DATA_FILE
+
+    veh = tmp_path / "veh.yaml"
+    veh.write_text(DATA_FILE.read_text().replace("mass: 30.48", "mass: heavy"))
+    d = _base("figure8")
+    d["vehicle_file"] = "veh.yaml"
+    p = tmp_path / "f8.yaml"
+    p.write_text(yaml.safe_dump(d))
+    scn = load_scenario(p)
+    assert scn.vehicle_file == str(tmp_path / "veh.yaml")
+    with pytest.raises(ScenarioError, match="bad value") as info:
+        run_figure8(scn)
+    assert info.value.source == str(veh)
