@@ -41,9 +41,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-ScenarioArg = Annotated[
-    Path, typer.Argument(help="Scenario YAML file.", show_default=False)
-]
+ScenarioArg = Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)]
 EngineOpt = Annotated[
     str,
     typer.Option(
@@ -93,9 +91,7 @@ def plan(
             plot_team_plan(result, out_dir / "plan.png")
         for rid, o in result.outcomes.items():
             if o.plan is not None:
-                progress(
-                    f"{rid}: {o.plan.moves} moves ({o.plan.engine}, {o.plan.seconds:.2f} s)"
-                )
+                progress(f"{rid}: {o.plan.moves} moves ({o.plan.engine}, {o.plan.seconds:.2f} s)")
             else:  # failures are reported even with --quiet
                 label = o.status.replace("_", " ")
                 typer.echo(f"error: {rid}: {label}: {o.error}", err=True)
@@ -130,8 +126,12 @@ def smv(
 def run(
     scenario: ScenarioArg,
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
-    seed: Annotated[int | None, typer.Option("--seed", help="Overrides the scenario's seed.")] = None,
-    figures: Annotated[bool, typer.Option("--figures/--no-figures", help="Save figures and the GIF.")] = True,
+    seed: Annotated[
+        int | None, typer.Option("--seed", help="Overrides the scenario's seed.")
+    ] = None,
+    figures: Annotated[
+        bool, typer.Option("--figures/--no-figures", help="Save figures and the GIF.")
+    ] = True,
     timeout: TimeoutOpt = 60.0,
     quiet: QuietOpt = False,
 ) -> None:

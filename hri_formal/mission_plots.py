@@ -52,7 +52,7 @@ def _axes(log: MissionLog, ax: Any = None) -> tuple[Any, Any]:
 
 
 def plot_paths(log: MissionLog, path: Path) -> None:
-    """Final paths of the robots (thesis Fig. 4.7), with the sensor range at the end."""
+    """Plot the final paths of the robots (thesis Fig. 4.7) and their sensor ranges."""
     fig, ax = _axes(log)
     colors = _colors(log)
     for r in log.scenario.robots:
@@ -61,8 +61,11 @@ def plot_paths(log: MissionLog, path: Path) -> None:
         ys = [row[2] for row in traj]
         ax.plot(xs, ys, "-", color=colors[r.id], lw=2, label=r.id, zorder=5)
         ax.plot(xs[0], ys[0], "o", color=colors[r.id], ms=11, mec="k", zorder=7)
-        ax.add_patch(plt.Circle((xs[-1], ys[-1]), r.sensor_range, fill=False, ls="--",
-                                color=colors[r.id], zorder=4))
+        ax.add_patch(
+            plt.Circle(
+                (xs[-1], ys[-1]), r.sensor_range, fill=False, ls="--", color=colors[r.id], zorder=4
+            )
+        )
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"{log.scenario.name}: final paths")
     _save(fig, path)
@@ -77,8 +80,8 @@ def plot_trust(log: MissionLog, path: Path) -> None:
         ax.plot([s for s, _ in series], [t for _, t in series], color=colors[r.id], label=r.id)
     for e in log.events:
         if e["type"] == "fault":
-            series = dict((s, t) for s, t in log.robots[e["robot"]].trust)
-            after = [t for s, t in sorted(series.items()) if s >= e["step"]]
+            values = dict((s, t) for s, t in log.robots[e["robot"]].trust)
+            after = [t for s, t in sorted(values.items()) if s >= e["step"]]
             ax.plot(e["step"], after[0] if after else 0, "kx", ms=10, mew=2)
         elif e["type"] == "reassignment":
             ax.axvline(e["step"], color="0.5", ls=":", lw=1)
@@ -108,15 +111,26 @@ def _draw_at(ax: Any, log: MissionLog, step: int) -> None:
     _axes(log, ax)
     colors = _colors(log)
     for r in log.scenario.robots:
-        traj = [row for row in log.robots[r.id].trajectory if row[0] <= step * log.scenario.dt + 1e-9]
+        traj = [
+            row for row in log.robots[r.id].trajectory if row[0] <= step * log.scenario.dt + 1e-9
+        ]
         if not traj:
             continue
         xs = [row[1] for row in traj]
         ys = [row[2] for row in traj]
         ax.plot(xs, ys, "-", color=colors[r.id], lw=1.5, zorder=5)
         ax.plot(xs[-1], ys[-1], "o", color=colors[r.id], ms=9, mec="k", zorder=7)
-        ax.add_patch(plt.Circle((xs[-1], ys[-1]), r.sensor_range, fill=False, ls="--",
-                                color=colors[r.id], lw=0.7, zorder=4))
+        ax.add_patch(
+            plt.Circle(
+                (xs[-1], ys[-1]),
+                r.sensor_range,
+                fill=False,
+                ls="--",
+                color=colors[r.id],
+                lw=0.7,
+                zorder=4,
+            )
+        )
     ax.set_title(f"step {step}", fontsize=9)
 
 
@@ -146,7 +160,8 @@ def animate(log: MissionLog, path: Path, frames: int = 80) -> None:
     _axes(log, ax)
     ax.set_title(f"{log.scenario.name}")
     fig.canvas.draw()
-    background = Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert("RGB")
+    rgba = np.asarray(fig.canvas.buffer_rgba())  # type: ignore[attr-defined]
+    background = Image.fromarray(rgba).convert("RGB")
     height = background.height
     to_px = ax.transData.transform
     scale = abs(to_px((1.0, 0.0))[0] - to_px((0.0, 0.0))[0])

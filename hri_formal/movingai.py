@@ -130,8 +130,9 @@ def scenario_data(map_path: str | Path, scen_path: str | Path, agents: int) -> d
     for k, a in enumerate(chosen):
         for what, c in (("start", a.start), ("goal", a.goal)):
             if c in m.blocked or not (0 <= c[0] < m.width and 0 <= c[1] < m.height):
-                raise ScenarioError(f"agent {k + 1}: {what} {list(c)} is blocked or off the map",
-                                    str(scen_path))
+                raise ScenarioError(
+                    f"agent {k + 1}: {what} {list(c)} is blocked or off the map", str(scen_path)
+                )
     return {
         "name": f"{Path(scen_path).stem}-k{agents}",
         "description": f"Moving AI benchmark {Path(map_path).name} / {Path(scen_path).name}, "

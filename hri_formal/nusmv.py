@@ -343,15 +343,15 @@ def _worker_entry(read_fd: int, write_fd: int) -> None:
             os.close(r)
             inbox.close()
             outbox.close()  # only the worker answers the caller: if it dies, the caller sees EOF
-            result = _run_in_thread(job)
-            Connection(w, readable=False).send(result)
+            Connection(w, readable=False).send(_run_in_thread(job))
             os._exit(0)
         os.close(w)
         reply = Connection(r, writable=False)
+        result: dict[str, Any] | None = None
         try:
             result = reply.recv()
         except EOFError:
-            result = None
+            pass
         reply.close()
         _, status = os.waitpid(pid, 0)
         if result is None:

@@ -20,7 +20,7 @@ lasso of labels satisfies the specification by the independent evaluator of
 from __future__ import annotations
 
 import time
-from collections.abc import Hashable
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 
 import networkx as nx
@@ -310,7 +310,7 @@ class JointPlan:
     model : TeamModel
     """
 
-    paths: dict[str, tuple[Hashable, ...]]
+    paths: Mapping[str, tuple[Hashable, ...]]
     seconds: float
     model: TeamModel
 

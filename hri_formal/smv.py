@@ -34,8 +34,8 @@ from hri_formal.ltl.ast import (
     Or,
     Prop,
     conj,
+    rename,
 )
-from hri_formal.ltl.ast import rename
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
 from hri_formal.transition import TransitionSystem
 from hri_formal.workspace import Cell, parse_cell_prop
@@ -462,7 +462,7 @@ def team_model(
     ValueError
         When a system is not a full grid.
     """
-    robots = []
+    robots: list[dict[str, Any]] = []
     for rid, ts in systems.items():
         if not rid.replace("_", "").isalnum():
             raise ValueError(f"robot id {rid!r} must be letters, digits or _")

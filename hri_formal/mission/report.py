@@ -69,10 +69,10 @@ def check_log(log: MissionLog) -> dict[str, Any]:
         if not holds(own, lassos[r.id]):
             ok = spec_ok = False
             missing.extend(g.to_json() for g in r.goals + r.final_goals)
-        for name, f in (("safety", safe), ("spec", sc.spec)):
-            if not holds(f, lassos[r.id]):
+        for name, check in (("safety", safe), ("spec", sc.spec)):
+            if not holds(check, lassos[r.id]):
                 spec_ok = False
-                violations.append(f"{r.id} violates {name}: {f}")
+                violations.append(f"{r.id} violates {name}: {check}")
     vertex = swaps = 0
     n = min(len(t) for t in tracks.values()) if tracks else 0
     for k in range(n):

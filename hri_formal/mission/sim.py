@@ -53,7 +53,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import networkx as nx
 import numpy as np
@@ -227,7 +227,7 @@ class _Mission:
         return ws
 
     def grid(self, ws: Workspace, start: Cell) -> TransitionSystem:
-        """The grid system of a map (cached per map), starting in ``start``."""
+        """Return the grid system of a map (cached per map), starting in ``start``."""
         ts = self._ts_cache.get(id(ws))
         if ts is None:
             ts = grid_transition_system(ws, start)
@@ -306,7 +306,9 @@ class _Mission:
                 self.order,
             )
             final_props = {g.prop for g in finals}
-            asg = {rid: tuple(g for g in gs if g.prop not in final_props) for rid, gs in both.items()}
+            asg = {
+                rid: tuple(g for g in gs if g.prop not in final_props) for rid, gs in both.items()
+            }
             fin = {rid: tuple(g for g in gs if g.prop in final_props) for rid, gs in both.items()}
         verified, detail = self.verify_assignment(ws, asg, fin)
         changed = False
@@ -322,12 +324,23 @@ class _Mission:
             rid: [g.to_json() for g in asg.get(rid, ()) + fin.get(rid, ())] for rid in self.order
         }
         self.log.assignments.append(
-            {"step": self.step, "reason": reason, "goals": goals_json, "verified": verified,
-             "obligations": detail}
+            {
+                "step": self.step,
+                "reason": reason,
+                "goals": goals_json,
+                "verified": verified,
+                "obligations": detail,
+            }
         )
         if self.k > 0 or reason != "start":
-            self.event(None, "reassignment", reason=reason, goals=goals_json, changed=changed,
-                       verified=verified)
+            self.event(
+                None,
+                "reassignment",
+                reason=reason,
+                goals=goals_json,
+                changed=changed,
+                verified=verified,
+            )
 
     def verify_assignment(
         self,
@@ -384,9 +397,7 @@ class _Mission:
             ]
         )
 
-    def replan(
-        self, rb: _Robot, reason: str, blocked: frozenset[Cell] = frozenset()
-    ) -> bool:
+    def replan(self, rb: _Robot, reason: str, blocked: frozenset[Cell] = frozenset()) -> bool:
         """Plan ``rb``'s remaining goals on its map; ``blocked`` cells are avoided too.
 
         On failure with ``blocked`` cells (a conflict), the old plan is kept.
@@ -409,13 +420,20 @@ class _Mission:
             except NoPlanError as exc:
                 error = exc.reason
                 continue
-            rb.plan = list(p.path[1 : p.loop_start + 1]) if p.loop_start > 0 else []
-            if p.loop_start + 1 < len(p.path):  # an LTL loop: keep going round it
-                rb.plan = list(p.path[1:])
+            cells = [cast(Cell, c) for c in p.path]
+            rb.plan = cells[1 : p.loop_start + 1] if p.loop_start > 0 else []
+            if p.loop_start + 1 < len(cells):  # an LTL loop: go round it once, then replan
+                rb.plan = cells[1:]
             rb.needs_plan = False
             rb.no_plan_reason = None
-            self.event(rb.id, "replan", reason=reason, moves=p.moves, engine=p.engine,
-                       cells=ts.graph.number_of_nodes())
+            self.event(
+                rb.id,
+                "replan",
+                reason=reason,
+                moves=p.moves,
+                engine=p.engine,
+                cells=ts.graph.number_of_nodes(),
+            )
             return True
         if blocked:
             self.event(rb.id, "no_plan", reason=f"{reason}: {error}", kept_plan=True)
@@ -474,9 +492,7 @@ class _Mission:
             # The operator sees every obstacle any robot has reported (the supervisor's view).
             seen = set().union(*(r.known for r in self.robots.values()))
             known = [self.truth[i].geometry for i in sorted(seen)]
-            path = plan_human_path(
-                self.ws, known, tuple(rb.pos), self.ws.center(cell), clearance
-            )
+            path = plan_human_path(self.ws, known, tuple(rb.pos), self.ws.center(cell), clearance)
             if path is None:
                 continue
             known_ws = self.known_ws(rb)
@@ -494,9 +510,16 @@ class _Mission:
         rb.return_cell = rb.cell
         self.operator_with = rid
         self.set_mode(rb, "human")
-        self.event(rid, "human_plan_start", goal=goal.to_json(), trust=round(trust, 4),
-                   length_m=round(path.length, 3), robot_moves=robot_moves,
-                   clearance=round(path.clearance, 4), cells=[list(c) for c in path.cells])
+        self.event(
+            rid,
+            "human_plan_start",
+            goal=goal.to_json(),
+            trust=round(trust, 4),
+            length_m=round(path.length, 3),
+            robot_moves=robot_moves,
+            clearance=round(path.clearance, 4),
+            cells=[list(c) for c in path.cells],
+        )
 
     def end_human(self, rb: _Robot, kind: str, **data: Any) -> None:
         if self.operator_with == rb.id:
@@ -504,7 +527,7 @@ class _Mission:
         self.event(rb.id, kind, **data)
 
     def release(self, rb: _Robot, distance: float, here: Cell) -> None:
-        """The robot came too close to a true obstacle under a human plan (section 4.4)."""
+        """Drop a human plan: the robot came too close to a true obstacle (section 4.4)."""
         rb.faults += 1
         for o in sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range):
             if o.index not in rb.known:
@@ -517,7 +540,7 @@ class _Mission:
 
     # -- supervisor -----------------------------------------------------------------------------
     def supervise(self, ids: list[str]) -> bool:
-        """The human supervisor plans for the robots of a conflict jointly.
+        """Let the human supervisor plan for the robots of a conflict jointly.
 
         Each moving robot must get a few cells further along its plan (or to its goal),
         and a robot with no move left must come back to its cell; other robots are
@@ -551,7 +574,9 @@ class _Mission:
                 full = grid_transition_system(blocked_ws, self.robots[rid].cell)
                 systems[rid] = full if margin is None else local_subsystem(full, around, margin)
             try:
-                jp = plan_joint(systems, specs, self.timeout, title=f"mission {self.sc.name}: supervisor")
+                jp = plan_joint(
+                    systems, specs, self.timeout, title=f"mission {self.sc.name}: supervisor"
+                )
                 break
             except (NoPlanError, ValueError, CheckTimeout) as exc:
                 error = str(exc)
@@ -559,12 +584,15 @@ class _Mission:
             self.event(ids[0], "supervisor", robots=ids, outcome="no_plan", reason=error)
             return False
         last = max(
-            (max((k for k, c in enumerate(jp.paths[r]) if c != jp.paths[r][-1]), default=-1) for r in ids),
+            (
+                max((k for k, c in enumerate(jp.paths[r]) if c != jp.paths[r][-1]), default=-1)
+                for r in ids
+            ),
             default=-1,
         )
         for rid in ids:
             rb = self.robots[rid]
-            rb.plan = list(jp.paths[rid][1 : last + 2])  # in step: stays kept, common end
+            rb.plan = [cast(Cell, c) for c in jp.paths[rid][1 : last + 2]]  # in step, common end
             rb.needs_plan = False
             rb.waits = rb.replans_on_conflict = 0
             rb.group = frozenset(ids)
@@ -718,7 +746,7 @@ class _Mission:
         return out
 
     def conflict_set(self, rid: str, decisions: dict[str, Any], limit: int = 4) -> list[str]:
-        """The robots a conflict involves: who ``rid`` gives way to, and so on, up to ``limit``."""
+        """Return the robots of a conflict: whom ``rid`` gives way to, and so on (``limit``)."""
         out = [rid]
         frontier = [rid]
         while frontier and len(out) < limit:
@@ -762,7 +790,11 @@ class _Mission:
                 log.cells.append([self.step, here[0], here[1]])
                 log.trajectory.append([round(t, 6), float(rb.pos[0]), float(rb.pos[1])])
                 if rb.mode == "human" and rid not in released:
-                    near = min(o.distance(tuple(rb.pos)) for o in self.truth) if self.truth else math.inf
+                    near = (
+                        min(o.distance(tuple(rb.pos)) for o in self.truth)
+                        if self.truth
+                        else math.inf
+                    )
                     if near <= self.sc.operator.release_distance:
                         released.add(rid)
                         self.release(rb, near, here)
@@ -787,9 +819,12 @@ class _Mission:
                 rb.cell = self.ws.cell_at(tuple(rb.pos))
                 if rb.human is not None and path and rb.human_s > rb.return_s:
                     rb.human_s = max(rb.human_s - self.ws.cell_size, rb.return_s)
-                elif rb.return_cell is not None and rb.cell == rb.return_cell and (
-                    rb.human is None or rb.human_s <= rb.return_s + 1e-9
-                ) and not path:
+                elif (
+                    rb.return_cell is not None
+                    and rb.cell == rb.return_cell
+                    and (rb.human is None or rb.human_s <= rb.return_s + 1e-9)
+                    and not path
+                ):
                     rb.human = None
                     self.set_mode(rb, "robot")
                     rb.needs_plan = True
@@ -849,7 +884,9 @@ class _Mission:
                     continue
                 stuck = not rb.plan and not self.settled(rb) and self.k >= rb.retry_at
                 if rb.needs_plan or self.plan_blocked(rb) or stuck:
-                    reason = "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
+                    reason = (
+                        "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
+                    )
                     self.replan(rb, reason)
             self.consider_human()
             moves = self.decide()
@@ -870,7 +907,7 @@ class _Mission:
 
 
 def moves_planned_stay(rb: _Robot, stayed: bool) -> bool:
-    """True when the robot just stayed put as its (joint) plan said."""
+    """Return True when the robot just stayed put as its (joint) plan said."""
     return stayed and bool(rb.group)
 
 
