@@ -565,7 +565,12 @@ class _Mission:
                 specs[rid] = mission_spec(goals=[cell_prop(target)], obstacles=[OBSTACLE])
             else:
                 specs[rid] = mission_spec(final_goals=[cell_prop(rb.cell)], obstacles=[OBSTACLE])
-        full_sizes = (self.sc.protocol.local_margin + 1, self.sc.protocol.local_margin + 4, None)
+        # Grow the sub-space when no joint plan fits; the whole map only for two robots
+        # (the product of more robots' maps is too large to search in time).
+        full_sizes: tuple[int | None, ...] = (
+            self.sc.protocol.local_margin + 1,
+            self.sc.protocol.local_margin + 4,
+        ) + ((None,) if len(ids) <= 2 else ())
         jp = None
         error = ""
         for margin in full_sizes:
@@ -575,7 +580,10 @@ class _Mission:
                 systems[rid] = full if margin is None else local_subsystem(full, around, margin)
             try:
                 jp = plan_joint(
-                    systems, specs, self.timeout, title=f"mission {self.sc.name}: supervisor"
+                    systems,
+                    specs,
+                    min(self.timeout or 20.0, 20.0),
+                    title=f"mission {self.sc.name}: supervisor",
                 )
                 break
             except (NoPlanError, ValueError, CheckTimeout) as exc:
@@ -733,6 +741,9 @@ class _Mission:
             out[rid] = self.hold(rb)
             self.event(rid, "wait", conflict=d.conflict, others=list(d.others))
             bound = self.sc.protocol
+            if rb.group and rb.waits > bound.wait_bound:
+                self.dissolve(rb.group)  # a joint plan stuck behind another robot is dropped
+                continue
             if rb.mode != "robot" or rb.group:
                 continue  # a robot on a joint plan waits with its group
             if rb.waits > bound.wait_bound or rb.replans_on_conflict > bound.replan_bound:
