@@ -36,18 +36,9 @@ from hri_formal import nusmv
 from hri_formal.contracts.result import CheckResult
 from hri_formal.errors import CheckTimeout, ModelCheckerError
 from hri_formal.ltl.ast import (
-    And,
-    Const,
-    Finally,
     Formula,
-    Globally,
-    Iff,
-    Implies,
-    Next,
     Not,
-    Or,
-    Prop,
-    Until,
+    rename,
 )
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.smv import render
@@ -105,38 +96,6 @@ def smv_name(prop: str) -> str:
     if prop in NUSMV_RESERVED or prop.startswith("hri_"):
         return f"hri_p_{prop}"
     return prop
-
-
-def rename(formula: Formula, mapping: dict[str, str]) -> Formula:
-    """Return ``formula`` with its propositions renamed by ``mapping`` (others kept).
-
-    Parameters
-    ----------
-    formula : Formula
-    mapping : dict of str to str
-    """
-    memo: dict[Formula, Formula] = {}
-
-    def go(f: Formula) -> Formula:
-        if f in memo:
-            return memo[f]
-        out: Formula
-        if isinstance(f, Prop):
-            out = Prop(mapping.get(f.name, f.name))
-        elif isinstance(f, Const):
-            out = f
-        elif isinstance(f, (Not, Next, Finally, Globally)):
-            out = type(f)(go(f.arg))
-        elif isinstance(f, (And, Or)):
-            out = type(f)(tuple(go(a) for a in f.args))
-        elif isinstance(f, (Implies, Iff, Until)):
-            out = type(f)(go(f.left), go(f.right))
-        else:  # pragma: no cover - every node type is handled above
-            raise TypeError(f"unknown formula node {type(f).__name__}")
-        memo[f] = out
-        return out
-
-    return go(formula)
 
 
 def _steps_expr(steps: Sequence[int]) -> str:
