@@ -6,7 +6,7 @@ at random (seeded), 5 goals and a final goal (all reachable), prints per size:
 - generation + check time of the shortest-plan engine (model generation, NuSMV, plan
   verification; median over the seeds, worker already running), and of the first run on a
   fresh worker (cold, includes starting NuSMV's process);
-- peak memory of the NuSMV worker process;
+- peak memory of the NuSMV job processes (resident set, the largest over the seeds);
 - plan moves against the optimum from an independent breadth-first search over
   (cell, goals visited), which must match exactly;
 - side by side, the general LTL engine over the same x/y encoding, and the plain encoding a
@@ -70,7 +70,7 @@ def timed_ltl(ts: TransitionSystem, spec, timeout: float) -> str:
         return f">{timeout:.0f} s"
     except ModelCheckerError as exc:
         return f"failed ({str(exc).splitlines()[0][:40]})"
-    mem = nusmv.worker_peak_memory_mb()
+    mem = nusmv.peak_memory_mb(reset=True)
     assert not res.holds
     return f"{time.perf_counter() - t0:.2f} s, {mem:.0f} MB"
 
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{'ltl x/y (seed 0)':>18} | {'plain enum+LTL (seed 0)':>24}")
     ok = True
     for n in args.sizes:
-        nusmv.shutdown()  # fresh worker: peak memory per size
+        nusmv.peak_memory_mb(reset=True)  # peak memory per size
         times, matches = [], 0
         cold = None
         for seed in range(args.seeds):
@@ -106,11 +106,9 @@ def main(argv: list[str] | None = None) -> int:
             if p.moves != best:
                 ok = False
                 print(f"  seed {seed}: plan has {p.moves} moves, optimum {best}", file=sys.stderr)
-        mem = nusmv.worker_peak_memory_mb() or float("nan")
+        mem = nusmv.peak_memory_mb(reset=True)
         ts0, spec0 = instance(n, 0)
-        nusmv.shutdown()
         ltl = timed_ltl(ts0, spec0, args.ltl_timeout)
-        nusmv.shutdown()
         plain = timed_ltl(plain_system(ts0), spec0, args.plain_timeout)
         print(f"{n:>4}x{n:<3} | {statistics.median(times):>13.3f} s {cold:>5.2f} s {mem:>8.0f} "
               f"{matches:>4}/{args.seeds:<4} | {ltl:>18} | {plain:>24}", flush=True)

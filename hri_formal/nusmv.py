@@ -44,7 +44,7 @@ __all__ = [
     "check_ltl",
     "shortest_path_to",
     "shutdown",
-    "worker_peak_memory_mb",
+    "peak_memory_mb",
     "DEFAULT_TIMEOUT",
 ]
 
@@ -353,12 +353,13 @@ def _worker_entry(read_fd: int, write_fd: int) -> None:
         except EOFError:
             pass
         reply.close()
-        _, status = os.waitpid(pid, 0)
+        _, status, usage = os.wait4(pid, 0)
         if result is None:
             sig = os.WTERMSIG(status) if os.WIFSIGNALED(status) else None
             code = os.WEXITSTATUS(status) if os.WIFEXITED(status) else None
             how = f"signal {sig}" if sig is not None else f"exit code {code}"
             result = {"ok": False, "crash": how, "error": f"NuSMV crashed ({how})"}
+        result["peak_kb"] = usage.ru_maxrss  # the job process's peak resident memory
         outbox.send(result)
 
 
@@ -376,6 +377,7 @@ class _Worker:
         self._send: Connection | None = None
         self._log: Any = None
         self._log_offset = 0
+        self.peak_kb = 0
         self._pid = os.getpid()
         self._lock = threading.Lock()
 
@@ -453,6 +455,7 @@ class _Worker:
                 how = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
                 detail = f": {tail}" if tail else ""
                 raise ModelCheckerError(f"NuSMV crashed ({how}){detail}") from None
+        self.peak_kb = max(self.peak_kb, int(result.get("peak_kb", 0)))
         if not result["ok"] and "crash" in result:
             tail = self._log_tail()
             detail = f": {tail}" if tail else ""
@@ -487,22 +490,21 @@ _WORKER = _Worker()
 atexit.register(_WORKER.shutdown)
 
 
-def worker_peak_memory_mb() -> float | None:
-    """Return the peak resident memory of the NuSMV worker so far, in MB (Linux only).
+def peak_memory_mb(reset: bool = False) -> float:
+    """Return the largest peak resident memory of a NuSMV job so far, in MB.
 
-    None when no worker runs or the figure cannot be read. :func:`shutdown` resets it.
+    Each job runs in a process of its own; this is the largest of their peaks (Linux
+    ``ru_maxrss``) since the last reset.
+
+    Parameters
+    ----------
+    reset : bool
+        Start a new measurement after reading.
     """
-    proc = _WORKER._proc
-    if proc is None or proc.poll() is not None:
-        return None
-    try:
-        with open(f"/proc/{proc.pid}/status", encoding="ascii") as fh:
-            for line in fh:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) / 1024.0
-    except OSError:
-        return None
-    return None
+    value = _WORKER.peak_kb / 1024.0
+    if reset:
+        _WORKER.peak_kb = 0
+    return value
 
 
 def shutdown() -> None:
