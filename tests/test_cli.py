@@ -11,7 +11,7 @@ from hri_formal.ltl import holds, parse
 from hri_formal.scenario import load_scenario
 from hri_formal.team import robot_system
 
-from conftest import ROOT, SCENARIOS
+from _support import ROOT, SCENARIOS
 
 runner = CliRunner()
 

@@ -8,7 +8,7 @@ from hri_formal.ltl import Lasso, evaluate, holds, parse
 from hri_formal.smv import ltl_model
 from hri_formal.transition import TransitionSystem
 
-from conftest import PROPS, formulas
+from _support import PROPS, formulas
 
 
 def word(*sets, loop=0):

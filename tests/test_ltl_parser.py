@@ -18,7 +18,7 @@ from hri_formal.ltl import (
     parse,
 )
 
-from conftest import formulas
+from _support import formulas
 
 a, b, c, d = Prop("a"), Prop("b"), Prop("c"), Prop("d")
 

@@ -15,7 +15,7 @@ from hri_formal.mission.protocol import Intent, resolve
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
 from hri_formal.scenario import Goal, TrustParams, load_scenario, scenario_from_dict
 
-from conftest import SCENARIOS
+from _support import SCENARIOS
 
 
 # -- trust (eqs. 4.3-4.7) ---------------------------------------------------------------------

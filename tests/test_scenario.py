@@ -7,7 +7,7 @@ from hri_formal.errors import ScenarioError
 from hri_formal.scenario import load_scenario, scenario_from_dict
 from hri_formal.ltl import parse
 
-from conftest import SCENARIOS
+from _support import SCENARIOS
 
 BASE = {
     "name": "t",

@@ -11,7 +11,7 @@ from hri_formal.team import robot_model
 from hri_formal.transition import TransitionSystem, grid_transition_system
 from hri_formal.workspace import Workspace
 
-from conftest import GOLDEN, SCENARIOS
+from _support import GOLDEN, SCENARIOS
 
 
 def _enum_system():

@@ -6,7 +6,7 @@ from hri_formal.team import default_assignment, plan_scenario, robot_spec, robot
 from hri_formal.transition import grid_transition_system, local_subsystem
 from hri_formal.workspace import Workspace
 
-from conftest import SCENARIOS
+from _support import SCENARIOS
 
 
 def scenario(**over):

@@ -1,0 +1,39 @@
+"""Paths and hypothesis strategies shared by the top-level tests.
+
+(Not in ``conftest.py``: the AUV tests have a ``conftest.py`` of their own, and a plain
+``from conftest import ...`` could find theirs.)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hypothesis import strategies as st
+
+from hri_formal.ltl import FALSE, TRUE, And, Finally, Globally, Iff, Implies, Next, Not, Or, Prop, Until
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ROOT / "scenarios"
+GOLDEN = Path(__file__).resolve().parent / "golden"
+
+PROPS = ("a", "b", "c")
+
+
+def formulas(props: tuple[str, ...] = PROPS, max_leaves: int = 8) -> st.SearchStrategy:
+    """Random LTL formulas over ``props`` with every operator."""
+    leaves = st.one_of(st.sampled_from([Prop(p) for p in props]), st.sampled_from([TRUE, FALSE]))
+
+    def extend(children: st.SearchStrategy) -> st.SearchStrategy:
+        return st.one_of(
+            children.map(Not),
+            children.map(Next),
+            children.map(Finally),
+            children.map(Globally),
+            st.tuples(children, children).map(lambda ab: Until(*ab)),
+            st.tuples(children, children).map(lambda ab: Implies(*ab)),
+            st.tuples(children, children).map(lambda ab: Iff(*ab)),
+            st.lists(children, min_size=2, max_size=3).map(lambda xs: And(tuple(xs))),
+            st.lists(children, min_size=2, max_size=3).map(lambda xs: Or(tuple(xs))),
+        )
+
+    return st.recursive(leaves, extend, max_leaves=max_leaves)
