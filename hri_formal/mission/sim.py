@@ -712,12 +712,22 @@ class _Mission:
                 d.conflict == "blocked"
                 and (blocker_idle or waited >= max(2, self.sc.protocol.wait_bound // 2))
             ):
+                if rb.replans_on_conflict >= self.sc.protocol.replan_bound:
+                    # a replanning loop: the supervisor takes over
+                    involved = self.conflict_set(rid, decisions)
+                    if len(involved) > 1 and not any(self.robots[o].group for o in involved):
+                        if self.supervise(involved):
+                            replanned = True
+                            continue
                 rb.replans_on_conflict += 1
                 blocked: set[Cell] = set()
                 for o in d.others:
                     ro = self.robots[o]
                     blocked.add(ro.cell)
                     blocked.update(ro.plan[:_LOOKAHEAD])
+                for o in self.order:  # robots that will not move again, within range
+                    if o != rid and self.in_range(rid, o) and self.settled(self.robots[o]):
+                        blocked.add(self.robots[o].cell)
                 blocked.discard(rb.cell)
                 goals = {c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells}
                 reason = f"{d.conflict} with {', '.join(d.others)}"
