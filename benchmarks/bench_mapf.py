@@ -21,19 +21,12 @@ from pathlib import Path
 import networkx as nx
 
 from hri_formal.mission import check_log, run_mission
+from hri_formal.mission.report import arrival_step, decision_cells
 from hri_formal.movingai import scenario_data
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.transition import grid_transition_system
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def arrival(cells: list[tuple[int, int]], goal: tuple[int, int]) -> int:
-    """Decision step from which the agent is at its goal for good (len if never)."""
-    k = len(cells)
-    while k > 0 and cells[k - 1] == goal:
-        k -= 1
-    return k if k < len(cells) else len(cells)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,13 +45,11 @@ def main(argv: list[str] | None = None) -> int:
             log = run_mission(sc)
             wall = time.perf_counter() - t0
             res = check_log(log)
-            per = sc.protocol.steps_per_move
             soc = makespan = lb = 0
             free = grid_transition_system(sc.workspace, sc.robots[0].start).graph.subgraph(sc.workspace.free_cells)
             for r in sc.robots:
                 goal = next(iter(r.final_goals[0].cells))
-                cells = [(x, y) for step, x, y in log.robots[r.id].cells if step % per == 0]
-                a = arrival(cells, goal)
+                a = arrival_step(decision_cells(log, r.id), goal)
                 soc += a
                 makespan = max(makespan, a)
                 lb += nx.shortest_path_length(free, r.start, goal)

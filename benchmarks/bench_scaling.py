@@ -28,6 +28,7 @@ import networkx as nx
 from hri_formal.errors import CheckTimeout, ModelCheckerError, NoPlanError
 from hri_formal.ltl import mission_spec
 from hri_formal.mission import check_log, run_mission
+from hri_formal.mission.report import arrival_step, decision_cells
 from hri_formal.movingai import read_map
 from hri_formal.planning import plan_joint
 from hri_formal.scenario import scenario_from_dict
@@ -74,15 +75,10 @@ def main(argv: list[str] | None = None) -> int:
         log = run_mission(sc)
         dec = time.perf_counter() - t0
         res = check_log(log)
-        per = sc.protocol.steps_per_move
-        soc = 0
-        for r in sc.robots:
-            goal = next(iter(r.final_goals[0].cells))
-            cells = [(x, y) for step, x, y in log.robots[r.id].cells if step % per == 0]
-            k = len(cells)
-            while k > 0 and cells[k - 1] == goal:
-                k -= 1
-            soc += k
+        soc = sum(
+            arrival_step(decision_cells(log, r.id), next(iter(r.final_goals[0].cells)))
+            for r in sc.robots
+        )
         ok = res["all_goals_reached"] and res["collisions"] == 0
         central = "skipped"
         makespan = "-"

@@ -18,7 +18,6 @@ import contextlib
 import json
 import os
 import re
-import sys
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -138,7 +137,3 @@ def write_json_atomic(path: Path, data: Any) -> None:
     """Write ``data`` as indented JSON, atomically."""
     write_text_atomic(path, dumps_json(data) + "\n")
 
-
-def stdout_is_tty() -> bool:
-    """Return True when standard output is a terminal."""
-    return sys.stdout.isatty()

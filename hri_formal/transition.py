@@ -8,7 +8,7 @@ cell and moves to the 4 (or 8) neighbouring cells plus staying put.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Iterable, Mapping
+from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 from typing import cast
 
@@ -237,7 +237,3 @@ def local_subsystem(
     )
     return _from_grid(ts.workspace, info, cast(Cell, ts.initial))
 
-
-def labels_of(ts: TransitionSystem) -> Mapping[Hashable, frozenset[str]]:
-    """Return the labelling as a dictionary over every state."""
-    return {s: ts.labels(s) for s in ts.graph.nodes}

@@ -30,12 +30,25 @@ from hri_formal.mission.sensing import obstacles_of, touching
 from hri_formal.mission.sim import MissionLog
 from hri_formal.workspace import OBSTACLE, RISKY, Cell
 
-__all__ = ["check_log", "run_json"]
+__all__ = ["check_log", "run_json", "decision_cells", "arrival_step"]
 
 
-def _decision_cells(log: MissionLog, rid: str) -> list[Cell]:
+def decision_cells(log: MissionLog, rid: str) -> list[Cell]:
+    """Return robot ``rid``'s cell at every decision step (step 0 first)."""
     per = log.scenario.protocol.steps_per_move
     return [(x, y) for step, x, y in log.robots[rid].cells if step % per == 0]
+
+
+def arrival_step(cells: list[Cell], goal: Cell) -> int:
+    """Return the decision step from which the robot stays at ``goal`` (``len`` if never).
+
+    This is an agent's cost in the path-finding sense: the last time it arrives at its
+    goal and then stays.
+    """
+    k = len(cells)
+    while k > 0 and cells[k - 1] == goal:
+        k -= 1
+    return k if k < len(cells) else len(cells)
 
 
 def check_log(log: MissionLog) -> dict[str, Any]:
@@ -43,7 +56,7 @@ def check_log(log: MissionLog) -> dict[str, Any]:
     sc = log.scenario
     ws = sc.workspace
     ids = [r.id for r in sc.robots]
-    tracks = {rid: _decision_cells(log, rid) for rid in ids}
+    tracks = {rid: decision_cells(log, rid) for rid in ids}
     lassos = {
         rid: Lasso(tuple(ws.labels(c) for c in cells), len(cells) - 1)
         for rid, cells in tracks.items()
@@ -97,9 +110,6 @@ def check_log(log: MissionLog) -> dict[str, Any]:
     for rid in ids:
         if len(traj[rid]):
             contacts += int(touching(truth, traj[rid][:, 0], traj[rid][:, 1]).sum())
-    reached = set()
-    for rid in ids:
-        reached |= set(tracks[rid])
     return {
         "all_goals_reached": ok,
         "collisions": vertex + swaps + close,

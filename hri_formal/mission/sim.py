@@ -59,7 +59,7 @@ import networkx as nx
 import numpy as np
 
 from hri_formal.errors import CheckTimeout, NoPlanError, ScenarioError, SimulationError
-from hri_formal.ltl.ast import Formula, Not, Prop, conj
+from hri_formal.ltl.ast import Formula, Globally, Not, Prop, conj
 from hri_formal.ltl.patterns import mission_spec
 from hri_formal.mission.assign import trust_assignment
 from hri_formal.mission.human import HumanPath, plan_human_path
@@ -183,7 +183,6 @@ class _Mission:
         self.sc = scenario
         self.ws = scenario.workspace
         self.seed = scenario.seed if seed is None else seed
-        self.rng = np.random.default_rng(self.seed)
         self.timeout = timeout
         self.truth: tuple[Obstacle, ...] = obstacles_of(self.ws)
         self.law: LqrLaw = lqr_law(scenario.dt)
@@ -198,7 +197,7 @@ class _Mission:
         self.gamma = 0.0
         self.operator_with: str | None = None
         self.reached: dict[str, str] = {}  # goal prop -> robot that reached it
-        self.log = MissionLog(scenario, robots={r: _new_log() for r in self.order}, seed=self.seed)
+        self.log = MissionLog(scenario, robots={r: RobotLog() for r in self.order}, seed=self.seed)
         self.step = 0
         self.k = 0
         self.faulted: list[str] = []
@@ -258,9 +257,6 @@ class _Mission:
     def check_goals(self, rb: _Robot) -> None:
         for g in list(rb.spec.goals) + rb.team_goals + list(self.sc.goals):
             if g.prop in self.reached or rb.cell not in g.cells:
-                continue
-            mine = g in rb.spec.goals or g in rb.team_goals
-            if not mine and g not in self.sc.goals:
                 continue
             self.reached[g.prop] = rb.id
             rb.goals_reached += 1
@@ -392,7 +388,7 @@ class _Mission:
                     final_goals=[g.prop for g in self.final_goals(rb)],
                     obstacles=[OBSTACLE],
                 ),
-                *[conj([]) if not extra else _always(e) for e in extra],
+                *[Globally(e) for e in extra],
                 self.sc.spec,
             ]
         )
@@ -529,12 +525,7 @@ class _Mission:
     def release(self, rb: _Robot, distance: float, here: Cell) -> None:
         """Drop a human plan: the robot came too close to a true obstacle (section 4.4)."""
         rb.faults += 1
-        for o in sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range):
-            if o.index not in rb.known:
-                rb.known.add(o.index)
-                rb.obstacles_detected += 1
-                first = o.cell if o.cell is not None else min(o.cells)
-                self.event(rb.id, "obstacle_detected", obstacle=o.index, cell=list(first))
+        self.sense(rb)
         self.end_human(rb, "human_plan_release", distance=round(distance, 4), cell=list(here))
         self.event(rb.id, "fault", faults=rb.faults, cell=list(here))
 
@@ -608,15 +599,18 @@ class _Mission:
         return True
 
     # -- one decision step --------------------------------------------------------------------
+    def sense(self, rb: _Robot) -> None:
+        """Add the true obstacles within ``rb``'s sensing range to its map."""
+        for o in sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range):
+            if o.index not in rb.known:
+                rb.known.add(o.index)
+                rb.obstacles_detected += 1
+                first = o.cell if o.cell is not None else min(o.cells)
+                self.event(rb.id, "obstacle_detected", obstacle=o.index, cell=list(first))
+
     def sense_and_share(self) -> None:
         for rid in self.order:
-            rb = self.robots[rid]
-            for o in sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range):
-                if o.index not in rb.known:
-                    rb.known.add(o.index)
-                    rb.obstacles_detected += 1
-                    first = o.cell if o.cell is not None else min(o.cells)
-                    self.event(rid, "obstacle_detected", obstacle=o.index, cell=list(first))
+            self.sense(self.robots[rid])
         for n, a in enumerate(self.order):
             for b in self.order[n + 1 :]:
                 ra, rb = self.robots[a], self.robots[b]
@@ -930,22 +924,6 @@ class _Mission:
 def moves_planned_stay(rb: _Robot, stayed: bool) -> bool:
     """Return True when the robot just stayed put as its (joint) plan said."""
     return stayed and bool(rb.group)
-
-
-def _always(f: Formula) -> Formula:
-    from hri_formal.ltl.ast import Globally
-
-    return Globally(f)
-
-
-def _line(path: HumanPath) -> Any:
-    from shapely.geometry import LineString
-
-    return LineString(path.points)
-
-
-def _new_log() -> RobotLog:
-    return RobotLog()
 
 
 def run_mission(
