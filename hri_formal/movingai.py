@@ -10,6 +10,8 @@ optimal length. Our cells count rows from the BOTTOM, so a map row ``r`` becomes
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -114,11 +116,24 @@ def read_scen(path: str | Path, height: int) -> list[Agent]:
     return agents
 
 
-def scenario_data(map_path: str | Path, scen_path: str | Path, agents: int) -> dict[str, Any]:
+def scenario_data(
+    map_path: str | Path, scen_path: str | Path, agents: int, comm_range: float | None = None
+) -> dict[str, Any]:
     """Return scenario data (for YAML) of the first ``agents`` agents of a benchmark.
 
     Each agent is a robot whose goal is its final goal (it stays once there), every
     obstacle known: a plain multi-agent path-finding problem for ``hri run``.
+
+    Parameters
+    ----------
+    map_path, scen_path : path
+        The ``.map`` and ``.scen`` files.
+    agents : int
+        How many of the scenario's agents, from the first.
+    comm_range : float, optional
+        Every robot's communication range in metres (cells). By default the map's
+        diagonal: every robot hears every other, as path-finding assumes (plans are known
+        to all). Smaller ranges make it a decentralized problem.
     """
     m = read_map(map_path)
     scen = read_scen(scen_path, m.height)
@@ -127,6 +142,10 @@ def scenario_data(map_path: str | Path, scen_path: str | Path, agents: int) -> d
     if agents > len(scen):
         raise ScenarioError(f"the file has only {len(scen)} agents, {agents} asked", str(scen_path))
     chosen = scen[:agents]
+    if comm_range is None:
+        comm_range = float(math.ceil(math.hypot(m.width, m.height)))
+    if comm_range < 2:
+        raise ScenarioError(f"--comm-range must be at least 2 cells, got {comm_range}", str(scen_path))
     for k, a in enumerate(chosen):
         for what, c in (("start", a.start), ("goal", a.goal)):
             if c in m.blocked or not (0 <= c[0] < m.width and 0 <= c[1] < m.height):
@@ -144,7 +163,12 @@ def scenario_data(map_path: str | Path, scen_path: str | Path, agents: int) -> d
             "obstacles": [list(c) for c in sorted(m.blocked, key=lambda c: (c[1], c[0]))],
         },
         "robots": [
-            {"id": f"a{k + 1}", "start": list(a.start), "final_goals": [list(a.goal)]}
+            {
+                "id": f"a{k + 1}",
+                "start": list(a.start),
+                "final_goals": [list(a.goal)],
+                "comm_range": comm_range,
+            }
             for k, a in enumerate(chosen)
         ],
         "max_steps": 20000,

@@ -30,6 +30,7 @@ from hri_formal.errors import NoPlanError, PlanVerificationError, SpecError
 from hri_formal.ltl.ast import TRUE, Formula, Not, Prop, conj
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
+from hri_formal.reservations import Reservations, violations
 from hri_formal.smv import (
     SmvModel,
     TeamModel,
@@ -121,7 +122,11 @@ def choose_engine(ts: TransitionSystem, spec: Formula, engine: str = "auto") -> 
 
 
 def build_model(
-    ts: TransitionSystem, spec: Formula, engine: str = "auto", title: str = "plan"
+    ts: TransitionSystem,
+    spec: Formula,
+    engine: str = "auto",
+    title: str = "plan",
+    reservations: Reservations | None = None,
 ) -> SmvModel:
     """Return the NuSMV model that :func:`plan` would check.
 
@@ -132,13 +137,15 @@ def build_model(
     engine : {"auto", "ltl", "shortest"}
     title : str
         Shown in the model's header comment.
+    reservations : Reservations, optional
+        See :func:`plan`; needs the shortest engine.
     """
     check_propositions(ts, spec)
-    chosen = choose_engine(ts, spec, engine)
+    chosen = choose_engine(ts, spec, "shortest" if reservations is not None else engine)
     if chosen == "shortest":
         parts = reach_avoid_parts(spec)
         assert parts is not None
-        return shortest_model(ts, spec, parts, title)
+        return shortest_model(ts, spec, parts, title, reservations)
     return ltl_model(ts, spec, title)
 
 
@@ -149,6 +156,7 @@ def plan(
     timeout: float | None = nusmv.DEFAULT_TIMEOUT,
     title: str = "plan",
     model: SmvModel | None = None,
+    reservations: Reservations | None = None,
 ) -> Plan:
     """Synthesize a plan for ``ts`` that satisfies ``spec`` by model checking.
 
@@ -165,12 +173,20 @@ def plan(
     title : str
         Shown in the model's header comment.
     model : SmvModel, optional
-        The model of ``build_model(ts, spec, engine, title)`` when the caller has it already.
+        The model of ``build_model(ts, spec, engine, title, reservations)`` when the caller
+        has it already.
+    reservations : Reservations, optional
+        Cells and moves other robots have claimed, step by step
+        (:mod:`hri_formal.reservations`). The plan keeps out of them, waiting where it must,
+        and ends in a cell no other robot enters later; it is the plan that is done
+        earliest. Needs a reach / avoid / final-goal specification (the timed shortest
+        encoding). The path then has one state per step, waits included.
 
     Returns
     -------
     Plan
-        Verified against ``spec`` by the independent evaluator.
+        Verified against ``spec`` by the independent evaluator (and against the
+        reservations by :func:`hri_formal.reservations.violations`).
 
     Raises
     ------
@@ -193,12 +209,15 @@ def plan(
     """
     t0 = time.perf_counter()
     if model is None:
-        model = build_model(ts, spec, engine, title)
-    if model.encoding == "shortest":
+        model = build_model(ts, spec, engine, title, reservations)
+    if model.encoding in ("shortest", "timed"):
         assert model.target is not None
         res = nusmv.shortest_path_to(model.text, model.target, timeout=timeout)
         if not res.found:
-            raise NoPlanError(explain_no_plan(ts, spec))
+            why = explain_no_plan(ts, spec)
+            if reservations and why.startswith("no single path"):
+                why = "the cells and moves other robots have reserved leave no way to the goals"
+            raise NoPlanError(why)
         path = tuple(model.decode(s) for s in res.states)
         loop_start = len(path) - 1
     else:
@@ -210,6 +229,10 @@ def plan(
         loop_start = result.loop_start
     out = Plan(path, loop_start, model.encoding, spec, time.perf_counter() - t0, model)
     verify_plan(ts, out)
+    if reservations is not None:
+        broken = violations(out.path, reservations)
+        if broken:
+            raise PlanVerificationError(f"timed plan {list(out.path)}: {'; '.join(broken)}")
     return out
 
 

@@ -11,9 +11,10 @@ from collections.abc import Hashable
 from hri_formal.ltl.ast import Formula, conj
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid
+from hri_formal.reservations import Reservations
 from hri_formal.transition import TransitionSystem
 
-__all__ = ["optimal_moves", "optimal_path"]
+__all__ = ["optimal_moves", "optimal_path", "optimal_timed_path"]
 
 
 def _holds_at(ts: TransitionSystem, f: Formula, s: Hashable) -> bool:
@@ -78,3 +79,57 @@ def optimal_moves(ts: TransitionSystem, parts: ReachAvoid) -> int | None:
     """Return the fewest moves of a plan (see :func:`optimal_path`), or None if none exists."""
     path = optimal_path(ts, parts)
     return None if path is None else len(path) - 1
+
+
+def optimal_timed_path(
+    ts: TransitionSystem, parts: ReachAvoid, reservations: Reservations
+) -> list[Hashable] | None:
+    """Return the earliest-finishing path that keeps out of other robots' reservations.
+
+    Breadth-first search over (state, goals visited, step), the step counted up to the
+    reservations' horizon (after it only parked cells are taken, so later steps are alike).
+    A path may wait (stay put). It ends where every goal has been visited, the final goals
+    hold and no other robot enters the state again; it never enters a taken state and never
+    swaps with another robot (:class:`hri_formal.reservations.Reservations`).
+
+    Returns
+    -------
+    list of states or None
+        One state per step, waits included; None when no such path exists.
+    """
+    inv = conj(parts.invariants)
+    fin = conj(parts.final)
+    allowed = {s for s in ts.graph.nodes if _holds_at(ts, inv, s)}
+    s0 = ts.initial
+    if s0 not in allowed or not _holds_at(ts, parts.initial, s0):
+        return None
+    goal_bits = {
+        s: sum(1 << i for i, r in enumerate(parts.reach) if _holds_at(ts, r, s)) for s in allowed
+    }
+    final_ok = {s for s in allowed if _holds_at(ts, fin, s)}
+    full = (1 << len(parts.reach)) - 1
+    horizon = reservations.horizon
+    start = (s0, goal_bits[s0], 0)
+    parent: dict[tuple[Hashable, int, int], tuple[Hashable, int, int] | None] = {start: None}
+    queue = deque([start])
+    while queue:
+        node = queue.popleft()
+        s, mask, k = node
+        if mask == full and s in final_ok and reservations.free_from(s) <= k:
+            path = []
+            cur: tuple[Hashable, int, int] | None = node
+            while cur is not None:
+                path.append(cur[0])
+                cur = parent[cur]
+            return path[::-1]
+        k1 = min(k + 1, horizon)
+        for t in ts.graph.successors(s):
+            if t not in allowed or reservations.taken(t, k + 1):
+                continue
+            if t != s and (s, t, k) in reservations.moves:
+                continue
+            nxt = (t, mask | goal_bits[t], k1)
+            if nxt not in parent:
+                parent[nxt] = node
+                queue.append(nxt)
+    return None

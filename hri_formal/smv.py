@@ -37,6 +37,7 @@ from hri_formal.ltl.ast import (
     rename,
 )
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
+from hri_formal.reservations import Reservations
 from hri_formal.transition import TransitionSystem
 from hri_formal.workspace import Cell, parse_cell_prop
 
@@ -365,7 +366,11 @@ def ltl_model(ts: TransitionSystem, spec: Formula, title: str = "plan") -> SmvMo
 
 
 def shortest_model(
-    ts: TransitionSystem, spec: Formula, parts: ReachAvoid, title: str = "plan"
+    ts: TransitionSystem,
+    spec: Formula,
+    parts: ReachAvoid,
+    title: str = "plan",
+    reservations: Reservations | None = None,
 ) -> SmvModel:
     """Return the shortest-plan model of a reach / avoid / final-goal specification.
 
@@ -379,6 +384,12 @@ def shortest_model(
         ``spec`` split by :func:`hri_formal.ltl.reach_avoid_parts`.
     title : str
         Shown in the model's header comment.
+    reservations : Reservations, optional
+        Cells and moves other robots have claimed (:mod:`hri_formal.reservations`). Then
+        the model counts steps in a variable ``t`` and the plan keeps out of them: never in
+        a taken cell, never swapping with another robot, and it ends only in a cell no other
+        robot enters later. The counterexample is then the plan that reaches its goals
+        earliest, waits included (encoding ``"timed"``).
 
     Returns
     -------
@@ -386,6 +397,7 @@ def shortest_model(
         With ``target`` naming the DEFINE to reach.
     """
     ctx = _common(ts, spec, title)
+    timed = _timed_context(ts, reservations, ctx["_names"]) if reservations is not None else None
     goals = []
     for i, r in enumerate(parts.reach, start=1):
         goals.append(
@@ -399,13 +411,80 @@ def shortest_model(
         allowed_text=str(allowed) if parts.invariants else "",
         final_expr=_expr(final),
         final_text=str(final) if parts.final else "",
-        done_expr=" & ".join([*(g["flag"] for g in goals), "hri_final"]),
+        done_expr=" & ".join(
+            [*(g["flag"] for g in goals), "hri_final", *(["hri_clear"] if timed else [])]
+        ),
+        timed=timed,
         initial_expr=_expr(parts.initial),
         initial_text=str(parts.initial) if parts.initial != Const(True) else "",
     )
     text = render("shortest.smv.j2", **ctx)
     names = ctx["_names"]
-    return SmvModel(text, "shortest", ctx["sys"]["kind"], {v: k for k, v in names.items()}, TARGET)
+    encoding = "shortest" if timed is None else "timed"
+    return SmvModel(text, encoding, ctx["sys"]["kind"], {v: k for k, v in names.items()}, TARGET)
+
+
+def _state_set_expr(
+    states: Iterable[Hashable], ts: TransitionSystem, names: dict[Hashable, str], grid: bool
+) -> str:
+    """Return an SMV expression that holds exactly in ``states`` of ``ts`` (``grid``: the
+    x / y encoding of a full grid, else the enumerated one)."""
+    states = set(states)
+    if grid:
+        return _grid_set_expr(cast("set[Cell]", states), ts)
+    if not states:
+        return "FALSE"
+    return "state in {" + ", ".join(sorted(names[s] for s in states)) + "}"
+
+
+def _state_eq(state: Hashable, names: dict[Hashable, str], grid: bool, nxt: bool = False) -> str:
+    wrap = (lambda v: f"next({v})") if nxt else (lambda v: v)
+    if grid:
+        x, y = cast(Cell, state)
+        return f"{wrap('x')} = {x} & {wrap('y')} = {y}"
+    return f"{wrap('state')} = {names[state]}"
+
+
+def _timed_context(
+    ts: TransitionSystem, res: Reservations, names: dict[Hashable, str]
+) -> dict[str, Any]:
+    """Return the template context of the space-time constraints of ``res`` on ``ts``."""
+    res = res.restricted(ts.graph.nodes)
+    horizon = res.horizon
+    grid = ts.is_full_grid()
+    by_step: dict[int, set[Hashable]] = {}
+    for c, k in res.cells:
+        by_step.setdefault(k, set()).add(c)
+    taken = [
+        f"(t = {k} & ({_state_set_expr(cells, ts, names, grid)}))" for k, cells in sorted(by_step.items())
+    ]
+    by_start: dict[int, set[Hashable]] = {}
+    for c, k in res.parked.items():
+        by_start.setdefault(k, set()).add(c)
+    taken += [
+        f"(t >= {k} & ({_state_set_expr(cells, ts, names, grid)}))"
+        for k, cells in sorted(by_start.items())
+    ]
+    # Where the robot may stop for good: not a parked cell, and past a cell's last step.
+    by_last: dict[int, set[Hashable]] = {}
+    for c in {c for c, _k in res.cells if c not in res.parked}:
+        by_last.setdefault(int(res.free_from(c)) - 1, set()).add(c)
+    busy = [f"({_state_set_expr(res.parked, ts, names, grid)})"] if res.parked else []
+    busy += [
+        f"(t <= {k} & ({_state_set_expr(cells, ts, names, grid)}))" for k, cells in sorted(by_last.items())
+    ]
+    moves: dict[int, list[str]] = {}
+    for a, b, k in sorted(res.moves, key=lambda m: (m[2], str(m[0]), str(m[1]))):
+        moves.setdefault(k, []).append(
+            f"({_state_eq(a, names, grid)} & {_state_eq(b, names, grid, nxt=True)})"
+        )
+    swaps = [f"(t = {k} & ({' | '.join(ms)}))" for k, ms in sorted(moves.items())]
+    return {
+        "horizon": horizon,
+        "taken_expr": " | ".join(taken) if taken else "FALSE",
+        "clear_expr": f"!({' | '.join(busy)})" if busy else "TRUE",
+        "swap_expr": " | ".join(swaps),
+    }
 
 
 def _expr(f: Formula) -> str:

@@ -6,7 +6,9 @@ can communicate (:math:`\\pi^c_i`), the exchanged intents and plans show an immi
 collision (:math:`\\pi^o_i`) when
 
 - ``head_on``: they are about to swap cells, or each one's coming cells (a short look-ahead
-  of its plan) hold the other's cell: their paths run opposite along the same cells;
+  of its plan) hold the other's cell and, step by step, the two look-aheads meet (one cell
+  at one step, or a swap): their paths run opposite along the same cells. Plans made
+  around each other in time (one waits in a side cell while the other passes) do not meet;
 - ``crossing``: both are about to enter the same cell;
 - ``blocked``: one is about to enter the cell of the other, which is not leaving it.
 
@@ -24,7 +26,7 @@ from dataclasses import dataclass
 
 from hri_formal.workspace import Cell
 
-__all__ = ["Intent", "Decision", "resolve", "outranks"]
+__all__ = ["Intent", "Decision", "resolve", "outranks", "meet"]
 
 
 @dataclass(frozen=True)
@@ -39,7 +41,9 @@ class Intent:
     path : tuple of Cell
         The cells it will cross in this move, ending in its next cell; empty if it stays.
     ahead : tuple of Cell
-        Its plan's next few cells after that (look-ahead for head-on encounters).
+        Its plan's next few cells after that, one per step (a repeated cell is a wait): the
+        look-ahead for head-on encounters. Shorter than the others' when the plan ends
+        there (the robot then stays).
     priority : int
     """
 
@@ -88,6 +92,21 @@ class Decision:
     action: str
     conflict: str
     others: tuple[str, ...]
+
+
+def meet(a: Intent, b: Intent) -> bool:
+    """Return True when the look-aheads of ``a`` and ``b`` put them in one cell at one step or
+    swap them between two steps (each stays at the end of its look-ahead if it is shorter)."""
+    sa, sb = [a.target, *a.ahead], [b.target, *b.ahead]
+    n = max(len(sa), len(sb))
+    sa += [sa[-1]] * (n - len(sa))
+    sb += [sb[-1]] * (n - len(sb))
+    pa, pb = a.cell, b.cell
+    for ca, cb in zip(sa, sb, strict=True):
+        if ca == cb or (ca == pb and cb == pa and ca != pa):
+            return True
+        pa, pb = ca, cb
+    return False
 
 
 def outranks(a: Intent, b: Intent) -> bool:
@@ -144,7 +163,7 @@ def resolve(
             swap = a.moving and b.moving and a.target == b.cell and b.target == a.cell
             a_next = set(a.path) | set(a.ahead)
             b_next = set(b.path) | set(b.ahead)
-            opposite = a.moving and b.moving and b.cell in a_next and a.cell in b_next
+            opposite = a.moving and b.moving and b.cell in a_next and a.cell in b_next and meet(a, b)
             if swap or opposite:
                 give_way(lose.robot, win.robot, "head_on", "replan")
                 continue

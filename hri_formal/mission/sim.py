@@ -60,7 +60,7 @@ import numpy as np
 
 from hri_formal.errors import CheckTimeout, NoPlanError, ScenarioError, SimulationError
 from hri_formal.ltl.ast import Formula, Globally, Not, Prop, conj
-from hri_formal.ltl.patterns import mission_spec
+from hri_formal.ltl.patterns import mission_spec, reach_avoid_parts
 from hri_formal.mission.assign import trust_assignment
 from hri_formal.mission.human import HumanPath, plan_human_path
 from hri_formal.mission.kinematics import LqrLaw, lqr_law
@@ -68,6 +68,7 @@ from hri_formal.mission.protocol import Intent, resolve
 from hri_formal.mission.sensing import Obstacle, known_workspace, obstacles_of, sensed
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
 from hri_formal.planning import plan, plan_joint
+from hri_formal.reservations import Reservations, from_paths
 from hri_formal.scenario import Goal, Robot, Scenario
 from hri_formal.transition import TransitionSystem, grid_transition_system, local_subsystem
 from hri_formal.workspace import OBSTACLE, Cell, Workspace, cell_prop
@@ -193,6 +194,7 @@ class _Mission:
                 rb.known = {o.index for o in self.truth}
             self.robots[r.id] = rb
         self.order = [r.id for r in scenario.robots]
+        self.by_priority = sorted(self.order, key=lambda r: (-self.robots[r].spec.priority, r))
         self.trust = TrustModel(scenario.trust, {r.id: r.initial_trust for r in scenario.robots})
         self.gamma = 0.0
         self.operator_with: str | None = None
@@ -393,10 +395,65 @@ class _Mission:
             ]
         )
 
-    def replan(self, rb: _Robot, reason: str, blocked: frozenset[Cell] = frozenset()) -> bool:
-        """Plan ``rb``'s remaining goals on its map; ``blocked`` cells are avoided too.
+    def reservations_for(self, rb: _Robot, wary: tuple[str, ...] = ()) -> Reservations:
+        """Return the cells and moves the robots within ``rb``'s range have claimed.
 
-        On failure with ``blocked`` cells (a conflict), the old plan is kept.
+        A robot in robot mode with a plan claims its plan step by step and then its last
+        cell for ever (it stays there until it plans again); one that has no plan claims its
+        cell for ever; one that is about to plan in this step claims nothing (it will plan
+        around ``rb``). A robot on a human path or returning claims its cell for the
+        look-ahead. The robots in ``wary`` (those ``rb`` is in conflict with) may be running
+        late: their plans are also claimed one step later.
+        """
+        paths: list[list[Cell]] = []
+        parked: list[bool] = []
+        arriving: dict[Cell, int] = {}
+        for oid in self.order:
+            o = self.robots[oid]
+            if oid == rb.id or not self.in_range(rb.id, oid):
+                continue
+            if o.mode != "robot":
+                paths.append([o.cell] * (_LOOKAHEAD + 2))
+                parked.append(False)
+                continue
+            if o.needs_plan:
+                goal = self.anticipated_goal(o)
+                if goal is not None and goal[0] != rb.cell:
+                    cell, eta = goal
+                    arriving[cell] = min(arriving.get(cell, eta), eta)
+                continue
+            path = [o.cell, *o.plan]
+            paths.append(path)
+            parked.append(True)
+            if oid in wary:  # the same plan one step late
+                paths.append([o.cell, *path])
+                parked.append(True)
+        return from_paths(paths, parked, arriving)
+
+    def anticipated_goal(self, rb: _Robot) -> tuple[Cell, int] | None:
+        """For a robot about to plan whose only goal left is one final cell: that cell and
+        the earliest step it can be there (its distance on its map), else None."""
+        finals = self.final_goals(rb)
+        if self.reach_goals(rb) or len(finals) != 1 or len(finals[0].cells) != 1:
+            return None
+        (cell,) = finals[0].cells
+        eta = self.distance(self.known_ws(rb), rb.cell, finals[0])
+        return (cell, int(eta)) if 0 < eta < math.inf else None
+
+    def replan(
+        self,
+        rb: _Robot,
+        reason: str,
+        blocked: frozenset[Cell] = frozenset(),
+        wary: tuple[str, ...] = (),
+    ) -> bool:
+        """Plan ``rb``'s remaining goals on its map, around the plans of the robots in range.
+
+        First with the other robots' plans as reservations (:meth:`reservations_for`), so
+        that ``rb`` waits for a robot to pass rather than going round it; if no such plan
+        exists, with the ``blocked`` cells avoided for ever instead (the other robots are
+        then left to the collision protocol). On failure with ``blocked`` cells (a
+        conflict), the old plan is kept.
         """
         if rb.group:
             self.dissolve(rb.group)
@@ -404,17 +461,30 @@ class _Mission:
             rb.plan, rb.needs_plan = [], False
             return True
         ws = self.known_ws(rb)
-        spec = self.spec_for(rb, blocked)
         full = self.grid(ws, rb.cell)
         around = [c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells]
         around += [c for i in rb.known for c in self.truth[i].cells]
         systems = [local_subsystem(full, around, self.sc.protocol.local_margin), full]
+        res = self.reservations_for(rb, wary)
+        spec = self.spec_for(rb)
+        attempts: list[tuple[TransitionSystem, Formula, Reservations | None]] = []
+        if res and reach_avoid_parts(spec) is not None:
+            attempts += [(ts, spec, res) for ts in systems]
+        spec_blocked = self.spec_for(rb, blocked)
+        attempts += [(ts, spec_blocked, None) for ts in systems]
         error: str | None = None
-        for ts in systems:
+        for ts, f, r in attempts:
             try:
-                p = plan(ts, spec, "auto", self.timeout, title=f"mission {self.sc.name}, {rb.id}")
+                p = plan(
+                    ts,
+                    f,
+                    "auto",
+                    self.timeout,
+                    title=f"mission {self.sc.name}, {rb.id}",
+                    reservations=r,
+                )
             except NoPlanError as exc:
-                error = exc.reason
+                error = exc.reason if r is None or error is None else error
                 continue
             cells = [cast(Cell, c) for c in p.path]
             rb.plan = cells[1 : p.loop_start + 1] if p.loop_start > 0 else []
@@ -849,10 +919,9 @@ class _Mission:
                     self.set_mode(rb, "robot")
                     rb.needs_plan = True
             else:
-                stayed = not path
                 if path:
                     rb.cell = path[-1]
-                if rb.plan and rb.plan[0] == rb.cell and (path or moves_planned_stay(rb, stayed)):
+                if rb.plan and rb.plan[0] == rb.cell:  # a move made, or a wait the plan named
                     rb.plan.pop(0)
                 if rb.group and not any(self.robots[m].plan for m in rb.group):
                     self.dissolve(rb.group)
@@ -893,7 +962,7 @@ class _Mission:
                 break
             self.k += 1
             self.sense_and_share()
-            for rid in self.order:
+            for rid in self.by_priority:  # each plans around those that planned before it
                 rb = self.robots[rid]
                 if rb.mode != "robot":
                     continue
@@ -919,11 +988,6 @@ class _Mission:
         self.log.decisions = self.k
         self.log.seconds = time.perf_counter() - t0
         return self.log
-
-
-def moves_planned_stay(rb: _Robot, stayed: bool) -> bool:
-    """Return True when the robot just stayed put as its (joint) plan said."""
-    return stayed and bool(rb.group)
 
 
 def run_mission(
