@@ -174,6 +174,15 @@ def import_movingai(
     scen_file: Annotated[Path, typer.Argument(help="Moving AI .scen file.", show_default=False)],
     out: Annotated[Path, typer.Option("--out", "-o", help="Scenario YAML file to write.")],
     agents: Annotated[int, typer.Option("--agents", "-k", min=1, help="First K agents.")] = 10,
+    comm_range: Annotated[
+        float | None,
+        typer.Option(
+            "--comm-range",
+            help="Every robot's communication range in cells (default: the map's diagonal, "
+            "so every robot knows every plan, as in path finding).",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Convert a Moving AI MAPF instance into a scenario (each agent's goal a final goal)."""
     import yaml
@@ -181,7 +190,7 @@ def import_movingai(
     from hri_formal.movingai import scenario_data
 
     with reported_errors():
-        data = scenario_data(map_file, scen_file, agents)
+        data = scenario_data(map_file, scen_file, agents, comm_range)
         prepare_out_dir(out.parent if str(out.parent) else Path("."))
         write_text_atomic(out, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
         load_scenario(out)  # the file we wrote must load

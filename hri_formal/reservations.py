@@ -143,6 +143,11 @@ def violations(path: Sequence[Hashable], res: Reservations, stays: bool = True) 
             out.append(f"in {c} at step {k}, taken by another robot")
         if k + 1 < len(path) and path[k + 1] != c and (c, path[k + 1], k) in res.moves:
             out.append(f"swaps cells with another robot from {c} to {path[k + 1]} at step {k}")
-    if stays and path and res.free_from(path[-1]) > len(path) - 1:
-        out.append(f"stays in {path[-1]}, which another robot enters later")
+    if stays and path:
+        end, last = len(path) - 1, path[-1]
+        later = any(c == last and k > end for c, k in res.cells) or (
+            last in res.parked and res.parked[last] > end
+        )
+        if later:
+            out.append(f"stays in {last}, which another robot enters later")
     return out

@@ -68,7 +68,7 @@ from hri_formal.mission.protocol import Intent, resolve
 from hri_formal.mission.sensing import Obstacle, known_workspace, obstacles_of, sensed
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
 from hri_formal.planning import plan, plan_joint
-from hri_formal.reservations import Reservations, from_paths
+from hri_formal.reservations import Reservations, from_paths, violations
 from hri_formal.scenario import Goal, Robot, Scenario
 from hri_formal.transition import TransitionSystem, grid_transition_system, local_subsystem
 from hri_formal.workspace import OBSTACLE, Cell, Workspace, cell_prop
@@ -167,6 +167,7 @@ class _Robot:
     needs_plan: bool = True
     no_plan_reason: str | None = None
     human_tried: set[tuple[Any, ...]] = field(default_factory=set)
+    around_others: bool = True
 
     @property
     def id(self) -> str:
@@ -446,6 +447,7 @@ class _Mission:
         reason: str,
         blocked: frozenset[Cell] = frozenset(),
         wary: tuple[str, ...] = (),
+        give_way: bool = False,
     ) -> bool:
         """Plan ``rb``'s remaining goals on its map, around the plans of the robots in range.
 
@@ -453,12 +455,13 @@ class _Mission:
         that ``rb`` waits for a robot to pass rather than going round it; if no such plan
         exists, with the ``blocked`` cells avoided for ever instead (the other robots are
         then left to the collision protocol). On failure with ``blocked`` cells (a
-        conflict), the old plan is kept.
+        conflict), the old plan is kept. A robot that has reached its goals stays put,
+        unless it is to ``give_way`` (to a robot whose plan runs through its cell).
         """
         if rb.group:
             self.dissolve(rb.group)
-        if not self.reach_goals(rb) and self.settled(rb):
-            rb.plan, rb.needs_plan = [], False
+        if not give_way and not self.reach_goals(rb) and self.settled(rb):
+            rb.plan, rb.needs_plan, rb.around_others = [], False, True
             return True
         ws = self.known_ws(rb)
         full = self.grid(ws, rb.cell)
@@ -492,6 +495,7 @@ class _Mission:
                 rb.plan = cells[1:]
             rb.needs_plan = False
             rb.no_plan_reason = None
+            rb.around_others = r is not None or not res
             self.event(
                 rb.id,
                 "replan",
@@ -510,6 +514,48 @@ class _Mission:
             self.event(rb.id, "no_plan", reason=error)
         rb.no_plan_reason = error
         return False
+
+    def plan_round(self) -> None:
+        """(Re)plan the robots that need it, in priority order, each around the plans of
+        those in range (so those that planned before it in this step too).
+
+        A robot that finds no plan around the others plans without them; the robots in
+        range whose plans its new plan crosses (a settled robot sitting on it included)
+        then plan again around it, each at most once per step: they give way.
+        """
+        queue = [(rid, "") for rid in self.by_priority]
+        gave_way: set[str] = set()
+        while queue:
+            rid, why = queue.pop(0)
+            rb = self.robots[rid]
+            if rb.mode != "robot":
+                continue
+            stuck = not rb.plan and not self.settled(rb) and self.k >= rb.retry_at
+            if why:
+                reason = why
+            elif rb.needs_plan or self.plan_blocked(rb) or stuck:
+                reason = "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
+            else:
+                continue
+            if not self.replan(rb, reason, give_way=bool(why)) or rb.around_others:
+                continue
+            for oid in self.crossed_by(rb):
+                if oid not in gave_way:
+                    gave_way.add(oid)
+                    queue.append((oid, f"giving way to {rid}"))
+
+    def crossed_by(self, rb: _Robot) -> list[str]:
+        """Return the robots in range whose plans (or cells, if they have none) ``rb``'s plan
+        runs into, step by step."""
+        mine = from_paths([[rb.cell, *rb.plan]])
+        out = []
+        for oid in self.order:
+            o = self.robots[oid]
+            if oid == rb.id or o.mode != "robot" or o.group or not self.in_range(rb.id, oid):
+                continue
+            if violations([o.cell, *o.plan], mine):
+                out.append(oid)
+        return out
 
     def dissolve(self, group: frozenset[str]) -> None:
         """End a joint plan: its robots plan on their own again."""
@@ -962,16 +1008,7 @@ class _Mission:
                 break
             self.k += 1
             self.sense_and_share()
-            for rid in self.by_priority:  # each plans around those that planned before it
-                rb = self.robots[rid]
-                if rb.mode != "robot":
-                    continue
-                stuck = not rb.plan and not self.settled(rb) and self.k >= rb.retry_at
-                if rb.needs_plan or self.plan_blocked(rb) or stuck:
-                    reason = (
-                        "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
-                    )
-                    self.replan(rb, reason)
+            self.plan_round()
             self.consider_human()
             moves = self.decide()
             self.move(moves)
