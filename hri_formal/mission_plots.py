@@ -404,9 +404,8 @@ def animation_frames(log: MissionLog, frames: int = 80) -> AnimationFrames:
     extra = 0.35 if labels else 0.0
     fig, ax = plt.subplots(figsize=(size, size * ws.rows / ws.cols + extra), dpi=80)
     try:
-        _axes(log, None, ax)
-        goals = ax.lines[-len(log.scenario.goals) - len(log.scenario.final_goals) :]
-        goals = [line for line in ax.lines if line.get_zorder() == 6]
+        draw_workspace(ax, ws.with_obstacles(), show_labels=False)
+        goals = _draw_goals(ax, log)  # drawn again over the obstacles of each frame
         for line in goals:
             line.set_animated(True)
         ax.set_title(f"{log.scenario.name}")
