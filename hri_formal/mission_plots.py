@@ -24,9 +24,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.patches import Patch, Rectangle  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
 
 from hri_formal.mission.sensing import Obstacle, obstacles_of  # noqa: E402
 from hri_formal.mission.sim import MissionLog  # noqa: E402
@@ -91,13 +90,14 @@ class ObstacleView:
 def detection_steps(log: MissionLog, obstacles: Sequence[Obstacle] | None = None) -> dict[int, int]:
     """Return the simulation step at which the team first detected each obstacle.
 
-    The sim records each new detection as an ``obstacle_detected`` event with the
-    obstacle's ``index`` in :func:`~hri_formal.mission.sensing.obstacles_of` order and one
-    ``cell`` of it (its cell, or the least cell a polygon covers). The index decides: a
-    cell may be covered by two polygons (the gap cell of ``isr.yaml``), so the cell alone
-    could name the wrong one. An event without an index marks every obstacle covering its
-    cell. The whole obstacle counts as detected, as in the sim, where sensing an obstacle
-    gives its whole geometry.
+    The sim records each new detection as an ``obstacle_detected`` event whose
+    ``obstacle`` is the obstacle's index in :func:`~hri_formal.mission.sensing.obstacles_of`
+    order and whose ``cell`` is one cell of it (its cell, or the least cell a polygon
+    covers). The index decides: a cell may be covered by two polygons (the gap cell
+    ``[4, 6]`` of ``isr.yaml``), so the cell alone could name the wrong one. An event
+    without an index marks every obstacle covering its cell. The whole obstacle counts as
+    detected, as in the sim, where sensing an obstacle gives its whole geometry. Sharing
+    maps is not a detection: the team has detected an obstacle once any robot has.
 
     Parameters
     ----------
@@ -149,10 +149,10 @@ def obstacle_view(
     """
     truth = obstacles_of(log.scenario.workspace) if obstacles is None else obstacles
     first = detection_steps(log, truth) if detected_at is None else detected_at
-    seen = [o for o in truth if o.index in first and (step is None or first[o.index] <= step)]
+    seen = {i for i, s in first.items() if step is None or s <= step}
     return ObstacleView(
-        tuple(seen),
-        tuple(o for o in truth if o not in seen),
+        tuple(o for o in truth if o.index in seen),
+        tuple(o for o in truth if o.index not in seen),
         log.scenario.obstacles_known,
     )
 
@@ -351,7 +351,9 @@ def snapshots_figure(log: MissionLog, steps: Sequence[int] | None = None) -> Fig
         labels += [lab for lab in view.labels() if lab not in labels]
     fig.suptitle(f"{log.scenario.name}: key moments")
     if labels:
-        fig.legend(handles=_legend_handles(labels), loc="lower center", ncol=len(labels), fontsize=8)
+        fig.legend(
+            handles=_legend_handles(labels), loc="lower center", ncol=len(labels), fontsize=8
+        )
     fig.tight_layout(rect=(0.0, 0.05 if labels else 0.0, 1.0, 1.0))
     return fig
 
