@@ -217,7 +217,8 @@ def local_subsystem(
     Returns
     -------
     TransitionSystem
-        The sub-system, with the same initial state and labelling.
+        The sub-system, with the same initial state and labelling (``ts`` itself when the
+        rectangle covers the whole grid).
     """
     if ts.grid is None or ts.workspace is None:
         raise ValueError("local_subsystem needs a grid transition system")
@@ -235,5 +236,7 @@ def local_subsystem(
         min(g.y_max, max(p[1] for p in pts) + margin),
         g.connectivity,
     )
+    if info == g:  # the rectangle is the whole grid: nothing to cut
+        return ts
     return _from_grid(ts.workspace, info, cast(Cell, ts.initial))
 

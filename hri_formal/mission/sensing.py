@@ -18,7 +18,7 @@ from shapely.prepared import prep
 
 from hri_formal.workspace import Cell, Workspace
 
-__all__ = ["Obstacle", "obstacles_of", "sensed", "touching", "known_workspace"]
+__all__ = ["Obstacle", "ObstacleIndex", "obstacles_of", "sensed", "touching", "known_workspace"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,15 +64,35 @@ def obstacles_of(ws: Workspace) -> tuple[Obstacle, ...]:
     return tuple(out)
 
 
+class ObstacleIndex:
+    """A spatial index (shapely's STRtree) of obstacles, for range queries.
+
+    Parameters
+    ----------
+    obstacles : sequence of Obstacle
+    """
+
+    def __init__(self, obstacles: Sequence[Obstacle]):
+        self.obstacles = tuple(obstacles)
+        self._tree = shapely.STRtree([o.geometry for o in self.obstacles])
+
+    def within(self, point: tuple[float, float], distance: float) -> list[Obstacle]:
+        """Return the obstacles within ``distance`` of ``point``, in index order."""
+        if not self.obstacles:
+            return []
+        hits = self._tree.query(Point(point), predicate="dwithin", distance=distance)
+        return [self.obstacles[i] for i in sorted(int(h) for h in hits)]
+
+
 def sensed(
-    obstacles: Sequence[Obstacle], point: tuple[float, float], sensor_range: float
+    obstacles: Sequence[Obstacle] | ObstacleIndex, point: tuple[float, float], sensor_range: float
 ) -> list[Obstacle]:
-    """Return the obstacles within ``sensor_range`` of ``point`` (one vectorized query)."""
-    if not obstacles:
-        return []
-    geoms = np.array([o.geometry for o in obstacles], dtype=object)
-    dist = shapely.distance(geoms, Point(point))
-    return [o for o, d in zip(obstacles, dist, strict=True) if d <= sensor_range]
+    """Return the obstacles within ``sensor_range`` of ``point``, in index order.
+
+    Pass an :class:`ObstacleIndex` when asking many times about the same obstacles.
+    """
+    index = obstacles if isinstance(obstacles, ObstacleIndex) else ObstacleIndex(obstacles)
+    return index.within(point, sensor_range)
 
 
 def touching(obstacles: Sequence[Obstacle], xs: np.ndarray, ys: np.ndarray) -> np.ndarray:

@@ -65,7 +65,7 @@ from hri_formal.mission.assign import trust_assignment
 from hri_formal.mission.human import HumanPath, plan_human_path
 from hri_formal.mission.kinematics import LqrLaw, lqr_law
 from hri_formal.mission.protocol import Intent, resolve
-from hri_formal.mission.sensing import Obstacle, known_workspace, obstacles_of, sensed
+from hri_formal.mission.sensing import Obstacle, ObstacleIndex, known_workspace, obstacles_of, sensed
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
 from hri_formal.planning import plan, plan_joint
 from hri_formal.reservations import Reservations, from_paths, violations
@@ -187,6 +187,7 @@ class _Mission:
         self.seed = scenario.seed if seed is None else seed
         self.timeout = timeout
         self.truth: tuple[Obstacle, ...] = obstacles_of(self.ws)
+        self.index = ObstacleIndex(self.truth)
         self.law: LqrLaw = lqr_law(scenario.dt)
         self.robots: dict[str, _Robot] = {}
         for r in scenario.robots:
@@ -206,6 +207,7 @@ class _Mission:
         self.faulted: list[str] = []
         self._ws_cache: dict[frozenset[int], Workspace] = {}
         self._ts_cache: dict[int, TransitionSystem] = {}
+        self._to_goal: dict[tuple[int, frozenset[Cell]], dict[Cell, float]] = {}
 
     # -- bookkeeping ------------------------------------------------------------------------
     def event(self, robot: str | None, kind: str, **data: Any) -> None:
@@ -276,13 +278,29 @@ class _Mission:
         return rb.cell
 
     def distance(self, ws: Workspace, start: Cell, g: Goal) -> float:
-        ts = self.grid(ws, start)
-        free = ts.graph.subgraph(ws.free_cells | {start})
-        best = math.inf
-        lengths = nx.single_source_shortest_path_length(free, start)
-        for c in g.cells:
-            best = min(best, lengths.get(c, math.inf))
-        return best
+        """Fewest moves from ``start`` to a cell of ``g`` over the free cells of ``ws``."""
+        if start not in ws.free_cells:  # e.g. a robot stopped in a cell it found blocked
+            ts = self.grid(ws, start)
+            free = ts.graph.subgraph(ws.free_cells | {start})
+            lengths = nx.single_source_shortest_path_length(free, start)
+            return min((lengths.get(c, math.inf) for c in g.cells), default=math.inf)
+        key = (id(ws), g.cells)
+        to_goal = self._to_goal.get(key)
+        if to_goal is None:  # moves are reversible: one search from the goal serves all
+            adj = self.grid(ws, start).graph.adj
+            free_cells = ws.free_cells
+            frontier = [c for c in g.cells if c in free_cells]
+            to_goal = dict.fromkeys(frontier, 0.0)
+            while frontier:
+                nxt = []
+                for c in frontier:
+                    for n in adj[c]:
+                        if n not in to_goal and n in free_cells:
+                            to_goal[n] = to_goal[c] + 1
+                            nxt.append(n)
+                frontier = nxt
+            self._to_goal[key] = to_goal
+        return float(to_goal.get(start, math.inf))
 
     def assign(self, reason: str) -> None:
         goals = [g for g in self.sc.goals if g.prop not in self.reached]
@@ -467,7 +485,8 @@ class _Mission:
         full = self.grid(ws, rb.cell)
         around = [c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells]
         around += [c for i in rb.known for c in self.truth[i].cells]
-        systems = [local_subsystem(full, around, self.sc.protocol.local_margin), full]
+        local = local_subsystem(full, around, self.sc.protocol.local_margin)
+        systems = [local, full] if local is not full else [full]
         res = self.reservations_for(rb, wary)
         spec = self.spec_for(rb)
         attempts: list[tuple[TransitionSystem, Formula, Reservations | None]] = []
@@ -570,7 +589,7 @@ class _Mission:
     # -- the human operator -------------------------------------------------------------------
     def p_human(self, rid: str) -> float:
         rb = self.robots[rid]
-        near = len(sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range))
+        near = len(sensed(self.index, tuple(rb.pos), rb.spec.sensor_range))
         return human_performance(self.gamma, self.operator_with == rid, near)
 
     def next_goal_cell(self, rb: _Robot) -> tuple[Goal, Cell, int] | None:
@@ -717,7 +736,7 @@ class _Mission:
     # -- one decision step --------------------------------------------------------------------
     def sense(self, rb: _Robot) -> None:
         """Add the true obstacles within ``rb``'s sensing range to its map."""
-        for o in sensed(self.truth, tuple(rb.pos), rb.spec.sensor_range):
+        for o in sensed(self.index, tuple(rb.pos), rb.spec.sensor_range):
             if o.index not in rb.known:
                 rb.known.add(o.index)
                 rb.obstacles_detected += 1
