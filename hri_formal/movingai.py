@@ -11,7 +11,6 @@ optimal length. Our cells count rows from the BOTTOM, so a map row ``r`` becomes
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -145,7 +144,9 @@ def scenario_data(
     if comm_range is None:
         comm_range = float(math.ceil(math.hypot(m.width, m.height)))
     if comm_range < 2:
-        raise ScenarioError(f"--comm-range must be at least 2 cells, got {comm_range}", str(scen_path))
+        raise ScenarioError(
+            f"--comm-range must be at least 2 cells, got {comm_range}", str(scen_path)
+        )
     for k, a in enumerate(chosen):
         for what, c in (("start", a.start), ("goal", a.goal)):
             if c in m.blocked or not (0 <= c[0] < m.width and 0 <= c[1] < m.height):

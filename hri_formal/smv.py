@@ -427,8 +427,11 @@ def shortest_model(
 def _state_set_expr(
     states: Iterable[Hashable], ts: TransitionSystem, names: dict[Hashable, str], grid: bool
 ) -> str:
-    """Return an SMV expression that holds exactly in ``states`` of ``ts`` (``grid``: the
-    x / y encoding of a full grid, else the enumerated one)."""
+    """Return an SMV expression that holds exactly in ``states`` of ``ts``.
+
+    ``grid`` says whether ``ts`` has the x / y encoding of a full grid (else the enumerated
+    one).
+    """
     states = set(states)
     if grid:
         return _grid_set_expr(cast("set[Cell]", states), ts)
@@ -456,7 +459,8 @@ def _timed_context(
     for c, k in res.cells:
         by_step.setdefault(k, set()).add(c)
     taken = [
-        f"(t = {k} & ({_state_set_expr(cells, ts, names, grid)}))" for k, cells in sorted(by_step.items())
+        f"(t = {k} & ({_state_set_expr(cells, ts, names, grid)}))"
+        for k, cells in sorted(by_step.items())
     ]
     by_start: dict[int, set[Hashable]] = {}
     for c, k in res.parked.items():
@@ -471,7 +475,8 @@ def _timed_context(
         by_last.setdefault(int(res.free_from(c)) - 1, set()).add(c)
     busy = [f"({_state_set_expr(res.parked, ts, names, grid)})"] if res.parked else []
     busy += [
-        f"(t <= {k} & ({_state_set_expr(cells, ts, names, grid)}))" for k, cells in sorted(by_last.items())
+        f"(t <= {k} & ({_state_set_expr(cells, ts, names, grid)}))"
+        for k, cells in sorted(by_last.items())
     ]
     moves: dict[int, list[str]] = {}
     for a, b, k in sorted(res.moves, key=lambda m: (m[2], str(m[0]), str(m[1]))):
@@ -490,7 +495,6 @@ def _timed_context(
 def _expr(f: Formula) -> str:
     """Return a propositional formula as an SMV expression over the DEFINEd labels."""
     return f.to_smv()
-
 
 
 @dataclass(frozen=True)

@@ -239,4 +239,3 @@ def local_subsystem(
     if info == g:  # the rectangle is the whole grid: nothing to cut
         return ts
     return _from_grid(ts.workspace, info, cast(Cell, ts.initial))
-

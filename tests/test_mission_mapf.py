@@ -5,6 +5,7 @@ from pathlib import Path
 import networkx as nx
 import pytest
 import yaml
+from _support import ROOT
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
@@ -15,8 +16,6 @@ from hri_formal.mission.report import arrival_step, decision_cells
 from hri_formal.movingai import read_map, read_scen, scenario_data
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.transition import grid_transition_system
-
-from _support import ROOT
 
 BENCH = ROOT.parent / "shared" / "benchmarks" / "mapf"
 needs_bench = pytest.mark.skipif(not BENCH.is_dir(), reason="shared Moving AI benchmarks absent")
@@ -44,8 +43,20 @@ def corridor_scenario(comm_range):
             "obstacles_known": True,
             "workspace": {"cols": 7, "rows": 3, "obstacles": walls},
             "robots": [
-                {"id": "r1", "start": [0, 1], "final_goals": [[6, 1]], "priority": 2, "comm_range": comm_range},
-                {"id": "r2", "start": [6, 1], "final_goals": [[0, 1]], "priority": 1, "comm_range": comm_range},
+                {
+                    "id": "r1",
+                    "start": [0, 1],
+                    "final_goals": [[6, 1]],
+                    "priority": 2,
+                    "comm_range": comm_range,
+                },
+                {
+                    "id": "r2",
+                    "start": [6, 1],
+                    "final_goals": [[0, 1]],
+                    "priority": 1,
+                    "comm_range": comm_range,
+                },
             ],
             "max_steps": 600,
         },
@@ -62,7 +73,9 @@ def test_robots_in_range_plan_around_each_other_in_time():
     assert first["engine"] == "timed" and first["step"] == 0
     assert not [e for e in log.events if e["type"] in ("wait", "supervisor")]
     assert (4, 2) in decision_cells(log, "r2")
-    arrivals = [arrival_step(decision_cells(log, r), g) for r, g in (("r1", (6, 1)), ("r2", (0, 1)))]
+    arrivals = [
+        arrival_step(decision_cells(log, r), g) for r, g in (("r1", (6, 1)), ("r2", (0, 1)))
+    ]
     assert arrivals == [6, 9]  # r1 straight through; r2 into the pocket, waits, follows r1
 
 
@@ -112,7 +125,9 @@ def test_import_errors_name_the_file(tmp_path):
     r = CliRunner().invoke(app, ["import-movingai", str(m), str(bad), "--out", str(out), "-k", "1"])
     assert r.exit_code == 2 and "bad.scen" in r.output and "Traceback" not in r.output
     assert not out.exists()
-    r = CliRunner().invoke(app, ["import-movingai", str(m), str(s), "--out", str(out), "-k", "2", "--comm-range", "4"])
+    r = CliRunner().invoke(
+        app, ["import-movingai", str(m), str(s), "--out", str(out), "-k", "2", "--comm-range", "4"]
+    )
     assert r.exit_code == 0, r.output
     assert yaml.safe_load(out.read_text())["robots"][1]["comm_range"] == 4.0
 
@@ -126,7 +141,9 @@ def test_benchmark_sum_of_costs_within_ten_percent(name):
     log = run_mission(sc)
     res = check_log(log)
     assert res["all_goals_reached"] and res["collisions"] == 0 and res["swaps"] == 0, res
-    free = grid_transition_system(sc.workspace, sc.robots[0].start).graph.subgraph(sc.workspace.free_cells)
+    free = grid_transition_system(sc.workspace, sc.robots[0].start).graph.subgraph(
+        sc.workspace.free_cells
+    )
     soc = lb = 0
     for r in sc.robots:
         goal = next(iter(r.final_goals[0].cells))

@@ -142,7 +142,9 @@ def test_random_timed_plans_keep_reservations_and_are_earliest(case):
         mine = list(p.path) + [p.path[-1]] * (horizon - len(p.path))
         for k in range(1, min(len(other), horizon)):
             assert mine[k] != other[k], (k, mine, other)
-            assert not (mine[k] == other[k - 1] and mine[k - 1] == other[k] and mine[k] != mine[k - 1])
+            assert not (
+                mine[k] == other[k - 1] and mine[k - 1] == other[k] and mine[k] != mine[k - 1]
+            )
     assert len(p.path) == len(best)
 
 

@@ -95,8 +95,11 @@ class Decision:
 
 
 def meet(a: Intent, b: Intent) -> bool:
-    """Return True when the look-aheads of ``a`` and ``b`` put them in one cell at one step or
-    swap them between two steps (each stays at the end of its look-ahead if it is shorter)."""
+    """Return True when the look-aheads of ``a`` and ``b`` collide.
+
+    They collide when they put both robots in one cell at one step, or swap them between
+    two steps; each robot stays at the end of its look-ahead if that is the shorter one.
+    """
     sa, sb = [a.target, *a.ahead], [b.target, *b.ahead]
     n = max(len(sa), len(sb))
     sa += [sa[-1]] * (n - len(sa))
@@ -163,7 +166,9 @@ def resolve(
             swap = a.moving and b.moving and a.target == b.cell and b.target == a.cell
             a_next = set(a.path) | set(a.ahead)
             b_next = set(b.path) | set(b.ahead)
-            opposite = a.moving and b.moving and b.cell in a_next and a.cell in b_next and meet(a, b)
+            opposite = (
+                a.moving and b.moving and b.cell in a_next and a.cell in b_next and meet(a, b)
+            )
             if swap or opposite:
                 give_way(lose.robot, win.robot, "head_on", "replan")
                 continue

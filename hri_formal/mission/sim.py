@@ -51,7 +51,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
 from typing import Any, cast
 
@@ -65,7 +65,13 @@ from hri_formal.mission.assign import trust_assignment
 from hri_formal.mission.human import HumanPath, plan_human_path
 from hri_formal.mission.kinematics import LqrLaw, lqr_law
 from hri_formal.mission.protocol import Intent, resolve
-from hri_formal.mission.sensing import Obstacle, ObstacleIndex, known_workspace, obstacles_of, sensed
+from hri_formal.mission.sensing import (
+    Obstacle,
+    ObstacleIndex,
+    known_workspace,
+    obstacles_of,
+    sensed,
+)
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
 from hri_formal.planning import plan, plan_joint
 from hri_formal.reservations import Reservations, from_paths, violations
@@ -426,7 +432,7 @@ class _Mission:
         """
         paths: list[list[Cell]] = []
         parked: list[bool] = []
-        arriving: dict[Cell, int] = {}
+        arriving: dict[Hashable, int] = {}
         for oid in self.order:
             o = self.robots[oid]
             if oid == rb.id or not self.in_range(rb.id, oid):
@@ -450,8 +456,11 @@ class _Mission:
         return from_paths(paths, parked, arriving)
 
     def anticipated_goal(self, rb: _Robot) -> tuple[Cell, int] | None:
-        """For a robot about to plan whose only goal left is one final cell: that cell and
-        the earliest step it can be there (its distance on its map), else None."""
+        """Return where and from when a robot about to plan will stay for good, if known.
+
+        That is, for a robot whose only goal left is one final cell: the cell and the
+        earliest step it can be there (its distance on its map); else None.
+        """
         finals = self.final_goals(rb)
         if self.reach_goals(rb) or len(finals) != 1 or len(finals[0].cells) != 1:
             return None
@@ -535,9 +544,10 @@ class _Mission:
         return False
 
     def plan_round(self) -> None:
-        """(Re)plan the robots that need it, in priority order, each around the plans of
-        those in range (so those that planned before it in this step too).
+        """(Re)plan the robots that need it, in priority order.
 
+        Each plans around the plans of the robots in range (those that planned before it
+        in this step too).
         A robot that finds no plan around the others plans without them; the robots in
         range whose plans its new plan crosses (a settled robot sitting on it included)
         then plan again around it, each at most once per step: they give way.
@@ -553,7 +563,9 @@ class _Mission:
             if why:
                 reason = why
             elif rb.needs_plan or self.plan_blocked(rb) or stuck:
-                reason = "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
+                reason = (
+                    "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
+                )
             else:
                 continue
             if not self.replan(rb, reason, give_way=bool(why)) or rb.around_others:
@@ -564,8 +576,10 @@ class _Mission:
                     queue.append((oid, f"giving way to {rid}"))
 
     def crossed_by(self, rb: _Robot) -> list[str]:
-        """Return the robots in range whose plans (or cells, if they have none) ``rb``'s plan
-        runs into, step by step."""
+        """Return the robots in range that ``rb``'s plan runs into, step by step.
+
+        That is, into their plans, or their cells if they have none.
+        """
         mine = from_paths([[rb.cell, *rb.plan]])
         out = []
         for oid in self.order:
