@@ -24,7 +24,7 @@ needs_bench = pytest.mark.skipif(not BENCH.is_dir(), reason="shared Moving AI be
 def test_timed_look_aheads_that_do_not_meet_are_no_head_on():
     # b waits in the side cell [2, 2] while a passes along row 1, then follows behind
     a = Intent("a", (1, 1), ((2, 1),), ((3, 1), (4, 1)), 2)
-    b = Intent("b", (2, 2), ((2, 2),)[:0], ((2, 2), (2, 1), (1, 1)), 1)
+    b = Intent("b", (2, 2), (), ((2, 2), (2, 1), (1, 1)), 1)
     assert not meet(a, b)
     moving_b = Intent("b", (3, 2), ((2, 2),), ((2, 2), (2, 1), (1, 1)), 1)
     d = resolve({"a": a, "b": moving_b}, lambda i, j: True)
