@@ -124,6 +124,7 @@ class _ProtocolIn(_Strict):
     replan_bound: Annotated[StrictInt, Field(ge=1)] = 3
     local_margin: Annotated[StrictInt, Field(ge=0)] = 2
     steps_per_move: Annotated[StrictInt, Field(ge=2, le=200)] = 10
+    planning_rounds: Annotated[StrictInt, Field(ge=1, le=20)] = 3
 
 
 class _ScenarioIn(_Strict):
@@ -271,6 +272,9 @@ class ProtocolParams:
         Margin in cells of the local sub-space a robot plans over.
     steps_per_move : int
         Simulation steps of one move between cell midpoints.
+    planning_rounds : int
+        How many planning orders to try when several robots plan in one step and some find
+        no plan around the others' (each new order puts those robots first).
     """
 
     min_separation: float = 0.5
@@ -278,6 +282,7 @@ class ProtocolParams:
     replan_bound: int = 3
     local_margin: int = 2
     steps_per_move: int = 10
+    planning_rounds: int = 3
 
 
 @dataclass(frozen=True)
@@ -617,6 +622,7 @@ class _Builder:
                 replan_bound=r.protocol.replan_bound,
                 local_margin=r.protocol.local_margin,
                 steps_per_move=r.protocol.steps_per_move,
+                planning_rounds=r.protocol.planning_rounds,
             ),
             max_steps=r.max_steps,
             dt=float(r.dt),

@@ -150,3 +150,24 @@ def test_benchmark_sum_of_costs_within_ten_percent(name):
         soc += arrival_step(decision_cells(log, r.id), goal)
         lb += nx.shortest_path_length(free, r.start, goal)
     assert lb <= soc <= 1.1 * lb, (soc, lb)
+
+
+@needs_bench
+def test_dense_start_tries_other_planning_orders():
+    """30 agents on 8 x 8: some find no plan around the others in priority order; with
+    them first, every one does. Only the kept round's replans are recorded."""
+    data = scenario_data(BENCH / "empty-8-8.map", BENCH / "empty-8-8-random-1.scen", 30)
+    one = dict(data, protocol={"planning_rounds": 1})
+    first = [
+        e
+        for e in run_mission(scenario_from_dict(one, "one round")).events
+        if e["type"] == "replan" and e["step"] == 0
+    ]
+    assert sum(e["engine"] != "timed" for e in first) >= 2  # some planned alone
+    assert len(first) > len(data["robots"])  # and others gave way
+    log = run_mission(scenario_from_dict(data, "three rounds"))
+    start = [e for e in log.events if e["type"] == "replan" and e["step"] == 0]
+    assert sorted(e["robot"] for e in start) == sorted(r["id"] for r in data["robots"])
+    assert all(e["engine"] == "timed" for e in start)
+    res = check_log(log)
+    assert res["all_goals_reached"] and res["collisions"] == 0 and res["swaps"] == 0, res

@@ -420,13 +420,17 @@ class _Mission:
             ]
         )
 
-    def reservations_for(self, rb: _Robot, wary: tuple[str, ...] = ()) -> Reservations:
+    def reservations_for(
+        self, rb: _Robot, wary: tuple[str, ...] = (), anticipate: bool = True
+    ) -> Reservations:
         """Return the cells and moves the robots within ``rb``'s range have claimed.
 
         A robot in robot mode with a plan claims its plan step by step and then its last
         cell for ever (it stays there until it plans again); one that has no plan claims its
-        cell for ever; one that is about to plan in this step claims nothing (it will plan
-        around ``rb``). A robot on a human path or returning claims its cell for the
+        cell for ever; one that is about to plan in this step (it will plan around ``rb``)
+        claims only, if ``anticipate`` and its one goal left is a final cell, that cell from
+        the earliest step it can get there. A robot on a human path or returning claims its
+        cell for the
         look-ahead. The robots in ``wary`` (those ``rb`` is in conflict with) may be running
         late: their plans are also claimed one step later.
         """
@@ -442,7 +446,7 @@ class _Mission:
                 parked.append(False)
                 continue
             if o.needs_plan:
-                goal = self.anticipated_goal(o)
+                goal = self.anticipated_goal(o) if anticipate else None
                 if goal is not None and goal[0] != rb.cell:
                     cell, eta = goal
                     arriving[cell] = min(arriving.get(cell, eta), eta)
@@ -501,6 +505,9 @@ class _Mission:
         attempts: list[tuple[TransitionSystem, Formula, Reservations | None]] = []
         if res and reach_avoid_parts(spec) is not None:
             attempts += [(ts, spec, res) for ts in systems]
+            plain = self.reservations_for(rb, wary, anticipate=False)
+            if plain != res:  # without the goals of the robots yet to plan
+                attempts.append((full, spec, plain))
         spec_blocked = self.spec_for(rb, blocked)
         attempts += [(ts, spec_blocked, None) for ts in systems]
         error: str | None = None
@@ -547,13 +554,62 @@ class _Mission:
         """(Re)plan the robots that need it, in priority order.
 
         Each plans around the plans of the robots in range (those that planned before it
-        in this step too).
-        A robot that finds no plan around the others plans without them; the robots in
-        range whose plans its new plan crosses (a settled robot sitting on it included)
-        then plan again around it, each at most once per step: they give way.
+        in this step too). A robot that finds no plan around the others plans without them;
+        the robots in range whose plans its new plan crosses (a settled robot sitting on it
+        included) then plan again around it, each at most once per step: they give way.
+
+        When several robots plan in one step (at the start, typically) and some find no plan
+        around the others, the step's planning is done again with those robots first, up to
+        ``protocol.planning_rounds`` times; the round with the fewest such robots is kept.
         """
-        queue = [(rid, "") for rid in self.by_priority]
+        order = list(self.by_priority)
+        before = self._planning_state()
+        n_events = len(self.log.events)
+        best: tuple[int, dict[str, tuple[Any, ...]], list[dict[str, Any]]] | None = None
+        for attempt in range(self.sc.protocol.planning_rounds):
+            if attempt:
+                self._restore_planning_state(before)
+                del self.log.events[n_events:]
+            planned, alone = self._plan_in_order(order)
+            if best is None or len(alone) < best[0]:
+                best = (len(alone), self._planning_state(), self.log.events[n_events:])
+            if not alone or len(planned) < 2:
+                break
+            order = [r for r in order if r in alone] + [r for r in order if r not in alone]
+        assert best is not None
+        self._restore_planning_state(best[1])
+        self.log.events[n_events:] = best[2]
+
+    def _planning_state(self) -> dict[str, tuple[Any, ...]]:
+        """Return what planning changes of every robot (to try another planning order)."""
+        return {
+            rid: (
+                list(rb.plan),
+                rb.needs_plan,
+                rb.around_others,
+                rb.no_plan_reason,
+                rb.retry_at,
+                rb.group,
+            )
+            for rid, rb in self.robots.items()
+        }
+
+    def _restore_planning_state(self, state: dict[str, tuple[Any, ...]]) -> None:
+        for rid, (plan_, needs, around, reason, retry, group) in state.items():
+            rb = self.robots[rid]
+            rb.plan, rb.needs_plan, rb.around_others = list(plan_), needs, around
+            rb.no_plan_reason, rb.retry_at, rb.group = reason, retry, group
+
+    def _plan_in_order(self, order: list[str]) -> tuple[list[str], list[str]]:
+        """Plan the robots that need it in ``order``.
+
+        Returns the robots planned, and those of them that planned alone (without the
+        others' plans).
+        """
+        queue = [(rid, "") for rid in order]
         gave_way: set[str] = set()
+        planned: list[str] = []
+        alone: list[str] = []
         while queue:
             rid, why = queue.pop(0)
             rb = self.robots[rid]
@@ -568,12 +624,15 @@ class _Mission:
                 )
             else:
                 continue
+            planned.append(rid)
             if not self.replan(rb, reason, give_way=bool(why)) or rb.around_others:
                 continue
+            alone.append(rid)
             for oid in self.crossed_by(rb):
                 if oid not in gave_way:
                     gave_way.add(oid)
                     queue.append((oid, f"giving way to {rid}"))
+        return planned, alone
 
     def crossed_by(self, rb: _Robot) -> list[str]:
         """Return the robots in range that ``rb``'s plan runs into, step by step.
