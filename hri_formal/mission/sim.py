@@ -933,7 +933,7 @@ class _Mission:
                 blocked.discard(rb.cell)
                 goals = {c for g in self.reach_goals(rb) + self.final_goals(rb) for c in g.cells}
                 reason = f"{d.conflict} with {', '.join(d.others)}"
-                replanned |= self.replan(rb, reason, frozenset(blocked - goals))
+                replanned |= self.replan(rb, reason, frozenset(blocked - goals), wary=d.others)
         if replanned:
             groups = list({rb.group for rb in self.robots.values() if len(rb.group) > 1})
             intents, moves = self.intents()
