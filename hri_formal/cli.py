@@ -15,7 +15,7 @@ from typing import Annotated
 
 import typer
 
-from hri_formal import cli_verify, nusmv
+from hri_formal import cli_auv, cli_verify, nusmv
 from hri_formal.cli_common import (
     EXIT_CHECKER,
     EXIT_NEGATIVE,
@@ -197,17 +197,7 @@ def import_movingai(
     typer.echo(f"wrote {out} ({agents} agents)", err=True)
 
 
-def _register_optional() -> None:
-    """Attach the commands of the other subsystems."""
-    from hri_formal import cli_auv
-
-    app.add_typer(cli_auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
-
-
-try:
-    _register_optional()
-except ImportError:  # pragma: no cover - during development a subsystem may be absent
-    pass
+app.add_typer(cli_auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
 
 
 def main() -> None:
