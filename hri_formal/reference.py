@@ -21,6 +21,27 @@ def _holds_at(ts: TransitionSystem, f: Formula, s: Hashable) -> bool:
     return holds(f, Lasso((ts.labels(s),), 0))
 
 
+def _state_facts(
+    ts: TransitionSystem, parts: ReachAvoid
+) -> tuple[set[Hashable], dict[Hashable, int], set[Hashable], int] | None:
+    """Return what the searches need to know of each state.
+
+    That is: the states the invariants allow, each one's goal bits, those where the final
+    goals hold, and the bits of all goals; None if the initial state is not allowed.
+    """
+    inv = conj(parts.invariants)
+    fin = conj(parts.final)
+    allowed = {s for s in ts.graph.nodes if _holds_at(ts, inv, s)}
+    s0 = ts.initial
+    if s0 not in allowed or not _holds_at(ts, parts.initial, s0):
+        return None
+    goal_bits = {
+        s: sum(1 << i for i, r in enumerate(parts.reach) if _holds_at(ts, r, s)) for s in allowed
+    }
+    final_ok = {s for s in allowed if _holds_at(ts, fin, s)}
+    return allowed, goal_bits, final_ok, (1 << len(parts.reach)) - 1
+
+
 def optimal_path(ts: TransitionSystem, parts: ReachAvoid) -> list[Hashable] | None:
     """Return a path with the fewest moves for a reach / avoid / final-goal specification.
 
@@ -41,17 +62,11 @@ def optimal_path(ts: TransitionSystem, parts: ReachAvoid) -> list[Hashable] | No
     list of states or None
         None when no path exists.
     """
-    inv = conj(parts.invariants)
-    fin = conj(parts.final)
-    allowed = {s for s in ts.graph.nodes if _holds_at(ts, inv, s)}
-    s0 = ts.initial
-    if s0 not in allowed or not _holds_at(ts, parts.initial, s0):
+    facts = _state_facts(ts, parts)
+    if facts is None:
         return None
-    goal_bits = {
-        s: sum(1 << i for i, r in enumerate(parts.reach) if _holds_at(ts, r, s)) for s in allowed
-    }
-    final_ok = {s for s in allowed if _holds_at(ts, fin, s)}
-    full = (1 << len(parts.reach)) - 1
+    allowed, goal_bits, final_ok, full = facts
+    s0 = ts.initial
     start = (s0, goal_bits[s0])
     parent: dict[tuple[Hashable, int], tuple[Hashable, int] | None] = {start: None}
     queue = deque([start])
@@ -97,17 +112,11 @@ def optimal_timed_path(
     list of states or None
         One state per step, waits included; None when no such path exists.
     """
-    inv = conj(parts.invariants)
-    fin = conj(parts.final)
-    allowed = {s for s in ts.graph.nodes if _holds_at(ts, inv, s)}
-    s0 = ts.initial
-    if s0 not in allowed or not _holds_at(ts, parts.initial, s0):
+    facts = _state_facts(ts, parts)
+    if facts is None:
         return None
-    goal_bits = {
-        s: sum(1 << i for i, r in enumerate(parts.reach) if _holds_at(ts, r, s)) for s in allowed
-    }
-    final_ok = {s for s in allowed if _holds_at(ts, fin, s)}
-    full = (1 << len(parts.reach)) - 1
+    allowed, goal_bits, final_ok, full = facts
+    s0 = ts.initial
     horizon = reservations.horizon
     start = (s0, goal_bits[s0], 0)
     parent: dict[tuple[Hashable, int, int], tuple[Hashable, int, int] | None] = {start: None}
