@@ -5,7 +5,6 @@ from pathlib import Path
 import networkx as nx
 import pytest
 import yaml
-from _support import ROOT
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
@@ -17,8 +16,7 @@ from hri_formal.movingai import read_map, read_scen, scenario_data
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.transition import grid_transition_system
 
-BENCH = ROOT.parent / "shared" / "benchmarks" / "mapf"
-needs_bench = pytest.mark.skipif(not BENCH.is_dir(), reason="shared Moving AI benchmarks absent")
+BENCH = Path(__file__).resolve().parent / "data" / "movingai"  # copies, see its README
 
 
 def test_timed_look_aheads_that_do_not_meet_are_no_head_on():
@@ -132,7 +130,6 @@ def test_import_errors_name_the_file(tmp_path):
     assert yaml.safe_load(out.read_text())["robots"][1]["comm_range"] == 4.0
 
 
-@needs_bench
 @pytest.mark.parametrize("name", ["room-32-32-4", "random-32-32-10"])
 def test_benchmark_sum_of_costs_within_ten_percent(name):
     """20 agents: no collision, every agent at its goal, sum of costs <= 1.1 x lower bound."""
@@ -152,7 +149,6 @@ def test_benchmark_sum_of_costs_within_ten_percent(name):
     assert lb <= soc <= 1.1 * lb, (soc, lb)
 
 
-@needs_bench
 def test_dense_start_tries_other_planning_orders():
     """30 agents on 8 x 8: some find no plan around the others in priority order; with
     them first, every one does. Only the kept round's replans are recorded."""
