@@ -313,3 +313,24 @@ def test_hri_run_cli(tmp_path):
     bad.write_text("name: b\nworkspace: {cols: 3, rows: 3}\nrobots: [{id: r, start: [0, 0], initial_trust: 2}]\n")
     res = runner.invoke(app, ["run", str(bad), "--out", str(tmp_path / "b")])
     assert res.exit_code == 2 and "robots[0].initial_trust" in res.output and "Traceback" not in res.output
+
+
+def test_walled_in_goal_is_given_up_and_the_rest_is_done():
+    """[0, 0] is walled in by obstacles r1 only finds on the way: it reaches [5, 4] anyway,
+    gives [0, 0] up, and the mission ends long before max_steps, reported as not done."""
+    sc = scenario_from_dict(
+        {
+            "name": "walled",
+            "workspace": {"cols": 6, "rows": 5, "obstacles": [[1, 0], [0, 1], [1, 1]]},
+            "robots": [{"id": "r1", "start": [4, 2], "goals": [[0, 0], [5, 4]]}],
+            "max_steps": 4000,
+        },
+        "walled.yaml",
+    )
+    log = run_mission(sc)
+    res = check_log(log)
+    gave_up = kinds(log, "goal_unreachable")
+    assert [e["goal"] for e in gave_up] == [[0, 0]]
+    assert res["missing_goals"] == [[0, 0]] and not res["all_goals_reached"]
+    assert log.robots["r1"].goals_reached == [[5, 4]]
+    assert not log.finished and log.steps < 400

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from hri_formal.ltl.ast import And, Finally, Formula, Globally, Not, Prop, conj
+from hri_formal.ltl.ast import And, Finally, Formula, Globally, Not, Prop
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.mission.sensing import obstacles_of, touching
 from hri_formal.mission.sim import MissionLog
@@ -75,13 +75,13 @@ def check_log(log: MissionLog) -> dict[str, Any]:
     spec_ok = ok
     violations: list[str] = []
     for r in sc.robots:
-        own = conj(
-            [Finally(Prop(g.prop)) for g in r.goals]
-            + [Finally(Globally(Prop(g.prop))) for g in r.final_goals]
-        )
-        if not holds(own, lassos[r.id]):
-            ok = spec_ok = False
-            missing.extend(g.to_json() for g in r.goals + r.final_goals)
+        own = [(g, Finally(Prop(g.prop))) for g in r.goals] + [
+            (g, Finally(Globally(Prop(g.prop)))) for g in r.final_goals
+        ]
+        for g, f in own:
+            if not holds(f, lassos[r.id]):
+                ok = spec_ok = False
+                missing.append(g.to_json())
         for name, check in (("safety", safe), ("spec", sc.spec)):
             if not holds(check, lassos[r.id]):
                 spec_ok = False

@@ -174,6 +174,7 @@ class _Robot:
     no_plan_reason: str | None = None
     human_tried: set[tuple[Any, ...]] = field(default_factory=set)
     around_others: bool = True
+    given_up: set[str] = field(default_factory=set)
 
     @property
     def id(self) -> str:
@@ -249,10 +250,34 @@ class _Mission:
         return [g for g in goals if g.prop not in self.reached]
 
     def reach_goals(self, rb: _Robot) -> list[Goal]:
-        return self.remaining(list(rb.spec.goals) + rb.team_goals)
+        goals = self.remaining(list(rb.spec.goals) + rb.team_goals)
+        return [g for g in goals if g.prop not in rb.given_up]
 
     def final_goals(self, rb: _Robot) -> list[Goal]:
-        return list(rb.spec.final_goals) + rb.team_finals
+        goals = list(rb.spec.final_goals) + rb.team_finals
+        return [g for g in goals if g.prop not in rb.given_up]
+
+    def give_up_unreachable(self, rb: _Robot) -> bool:
+        """Drop the goals ``rb`` cannot reach on its map; return True if it dropped any.
+
+        A robot's map holds only obstacles that are really there, so a goal it cannot reach
+        on it (walled in, or in another part of the workspace) it cannot reach at all. The
+        robot then plans for the others (``goal_unreachable`` event); the goal stays
+        unreached, and the mission ends when nothing else is left to do.
+        """
+        ws = self.known_ws(rb)
+        dropped = False
+        for g in self.reach_goals(rb) + self.final_goals(rb):
+            if self.distance(ws, rb.cell, g) == math.inf:
+                rb.given_up.add(g.prop)
+                dropped = True
+                self.event(
+                    rb.id,
+                    "goal_unreachable",
+                    goal=g.to_json(),
+                    reason=f"no path from {list(rb.cell)} on the obstacles it knows",
+                )
+        return dropped
 
     def settled(self, rb: _Robot) -> bool:
         if self.reach_goals(rb):
@@ -260,10 +285,22 @@ class _Mission:
         return all(rb.cell in g.cells for g in self.final_goals(rb))
 
     def all_done(self) -> bool:
+        """Return True when nothing is left to do.
+
+        That is: every team goal reached or given up by the robot that has it, and every
+        robot settled.
+        """
+        given_up = {
+            g.prop for rb in self.robots.values() for g in rb.team_goals if g.prop in rb.given_up
+        }
         team = [g.prop for g in self.sc.goals]
-        return all(p in self.reached for p in team) and all(
+        return all(p in self.reached or p in given_up for p in team) and all(
             self.settled(rb) for rb in self.robots.values()
         )
+
+    def all_reached(self) -> bool:
+        """Return True when every goal has been reached and every final goal is held."""
+        return self.all_done() and not any(rb.given_up for rb in self.robots.values())
 
     def check_goals(self, rb: _Robot) -> None:
         for g in list(rb.spec.goals) + rb.team_goals + list(self.sc.goals):
@@ -543,6 +580,8 @@ class _Mission:
         if blocked:
             self.event(rb.id, "no_plan", reason=f"{reason}: {error}", kept_plan=True)
             return False
+        if self.give_up_unreachable(rb):
+            return self.replan(rb, reason, give_way=give_way)
         rb.plan, rb.needs_plan = [], False
         rb.retry_at = self.k + 5
         if rb.no_plan_reason != error:
@@ -590,15 +629,17 @@ class _Mission:
                 rb.no_plan_reason,
                 rb.retry_at,
                 rb.group,
+                set(rb.given_up),
             )
             for rid, rb in self.robots.items()
         }
 
     def _restore_planning_state(self, state: dict[str, tuple[Any, ...]]) -> None:
-        for rid, (plan_, needs, around, reason, retry, group) in state.items():
+        for rid, (plan_, needs, around, reason, retry, group, given_up) in state.items():
             rb = self.robots[rid]
             rb.plan, rb.needs_plan, rb.around_others = list(plan_), needs, around
             rb.no_plan_reason, rb.retry_at, rb.group = reason, retry, group
+            rb.given_up = set(given_up)
 
     def _plan_in_order(self, order: list[str]) -> tuple[list[str], list[str]]:
         """Plan the robots that need it in ``order``.
@@ -1096,7 +1137,7 @@ class _Mission:
             self.check_goals(rb)
         while self.k < max_decisions:
             if self.all_done():
-                self.log.finished = True
+                self.log.finished = self.all_reached()
                 break
             self.k += 1
             self.sense_and_share()
@@ -1112,7 +1153,7 @@ class _Mission:
                 done = sum(1 for g in self.sc.goals if g.prop in self.reached)
                 progress(f"step {self.step}: {done}/{len(self.sc.goals)} team goals reached")
         else:
-            self.log.finished = self.all_done()
+            self.log.finished = self.all_reached()
         self.log.steps = self.step
         self.log.decisions = self.k
         self.log.seconds = time.perf_counter() - t0
