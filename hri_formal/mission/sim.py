@@ -467,9 +467,8 @@ class _Mission:
         cell for ever; one that is about to plan in this step (it will plan around ``rb``)
         claims only, if ``anticipate`` and its one goal left is a final cell, that cell from
         the earliest step it can get there. A robot on a human path or returning claims its
-        cell for the
-        look-ahead. The robots in ``wary`` (those ``rb`` is in conflict with) may be running
-        late: their plans are also claimed one step later.
+        cell for the look-ahead. The robots in ``wary`` (those ``rb`` is in conflict with)
+        may be running late: their plans are also claimed one step later.
         """
         paths: list[list[Cell]] = []
         parked: list[bool] = []
