@@ -10,7 +10,20 @@ from pathlib import Path
 
 from hypothesis import strategies as st
 
-from hri_formal.ltl import FALSE, TRUE, And, Finally, Globally, Iff, Implies, Next, Not, Or, Prop, Until
+from hri_formal.ltl import (
+    FALSE,
+    TRUE,
+    And,
+    Finally,
+    Globally,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Prop,
+    Until,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
@@ -37,3 +50,24 @@ def formulas(props: tuple[str, ...] = PROPS, max_leaves: int = 8) -> st.SearchSt
         )
 
     return st.recursive(leaves, extend, max_leaves=max_leaves)
+
+
+@st.composite
+def grid_missions(draw, max_side: int = 6, max_goals: int = 3, obstacle_share: int = 3):
+    """Random grid planning problems: (cols, rows, start, obstacles, goals, final, free).
+
+    ``obstacles`` holds at most one cell in ``obstacle_share``, never the start; ``goals``
+    (1 to ``max_goals``) and ``final`` (or None) lie in free cells (goals may be walled in).
+    """
+    cols = draw(st.integers(2, max_side))
+    rows = draw(st.integers(2, max_side))
+    cells = [(x, y) for x in range(cols) for y in range(rows)]
+    start = draw(st.sampled_from(cells))
+    others = [c for c in cells if c != start]
+    obstacles = draw(
+        st.lists(st.sampled_from(others), max_size=len(cells) // obstacle_share, unique=True)
+    )
+    free = [c for c in cells if c not in obstacles]
+    goals = draw(st.lists(st.sampled_from(free), min_size=1, max_size=max_goals, unique=True))
+    final = draw(st.one_of(st.none(), st.sampled_from(free)))
+    return cols, rows, start, obstacles, goals, final, free

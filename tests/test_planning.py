@@ -1,5 +1,6 @@
 import pytest
-from hypothesis import assume, given, settings
+from _support import grid_missions
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hri_formal import (
@@ -119,16 +120,7 @@ def test_eight_connected_is_shorter():
 
 @st.composite
 def workspaces(draw):
-    cols = draw(st.integers(2, 6))
-    rows = draw(st.integers(2, 6))
-    cells = [(x, y) for x in range(cols) for y in range(rows)]
-    start = draw(st.sampled_from(cells))
-    others = [c for c in cells if c != start]
-    obstacles = draw(st.lists(st.sampled_from(others), max_size=len(cells) // 3, unique=True))
-    free = [c for c in others if c not in obstacles]
-    assume(free)
-    goals = draw(st.lists(st.sampled_from(free), min_size=1, max_size=3, unique=True))
-    final = draw(st.one_of(st.none(), st.sampled_from(free)))
+    cols, rows, start, obstacles, goals, final, _free = draw(grid_missions())
     conn = draw(st.sampled_from([4, 8]))
     return cols, rows, start, obstacles, goals, final, conn
 

@@ -1,6 +1,7 @@
 """Timed planning around other robots' plans (space-time reservations)."""
 
 import pytest
+from _support import grid_missions
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
@@ -94,15 +95,9 @@ def test_timed_model_text_names_the_constraints():
 
 @st.composite
 def timed_cases(draw):
-    cols = draw(st.integers(2, 5))
-    rows = draw(st.integers(2, 5))
-    cells = [(x, y) for x in range(cols) for y in range(rows)]
-    start = draw(st.sampled_from(cells))
-    others = [c for c in cells if c != start]
-    obstacles = draw(st.lists(st.sampled_from(others), max_size=len(cells) // 4, unique=True))
-    free = [c for c in cells if c not in obstacles]
-    goals = draw(st.lists(st.sampled_from(free), min_size=1, max_size=2, unique=True))
-    final = draw(st.one_of(st.none(), st.sampled_from(free)))
+    cols, rows, start, obstacles, goals, final, free = draw(
+        grid_missions(max_side=5, max_goals=2, obstacle_share=4)
+    )
     # other robots: random walks over free cells, not starting where the robot is
     walks = []
     for _ in range(draw(st.integers(1, 3))):
