@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 __all__ = ["Reservations", "from_paths", "violations"]
 
@@ -57,12 +58,19 @@ class Reservations:
         start = self.parked.get(cell)
         return (cell, k) in self.cells or (start is not None and k >= start)
 
+    @cached_property
+    def last_steps(self) -> dict[Hashable, int]:
+        """The last step at which each cell of ``cells`` is taken (parking aside)."""
+        last: dict[Hashable, int] = {}
+        for c, k in self.cells:
+            last[c] = max(k, last.get(c, k))
+        return last
+
     def free_from(self, cell: Hashable) -> float:
         """Return the first step from which ``cell`` stays free for ever (inf if parked)."""
         if cell in self.parked:
             return float("inf")
-        last = [k for c, k in self.cells if c == cell]
-        return max(last) + 1 if last else 0
+        return self.last_steps[cell] + 1 if cell in self.last_steps else 0
 
     def restricted(self, states: Iterable[Hashable]) -> Reservations:
         """Return the reservations that concern ``states`` only."""
@@ -145,7 +153,7 @@ def violations(path: Sequence[Hashable], res: Reservations, stays: bool = True) 
             out.append(f"swaps cells with another robot from {c} to {path[k + 1]} at step {k}")
     if stays and path:
         end, last = len(path) - 1, path[-1]
-        later = any(c == last and k > end for c, k in res.cells) or (
+        later = res.last_steps.get(last, -1) > end or (
             last in res.parked and res.parked[last] > end
         )
         if later:

@@ -471,8 +471,9 @@ def _timed_context(
     ]
     # Where the robot may stop for good: not a parked cell, and past a cell's last step.
     by_last: dict[int, set[Hashable]] = {}
-    for c in {c for c, _k in res.cells if c not in res.parked}:
-        by_last.setdefault(int(res.free_from(c)) - 1, set()).add(c)
+    for c, last in res.last_steps.items():
+        if c not in res.parked:
+            by_last.setdefault(last, set()).add(c)
     busy = [f"({_state_set_expr(res.parked, ts, names, grid)})"] if res.parked else []
     busy += [
         f"(t <= {k} & ({_state_set_expr(cells, ts, names, grid)}))"
