@@ -78,10 +78,10 @@ def check_log(log: MissionLog) -> dict[str, Any]:
         own = [(g, Finally(Prop(g.prop))) for g in r.goals] + [
             (g, Finally(Globally(Prop(g.prop)))) for g in r.final_goals
         ]
-        for g, f in own:
-            if not holds(f, lassos[r.id]):
+        for goal, formula in own:
+            if not holds(formula, lassos[r.id]):
                 ok = spec_ok = False
-                missing.append(g.to_json())
+                missing.append(goal.to_json())
         for name, check in (("safety", safe), ("spec", sc.spec)):
             if not holds(check, lassos[r.id]):
                 spec_ok = False
