@@ -214,10 +214,7 @@ def plan(
         assert model.target is not None
         res = nusmv.shortest_path_to(model.text, model.target, timeout=timeout)
         if not res.found:
-            why = explain_no_plan(ts, spec)
-            if reservations and why.startswith("no single path"):
-                why = "the cells and moves other robots have reserved leave no way to the goals"
-            raise NoPlanError(why)
+            raise NoPlanError(explain_no_plan(ts, spec, reservations))
         path = tuple(model.decode(s) for s in res.states)
         loop_start = len(path) - 1
     else:
@@ -271,19 +268,28 @@ def _fmt_set(states: frozenset[Hashable], limit: int = 4) -> str:
     return text + (f" and {len(items) - limit} more" if len(items) > limit else "")
 
 
-def explain_no_plan(ts: TransitionSystem, spec: Formula) -> str:
+def explain_no_plan(
+    ts: TransitionSystem, spec: Formula, reservations: Reservations | None = None
+) -> str:
     """Return why no plan satisfies ``spec``, as far as a cheap graph search can tell.
 
     For reach / avoid / final-goal specifications, searches the states allowed by the
-    invariants from the initial state and names the first goal out of reach.
+    invariants from the initial state and names the first goal out of reach. When every
+    goal is reachable there, the other robots' ``reservations`` (if any) are to blame.
     """
     parts = reach_avoid_parts(spec)
     if parts is None:
         return f"no path of the transition system satisfies {spec}"
-    return _explain_pattern(ts, spec, parts)
+    why = _explain_pattern(ts, spec, parts)
+    if why is not None:
+        return why
+    if reservations:
+        return "the cells and moves other robots have reserved leave no way to the goals"
+    return f"no single path visits every goal of {spec} (the goals are reachable one by one)"
 
 
-def _explain_pattern(ts: TransitionSystem, spec: Formula, parts: ReachAvoid) -> str:
+def _explain_pattern(ts: TransitionSystem, spec: Formula, parts: ReachAvoid) -> str | None:
+    """Return the first reason the graph search finds, or None if it finds none."""
     check_propositions(ts, spec)
     allowed_f = conj(parts.invariants)
     allowed = satisfying_states(ts, allowed_f)
@@ -317,7 +323,7 @@ def _explain_pattern(ts: TransitionSystem, spec: Formula, parts: ReachAvoid) -> 
         if not region & reachable:
             where = _fmt_set(region)
             return f"final goal {final_f} ({where}) cannot be reached from {_fmt(s0)} {how}"
-    return f"no single path visits every goal of {spec} (the goals are reachable one by one)"
+    return None
 
 
 @dataclass(frozen=True)
