@@ -18,8 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-
-import networkx as nx
+from typing import cast
 
 from hri_formal import nusmv
 from hri_formal.errors import CheckTimeout, ModelCheckerError, NoPlanError
@@ -28,7 +27,7 @@ from hri_formal.ltl.patterns import mission_spec
 from hri_formal.planning import Plan, build_model, plan
 from hri_formal.scenario import Goal, Robot, Scenario
 from hri_formal.smv import SmvModel
-from hri_formal.transition import TransitionSystem, grid_transition_system
+from hri_formal.transition import TransitionSystem, distances, grid_transition_system
 from hri_formal.workspace import OBSTACLE, Cell
 
 __all__ = [
@@ -47,10 +46,7 @@ __all__ = [
 def _free_distances(scenario: Scenario, start: Cell) -> dict[Cell, int]:
     ws = scenario.workspace
     ts = grid_transition_system(ws, start, scenario.connectivity)
-    free = ts.graph.subgraph(ws.free_cells)
-    if start not in free:
-        return {}
-    return dict(nx.single_source_shortest_path_length(free, start))
+    return cast("dict[Cell, int]", distances(ts, [start], ws.free_cells))
 
 
 def default_assignment(scenario: Scenario) -> dict[str, tuple[Goal, ...]]:

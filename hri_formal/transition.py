@@ -8,7 +8,7 @@ cell and moves to the 4 (or 8) neighbouring cells plus staying put.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Iterable
+from collections.abc import Callable, Container, Hashable, Iterable
 from dataclasses import dataclass
 from typing import cast
 
@@ -16,7 +16,13 @@ import networkx as nx
 
 from hri_formal.workspace import Cell, Workspace
 
-__all__ = ["GridInfo", "TransitionSystem", "grid_transition_system", "local_subsystem"]
+__all__ = [
+    "GridInfo",
+    "TransitionSystem",
+    "grid_transition_system",
+    "local_subsystem",
+    "distances",
+]
 
 _MOVES4 = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1))
 _MOVES8 = _MOVES4 + ((1, 1), (1, -1), (-1, 1), (-1, -1))
@@ -239,3 +245,38 @@ def local_subsystem(
     if info == g:  # the rectangle is the whole grid: nothing to cut
         return ts
     return _from_grid(ts.workspace, info, cast(Cell, ts.initial))
+
+
+def distances(
+    ts: TransitionSystem, sources: Iterable[Hashable], within: Container[Hashable]
+) -> dict[Hashable, int]:
+    """Return the fewest moves from the nearest source to every state reachable in ``within``.
+
+    A breadth-first search along the transitions of ``ts`` that never leaves ``within``
+    (sources outside it are ignored). On a grid, moves are reversible, so searching from a
+    goal gives every state's distance to it.
+
+    Parameters
+    ----------
+    ts : TransitionSystem
+    sources : iterable of states
+    within : container of states
+        The states the search may cross, e.g. a workspace's free cells.
+
+    Returns
+    -------
+    dict of state to int
+        Only the states reached (0 for the sources).
+    """
+    adj = ts.graph.adj
+    frontier = [s for s in sources if s in within and s in adj]
+    out = dict.fromkeys(frontier, 0)
+    while frontier:
+        nxt = []
+        for s in frontier:
+            for n in adj[s]:
+                if n not in out and n in within:
+                    out[n] = out[s] + 1
+                    nxt.append(n)
+        frontier = nxt
+    return out

@@ -1,6 +1,7 @@
+import networkx as nx
 import pytest
 
-from hri_formal.transition import grid_transition_system, local_subsystem
+from hri_formal.transition import distances, grid_transition_system, local_subsystem
 from hri_formal.workspace import Workspace
 
 
@@ -54,3 +55,18 @@ def test_bad_arguments():
     ts = grid_transition_system(ws, (0, 0))
     with pytest.raises(ValueError):
         local_subsystem(ts, [(5, 5)])
+
+
+def test_distances_match_networkx_and_stay_within():
+    walls = {(1, 0), (1, 1), (1, 2), (1, 3), (3, 1), (3, 2), (3, 3), (3, 4)}
+    ws = Workspace(6, 5, obstacle_cells=walls)
+    ts = grid_transition_system(ws, (0, 0))
+    free = ws.free_cells
+    got = distances(ts, [(0, 0)], free)
+    want = nx.single_source_shortest_path_length(ts.graph.subgraph(free), (0, 0))
+    assert got == dict(want) and got[(5, 0)] == 13
+    # several sources: the nearest counts; sources outside ``within`` are ignored
+    two = distances(ts, [(0, 0), (5, 0), (1, 1)], free)
+    assert two[(5, 0)] == 0 and two[(2, 0)] == min(want[(2, 0)], 3)
+    assert (1, 1) not in two and all(c in free for c in two)
+    assert distances(ts, [(1, 1)], free) == {}

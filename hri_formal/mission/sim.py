@@ -55,7 +55,6 @@ from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
 from typing import Any, cast
 
-import networkx as nx
 import numpy as np
 
 from hri_formal.errors import CheckTimeout, NoPlanError, ScenarioError, SimulationError
@@ -76,7 +75,12 @@ from hri_formal.mission.trust import TrustModel, human_performance, utilization
 from hri_formal.planning import plan, plan_joint
 from hri_formal.reservations import Reservations, from_paths, violations
 from hri_formal.scenario import Goal, Robot, Scenario
-from hri_formal.transition import TransitionSystem, grid_transition_system, local_subsystem
+from hri_formal.transition import (
+    TransitionSystem,
+    distances,
+    grid_transition_system,
+    local_subsystem,
+)
 from hri_formal.workspace import OBSTACLE, Cell, Workspace, cell_prop
 
 __all__ = ["MissionLog", "RobotLog", "run_mission"]
@@ -214,7 +218,7 @@ class _Mission:
         self.faulted: list[str] = []
         self._ws_cache: dict[frozenset[int], Workspace] = {}
         self._ts_cache: dict[int, TransitionSystem] = {}
-        self._to_goal: dict[tuple[int, frozenset[Cell]], dict[Cell, float]] = {}
+        self._to_goal: dict[tuple[int, frozenset[Cell]], dict[Hashable, int]] = {}
 
     # -- bookkeeping ------------------------------------------------------------------------
     def event(self, robot: str | None, kind: str, **data: Any) -> None:
@@ -322,26 +326,14 @@ class _Mission:
 
     def distance(self, ws: Workspace, start: Cell, g: Goal) -> float:
         """Fewest moves from ``start`` to a cell of ``g`` over the free cells of ``ws``."""
-        if start not in ws.free_cells:  # e.g. a robot stopped in a cell it found blocked
-            ts = self.grid(ws, start)
-            free = ts.graph.subgraph(ws.free_cells | {start})
-            lengths = nx.single_source_shortest_path_length(free, start)
+        free = ws.free_cells
+        if start not in free:  # e.g. a robot stopped in a cell it found blocked
+            lengths = distances(self.grid(ws, start), [start], free | {start})
             return min((lengths.get(c, math.inf) for c in g.cells), default=math.inf)
         key = (id(ws), g.cells)
         to_goal = self._to_goal.get(key)
         if to_goal is None:  # moves are reversible: one search from the goal serves all
-            adj = self.grid(ws, start).graph.adj
-            free_cells = ws.free_cells
-            frontier = [c for c in g.cells if c in free_cells]
-            to_goal = dict.fromkeys(frontier, 0.0)
-            while frontier:
-                nxt = []
-                for c in frontier:
-                    for n in adj[c]:
-                        if n not in to_goal and n in free_cells:
-                            to_goal[n] = to_goal[c] + 1
-                            nxt.append(n)
-                frontier = nxt
+            to_goal = distances(self.grid(ws, start), g.cells, free)
             self._to_goal[key] = to_goal
         return float(to_goal.get(start, math.inf))
 
