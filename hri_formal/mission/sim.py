@@ -450,17 +450,22 @@ class _Mission:
         )
 
     def reservations_for(
-        self, rb: _Robot, wary: tuple[str, ...] = (), anticipate: bool = True
-    ) -> Reservations:
+        self, rb: _Robot, wary: tuple[str, ...] = ()
+    ) -> tuple[Reservations, Reservations]:
         """Return the cells and moves the robots within ``rb``'s range have claimed.
 
         A robot in robot mode with a plan claims its plan step by step and then its last
         cell for ever (it stays there until it plans again); one that has no plan claims its
         cell for ever; one that is about to plan in this step (it will plan around ``rb``)
-        claims only, if ``anticipate`` and its one goal left is a final cell, that cell from
-        the earliest step it can get there. A robot on a human path or returning claims its
-        cell for the look-ahead. The robots in ``wary`` (those ``rb`` is in conflict with)
-        may be running late: their plans are also claimed one step later.
+        claims only, if its one goal left is a final cell, that cell from the earliest step
+        it can get there. A robot on a human path or returning claims its cell for the
+        look-ahead. The robots in ``wary`` (those ``rb`` is in conflict with) may be running
+        late: their plans are also claimed one step later.
+
+        Returns
+        -------
+        (Reservations, Reservations)
+            The claims with, and without, the goals of the robots about to plan.
         """
         paths: list[list[Cell]] = []
         parked: list[bool] = []
@@ -474,7 +479,7 @@ class _Mission:
                 parked.append(False)
                 continue
             if o.needs_plan:
-                goal = self.anticipated_goal(o) if anticipate else None
+                goal = self.anticipated_goal(o)
                 if goal is not None and goal[0] != rb.cell:
                     cell, eta = goal
                     arriving[cell] = min(arriving.get(cell, eta), eta)
@@ -485,7 +490,8 @@ class _Mission:
             if oid in wary:  # the same plan one step late
                 paths.append([o.cell, *path])
                 parked.append(True)
-        return from_paths(paths, parked, arriving)
+        plain = from_paths(paths, parked)
+        return (from_paths(paths, parked, arriving) if arriving else plain), plain
 
     def anticipated_goal(self, rb: _Robot) -> tuple[Cell, int] | None:
         """Return where and from when a robot about to plan will stay for good, if known.
@@ -528,12 +534,11 @@ class _Mission:
         around += [c for i in rb.known for c in self.truth[i].cells]
         local = local_subsystem(full, around, self.sc.protocol.local_margin)
         systems = [local, full] if local is not full else [full]
-        res = self.reservations_for(rb, wary)
+        res, plain = self.reservations_for(rb, wary)
         spec = self.spec_for(rb)
         attempts: list[tuple[TransitionSystem, Formula, Reservations | None]] = []
         if res and reach_avoid_parts(spec) is not None:
             attempts += [(ts, spec, res) for ts in systems]
-            plain = self.reservations_for(rb, wary, anticipate=False)
             if plain != res:  # without the goals of the robots yet to plan
                 attempts.append((full, spec, plain))
         spec_blocked = self.spec_for(rb, blocked)
@@ -550,7 +555,8 @@ class _Mission:
                     reservations=r,
                 )
             except NoPlanError as exc:
-                error = exc.reason if r is None or error is None else error
+                if r is None:  # the reason without reservations is the one to report
+                    error = exc.reason
                 continue
             cells = [cast(Cell, c) for c in p.path]
             rb.plan = cells[1 : p.loop_start + 1] if p.loop_start > 0 else []
@@ -648,12 +654,11 @@ class _Mission:
             if rb.mode != "robot":
                 continue
             stuck = not rb.plan and not self.settled(rb) and self.k >= rb.retry_at
+            blocked = self.plan_blocked(rb)
             if why:
                 reason = why
-            elif rb.needs_plan or self.plan_blocked(rb) or stuck:
-                reason = (
-                    "obstacle on the plan" if rb.plan and self.plan_blocked(rb) else "new goals"
-                )
+            elif rb.needs_plan or blocked or stuck:
+                reason = "obstacle on the plan" if blocked else "new goals"
             else:
                 continue
             planned.append(rid)
