@@ -308,12 +308,7 @@ def _labels_context(
     xvar, yvar = (f"{prefix[:-1]}#x", f"{prefix[:-1]}#y") if prefix else ("x", "y")
     for p in sorted(props):
         states = _label_states(ts, p)
-        if kind == "grid":
-            expr = _grid_set_expr(states, ts, xvar, yvar)  # type: ignore[arg-type]
-        elif states:
-            expr = "state in {" + ", ".join(sorted(names[s] for s in states)) + "}"
-        else:
-            expr = "FALSE"
+        expr = _state_set_expr(states, ts, names, kind == "grid", xvar, yvar)
         cell = parse_cell_prop(p)
         if cell is not None:
             comment = f"label {p}: the cell [{cell[0]}, {cell[1]}]"
@@ -397,7 +392,10 @@ def shortest_model(
         With ``target`` naming the DEFINE to reach.
     """
     ctx = _common(ts, spec, title)
-    timed = _timed_context(ts, reservations, ctx["_names"]) if reservations is not None else None
+    grid = ctx["sys"]["kind"] == "grid"
+    timed = None
+    if reservations is not None:
+        timed = _timed_context(ts, reservations, ctx["_names"], grid)
     goals = []
     for i, r in enumerate(parts.reach, start=1):
         goals.append(
@@ -425,16 +423,21 @@ def shortest_model(
 
 
 def _state_set_expr(
-    states: Iterable[Hashable], ts: TransitionSystem, names: dict[Hashable, str], grid: bool
+    states: Iterable[Hashable],
+    ts: TransitionSystem,
+    names: dict[Hashable, str],
+    grid: bool,
+    xvar: str = "x",
+    yvar: str = "y",
 ) -> str:
     """Return an SMV expression that holds exactly in ``states`` of ``ts``.
 
-    ``grid`` says whether ``ts`` has the x / y encoding of a full grid (else the enumerated
-    one).
+    ``grid`` says whether ``ts`` has the x / y encoding of a full grid (variables ``xvar``,
+    ``yvar``), else the enumerated one (``state``, values from ``names``).
     """
     states = set(states)
     if grid:
-        return _grid_set_expr(cast("set[Cell]", states), ts)
+        return _grid_set_expr(cast("set[Cell]", states), ts, xvar, yvar)
     if not states:
         return "FALSE"
     return "state in {" + ", ".join(sorted(names[s] for s in states)) + "}"
@@ -449,12 +452,14 @@ def _state_eq(state: Hashable, names: dict[Hashable, str], grid: bool, nxt: bool
 
 
 def _timed_context(
-    ts: TransitionSystem, res: Reservations, names: dict[Hashable, str]
+    ts: TransitionSystem, res: Reservations, names: dict[Hashable, str], grid: bool
 ) -> dict[str, Any]:
-    """Return the template context of the space-time constraints of ``res`` on ``ts``."""
+    """Return the template context of the space-time constraints of ``res`` on ``ts``.
+
+    ``grid`` says whether ``ts`` is encoded with ``x``, ``y`` (else with ``state``).
+    """
     res = res.restricted(ts.graph.nodes)
     horizon = res.horizon
-    grid = ts.is_full_grid()
     by_step: dict[int, set[Hashable]] = {}
     for c, k in res.cells:
         by_step.setdefault(k, set()).add(c)
