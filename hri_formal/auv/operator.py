@@ -148,6 +148,15 @@ def error_state(
     )
 
 
+def _line_of_sight_error(
+    trim: Trim, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
+) -> np.ndarray:
+    """Return the still-water error: line-of-sight heading, velocities over ground."""
+    return error_state(
+        trim, state, float(target[2]), los_heading(state, target), current, over_ground=True
+    )
+
+
 @dataclass(frozen=True)
 class AutonomousPilot:
     """Still-water LQR autopilot: pure line-of-sight heading, velocities over ground.
@@ -166,14 +175,7 @@ class AutonomousPilot:
         self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
     ) -> np.ndarray:
         """Error state as the autopilot sees it (shape (8,))."""
-        return error_state(
-            self.trim,
-            state,
-            float(target[2]),
-            los_heading(state, target),
-            current,
-            over_ground=True,
-        )
+        return _line_of_sight_error(self.trim, state, target, current)
 
     def command(
         self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
@@ -208,14 +210,7 @@ class HumanOperator:
             return error_state(
                 self.trim, state, float(target[2]), psi_g, current, over_ground=False
             )
-        return error_state(
-            self.trim,
-            state,
-            float(target[2]),
-            los_heading(state, target),
-            current,
-            over_ground=True,
-        )
+        return _line_of_sight_error(self.trim, state, target, current)
 
     def command(
         self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
