@@ -27,14 +27,14 @@ import time
 
 import networkx as nx
 
-from hri_formal import nusmv
+from hri_formal.checker import nusmv
+from hri_formal.checker.smv import ltl_model
+from hri_formal.core.transition import TransitionSystem, grid_transition_system
+from hri_formal.core.workspace import Workspace, cell_prop
 from hri_formal.errors import CheckTimeout, ModelCheckerError
 from hri_formal.ltl import mission_spec, reach_avoid_parts
 from hri_formal.planning import plan
-from hri_formal.reference import optimal_moves
-from hri_formal.smv import ltl_model
-from hri_formal.transition import TransitionSystem, grid_transition_system
-from hri_formal.workspace import Workspace, cell_prop
+from hri_formal.planning.reference import optimal_moves
 
 
 def instance(n: int, seed: int, blocked: float = 0.12, goals: int = 5):

@@ -8,7 +8,7 @@ known), prints the wall time of
   collisions are handled by the protocol of section 4.3.1), with its success and sum of
   costs; and
 - one centralized NuSMV model of the whole team (the product of the robots' transition
-  systems with the collision constraints, `hri_formal.planning.plan_joint`), with a time
+  systems with the collision constraints, `hri_formal.planning.single.plan_joint`), with a time
   limit; once it passes the limit (300 s by default) it is not tried for larger teams.
 
 Usage: .venv/bin/python benchmarks/bench_scaling.py [--robots 1 2 4 8 16 32] [--limit 300]
@@ -25,15 +25,15 @@ from pathlib import Path
 
 import networkx as nx
 
+from hri_formal.core.transition import grid_transition_system
+from hri_formal.core.workspace import Workspace, cell_prop
 from hri_formal.errors import CheckTimeout, ModelCheckerError, NoPlanError
 from hri_formal.ltl import mission_spec
 from hri_formal.mission import check_log, run_mission
 from hri_formal.mission.report import arrival_step, decision_cells
-from hri_formal.movingai import read_map
 from hri_formal.planning import plan_joint
 from hri_formal.scenario import scenario_from_dict
-from hri_formal.transition import grid_transition_system
-from hri_formal.workspace import Workspace, cell_prop
+from hri_formal.scenario.movingai import read_map
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -8,16 +8,16 @@ The main objects are re-exported here::
     from hri_formal import Workspace, grid_transition_system, parse, plan
 """
 
+from hri_formal.core.transition import *  # noqa: F403
+from hri_formal.core.transition import __all__ as _transition_all
+from hri_formal.core.workspace import *  # noqa: F403
+from hri_formal.core.workspace import __all__ as _workspace_all
 from hri_formal.errors import *  # noqa: F403
 from hri_formal.errors import __all__ as _errors_all
 from hri_formal.ltl import *  # noqa: F403
 from hri_formal.ltl import __all__ as _ltl_all
-from hri_formal.planning import *  # noqa: F403
-from hri_formal.planning import __all__ as _planning_all
-from hri_formal.transition import *  # noqa: F403
-from hri_formal.transition import __all__ as _transition_all
-from hri_formal.workspace import *  # noqa: F403
-from hri_formal.workspace import __all__ as _workspace_all
+from hri_formal.planning.single import *  # noqa: F403
+from hri_formal.planning.single import __all__ as _planning_all
 
 __version__ = "0.1.0"
 

@@ -2,6 +2,20 @@
 
 One root exception, :class:`HriFormalError`, with subclasses named by meaning. Each also
 subclasses the matching builtin where one fits, so ``except ValueError`` keeps working.
+
+The exit code of every ``hri`` command follows from the exception by :func:`exit_code`, the
+one map from exceptions to exit codes (the command line calls it in one place):
+
+====  ==========================================================================
+code  meaning
+====  ==========================================================================
+0     success
+1     the answer is negative: no plan exists, an obligation or the mission fails
+2     bad input: a scenario or data file, a specification, an option
+3     unknown: a check ran out of time
+4     a tool failed: the model checker (crash, rejected model), a solver, a
+      broken invariant of a plan or a simulation
+====  ==========================================================================
 """
 
 from __future__ import annotations
@@ -16,7 +30,19 @@ __all__ = [
     "CheckTimeout",
     "PlanVerificationError",
     "SimulationError",
+    "EXIT_OK",
+    "EXIT_NEGATIVE",
+    "EXIT_INPUT",
+    "EXIT_UNKNOWN",
+    "EXIT_FAILURE",
+    "exit_code",
 ]
+
+EXIT_OK = 0
+EXIT_NEGATIVE = 1
+EXIT_INPUT = 2
+EXIT_UNKNOWN = 3
+EXIT_FAILURE = 4
 
 
 class HriFormalError(Exception):
@@ -115,3 +141,24 @@ class PlanVerificationError(HriFormalError, AssertionError):
 
 class SimulationError(HriFormalError, RuntimeError):
     """A simulation broke one of its invariants (e.g. a robot entered an unplanned cell)."""
+
+
+def exit_code(exc: BaseException) -> int:
+    """Return the exit code of a command that stopped on ``exc`` (table above).
+
+    Parameters
+    ----------
+    exc : BaseException
+        An hri-formal exception; any other exception is a failure (4).
+
+    Returns
+    -------
+    int
+    """
+    if isinstance(exc, (ScenarioError, SpecError)):
+        return EXIT_INPUT
+    if isinstance(exc, NoPlanError):
+        return EXIT_NEGATIVE
+    if isinstance(exc, CheckTimeout):
+        return EXIT_UNKNOWN
+    return EXIT_FAILURE

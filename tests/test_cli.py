@@ -1,17 +1,15 @@
 import json
-import os
 import subprocess
 import sys
 
 import pytest
+from _support import ROOT, SCENARIOS
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
 from hri_formal.ltl import holds, parse
+from hri_formal.planning.team import robot_system
 from hri_formal.scenario import load_scenario
-from hri_formal.team import robot_system
-
-from _support import ROOT, SCENARIOS
 
 runner = CliRunner()
 

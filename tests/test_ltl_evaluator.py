@@ -1,14 +1,13 @@
 import networkx as nx
 import pytest
+from _support import PROPS, formulas
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hri_formal import nusmv
+from hri_formal.checker import nusmv
+from hri_formal.checker.smv import ltl_model
+from hri_formal.core.transition import TransitionSystem
 from hri_formal.ltl import Lasso, evaluate, holds, parse
-from hri_formal.smv import ltl_model
-from hri_formal.transition import TransitionSystem
-
-from _support import PROPS, formulas
 
 
 def word(*sets, loop=0):

@@ -1,4 +1,5 @@
 import pytest
+from _support import formulas
 from hypothesis import given
 
 from hri_formal.errors import SpecSyntaxError
@@ -17,8 +18,6 @@ from hri_formal.ltl import (
     Until,
     parse,
 )
-
-from _support import formulas
 
 a, b, c, d = Prop("a"), Prop("b"), Prop("c"), Prop("d")
 
@@ -56,7 +55,6 @@ def test_print_parse_round_trip(f):
 
 def _flatten(f):
     # The parser flattens nested conjunctions/disjunctions; normalise the same way.
-    from hri_formal.ltl import conj, disj
 
     kids = tuple(_flatten(k) for k in f.children())
     if isinstance(f, And):

@@ -4,6 +4,7 @@ import json
 import numpy as np
 import pytest
 import scipy.linalg
+from _support import SCENARIOS
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
@@ -14,9 +15,6 @@ from hri_formal.mission.kinematics import LqrLaw, lqr_law
 from hri_formal.mission.protocol import Intent, resolve
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
 from hri_formal.scenario import Goal, TrustParams, load_scenario, scenario_from_dict
-
-from _support import SCENARIOS
-
 
 # -- trust (eqs. 4.3-4.7) ---------------------------------------------------------------------
 

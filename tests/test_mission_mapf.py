@@ -8,13 +8,13 @@ import yaml
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
+from hri_formal.core.transition import grid_transition_system
 from hri_formal.errors import ScenarioError
 from hri_formal.mission import check_log, run_mission
 from hri_formal.mission.protocol import Intent, meet, resolve
 from hri_formal.mission.report import arrival_step, decision_cells
-from hri_formal.movingai import read_map, read_scen, scenario_data
 from hri_formal.scenario import scenario_from_dict
-from hri_formal.transition import grid_transition_system
+from hri_formal.scenario.movingai import read_map, read_scen, scenario_data
 
 BENCH = Path(__file__).resolve().parent / "data" / "movingai"  # copies, see its README
 

@@ -12,7 +12,8 @@ import pytest
 
 from hri_formal.mission import run_mission
 from hri_formal.mission.sensing import obstacles_of
-from hri_formal.mission_plots import (
+from hri_formal.scenario import scenario_from_dict
+from hri_formal.viz.mission import (
     LABEL_DETECTED,
     LABEL_KNOWN,
     LABEL_NEVER,
@@ -23,7 +24,6 @@ from hri_formal.mission_plots import (
     paths_figure,
     snapshots_figure,
 )
-from hri_formal.scenario import scenario_from_dict
 
 # One robot drives along row 0 from [7, 0] to [0, 0] with a 1.2 m sensor. Obstacles, in
 # obstacles_of order: 0 [0, 4] (never within range), 1 [2, 1] (sensed on the way), 2 [7, 1]

@@ -3,7 +3,7 @@ import time
 
 import pytest
 
-from hri_formal import nusmv
+from hri_formal.checker import nusmv
 from hri_formal.errors import CheckTimeout, ModelCheckerError
 
 SMALL = """MODULE main

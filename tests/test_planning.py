@@ -12,10 +12,10 @@ from hri_formal import (
     parse,
     plan,
 )
+from hri_formal.core.workspace import cell_prop
 from hri_formal.ltl import holds, mission_spec, reach_avoid_parts
 from hri_formal.planning import Plan, choose_engine, explain_no_plan, verify_plan
-from hri_formal.reference import optimal_moves
-from hri_formal.workspace import cell_prop
+from hri_formal.planning.reference import optimal_moves
 
 
 def system(cols, rows, obstacles=(), start=(0, 0), connectivity=4):

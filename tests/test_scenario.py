@@ -2,12 +2,11 @@ import copy
 
 import pytest
 import yaml
+from _support import SCENARIOS
 
 from hri_formal.errors import ScenarioError
-from hri_formal.scenario import load_scenario, scenario_from_dict
 from hri_formal.ltl import parse
-
-from _support import SCENARIOS
+from hri_formal.scenario import load_scenario, scenario_from_dict
 
 BASE = {
     "name": "t",

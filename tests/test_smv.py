@@ -2,16 +2,15 @@ import os
 
 import networkx as nx
 import pytest
-
-from hri_formal import nusmv
-from hri_formal.ltl import parse, reach_avoid_parts
-from hri_formal.scenario import load_scenario
-from hri_formal.smv import ltl_model, satisfying_states, shortest_model
-from hri_formal.team import robot_model
-from hri_formal.transition import TransitionSystem, grid_transition_system
-from hri_formal.workspace import Workspace
-
 from _support import GOLDEN, SCENARIOS
+
+from hri_formal.checker import nusmv
+from hri_formal.checker.smv import ltl_model, satisfying_states
+from hri_formal.core.transition import TransitionSystem, grid_transition_system
+from hri_formal.core.workspace import Workspace
+from hri_formal.ltl import parse
+from hri_formal.planning.team import robot_model
+from hri_formal.scenario import load_scenario
 
 
 def _enum_system():

@@ -1,12 +1,12 @@
+from _support import SCENARIOS
+
+from hri_formal.core.transition import grid_transition_system, local_subsystem
+from hri_formal.core.workspace import Workspace
 from hri_formal.ltl import holds, parse, reach_avoid_parts
 from hri_formal.planning import plan
-from hri_formal.reference import optimal_moves
+from hri_formal.planning.reference import optimal_moves
+from hri_formal.planning.team import default_assignment, plan_scenario, robot_spec, robot_system
 from hri_formal.scenario import load_scenario, scenario_from_dict
-from hri_formal.team import default_assignment, plan_scenario, robot_spec, robot_system
-from hri_formal.transition import grid_transition_system, local_subsystem
-from hri_formal.workspace import Workspace
-
-from _support import SCENARIOS
 
 
 def scenario(**over):

@@ -6,12 +6,12 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from hri_formal import NoPlanError, Workspace, grid_transition_system, parse, plan
+from hri_formal.core.reservations import Reservations, from_paths, violations
+from hri_formal.core.transition import local_subsystem
+from hri_formal.core.workspace import cell_prop
 from hri_formal.ltl import holds, mission_spec, reach_avoid_parts
 from hri_formal.planning import build_model
-from hri_formal.reference import optimal_timed_path
-from hri_formal.reservations import Reservations, from_paths, violations
-from hri_formal.transition import local_subsystem
-from hri_formal.workspace import cell_prop
+from hri_formal.planning.reference import optimal_timed_path
 
 # A corridor y = 1 from x = 0 to 4 with one side pocket at [2, 2].
 CORRIDOR_WALLS = {(x, 0) for x in range(5)} | {(0, 2), (1, 2), (3, 2), (4, 2)}

@@ -1,8 +1,8 @@
 import networkx as nx
 import pytest
 
-from hri_formal.transition import distances, grid_transition_system, local_subsystem
-from hri_formal.workspace import Workspace
+from hri_formal.core.transition import distances, grid_transition_system, local_subsystem
+from hri_formal.core.workspace import Workspace
 
 
 def test_grid_moves_4_connected():

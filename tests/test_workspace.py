@@ -1,7 +1,7 @@
 import pytest
 from shapely.geometry import Polygon, box
 
-from hri_formal.workspace import Workspace, cell_prop, parse_cell_prop
+from hri_formal.core.workspace import Workspace, cell_prop, parse_cell_prop
 
 
 def test_cell_props_round_trip():

@@ -2,7 +2,7 @@
 
 Depends on numpy, scipy, cvxpy (Clarabel), shapely and pyyaml/pydantic only; nothing here
 imports the model-checking side of hri-formal. See :mod:`hri_formal.auv.missions` and
-:mod:`hri_formal.auv.studies` for entry points; :mod:`hri_formal.auv.plotting` is a leaf
+:mod:`hri_formal.auv.studies` for entry points; :mod:`hri_formal.viz.auv` is a leaf
 that nothing else imports.
 """
 

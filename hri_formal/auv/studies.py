@@ -311,7 +311,7 @@ def write_crosscurrent(
     res: MissionResult, out: Path, current: BandCurrent | None = None
 ) -> list[Path]:
     """Write ``metrics.json`` and the figures; returns the files written."""
-    from hri_formal.auv.plotting import mission_figures
+    from hri_formal.viz.auv import mission_figures
 
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "metrics.json", res.metrics())
@@ -325,7 +325,7 @@ def write_figure8(res: MissionResult, out: Path) -> list[Path]:
 
 def write_obstacles(res: ObstacleResult, scn: ObstaclesScenario, out: Path) -> list[Path]:
     """Write ``metrics.json``, the route figure and the inputs."""
-    from hri_formal.auv.plotting import plot_inputs, plot_obstacle_route
+    from hri_formal.viz.auv import plot_inputs, plot_obstacle_route
 
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "metrics.json", res.metrics())

@@ -17,7 +17,7 @@ Propositions of the team are robot-indexed: ``r1_region4`` is "robot ``r1`` is i
 - robot :math:`i` gets the contract :math:`C_i = (A_i, G_i)`: it guarantees
   :math:`G_i` = ``F g`` for each of its goals, ``F G f`` for each of its final goals,
   ``G !obstacle`` and the extra ``spec`` (its plan's specification
-  :func:`hri_formal.team.robot_spec`, over its own indexed propositions); it assumes
+  :func:`hri_formal.planning.team.robot_spec`, over its own indexed propositions); it assumes
   :math:`A_i` = no other robot enters an obstacle, ``G !obstacle_j`` for every
   :math:`j \\neq i` (the thesis's :math:`\\langle \\neg region5 \\rangle R_1
   \\langle \\varphi_1 \\rangle`), and any extra assumption the caller gives, which may
@@ -28,7 +28,7 @@ The proof obligations (:func:`check_obligations`), each reported separately:
 1. ``implementation`` (per robot): robot :math:`i` has a plan :math:`\\pi_i`, a lasso of
    its own transition system, such that :math:`\\pi_i` together with *every* behaviour
    of the other robots' propositions satisfies :math:`A_i \\rightarrow G_i`. The plan
-   comes from :func:`hri_formal.planning.plan` (existential model checking of the
+   comes from :func:`hri_formal.planning.single.plan` (existential model checking of the
    robot's system, complete: no plan means no path of the system satisfies
    :math:`G_i`); the universal part is then model-checked by NuSMV on the plan with the
    environment's propositions free (together with :math:`G_i` alone, which must hold
@@ -60,18 +60,18 @@ from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 from typing import Literal
 
-from hri_formal import nusmv
+from hri_formal.checker import nusmv
 from hri_formal.contracts import ltl_backend
 from hri_formal.contracts.ltl import LTL, Contract
 from hri_formal.contracts.result import CheckResult
+from hri_formal.core.workspace import OBSTACLE
 from hri_formal.errors import CheckTimeout, NoPlanError, SpecError
 from hri_formal.ltl.ast import Finally, Formula, Globally, Implies, Not, Prop, conj, disj
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import reach_avoid_parts
-from hri_formal.planning import plan
-from hri_formal.scenario import Goal, Scenario
-from hri_formal.team import assignment_of, robot_goals, robot_spec, robot_system
-from hri_formal.workspace import OBSTACLE
+from hri_formal.planning.single import plan
+from hri_formal.planning.team import assignment_of, robot_goals, robot_spec, robot_system
+from hri_formal.scenario.model import Goal, Scenario
 
 __all__ = [
     "KINDS",
@@ -203,7 +203,7 @@ def decompose(
     scenario : Scenario
     assignment : mapping of robot id to tuple of Goal, optional
         Which robot takes which team goals; default: the scenario's, else the balanced
-        default of :func:`hri_formal.team.default_assignment`.
+        default of :func:`hri_formal.planning.team.default_assignment`.
     assumptions : mapping of robot id to Formula or str, optional
         Extra assumptions of a robot about the others, conjoined to :math:`A_i`; over
         other robots' indexed propositions (``r2_region4``).
@@ -546,7 +546,7 @@ def verify_scenario(
 
     Examples
     --------
-    >>> from hri_formal.scenario import load_scenario
+    >>> from hri_formal.scenario.load import load_scenario
     >>> v = verify_scenario(load_scenario("scenarios/fig43.yaml"))  # doctest: +SKIP
     >>> v.status  # doctest: +SKIP
     'hold'

@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from hri_formal import nusmv
+from hri_formal.checker import nusmv
 from hri_formal.contracts import ltl_backend
 from hri_formal.contracts.algebra import AGContract, AssertionTheory, Question
 from hri_formal.contracts.result import CheckResult

@@ -13,7 +13,7 @@ propositions, and one ``LTLSPEC`` per query:
 
 The check is NuSMV's complete BDD-based LTL algorithm (tableau and fair-cycle detection),
 not bounded model checking, so "holds" is a proof. It runs through
-:func:`hri_formal.nusmv.check_ltl`, in NuSMV's worker process, with dynamic BDD variable
+:func:`hri_formal.checker.nusmv.check_ltl`, in NuSMV's worker process, with dynamic BDD variable
 reordering on. Every counterexample and witness is re-checked with the independent lasso
 evaluator :func:`hri_formal.ltl.holds`; a disagreement raises
 :class:`~hri_formal.errors.ModelCheckerError`. A time-out gives ``holds=None`` (unknown) for
@@ -32,7 +32,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
-from hri_formal import nusmv
+from hri_formal.checker import nusmv
+from hri_formal.checker.smv import render
 from hri_formal.contracts.result import CheckResult
 from hri_formal.errors import CheckTimeout, ModelCheckerError
 from hri_formal.ltl.ast import (
@@ -41,7 +42,6 @@ from hri_formal.ltl.ast import (
     rename,
 )
 from hri_formal.ltl.evaluator import Lasso, holds
-from hri_formal.smv import render
 
 __all__ = [
     "Query",

@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from hri_formal.scenario import Goal
+from hri_formal.scenario.model import Goal
 
 __all__ = ["trust_shares", "trust_assignment"]
 

@@ -22,7 +22,7 @@ from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
 from shapely.prepared import prep
 
-from hri_formal.workspace import Cell, Workspace
+from hri_formal.core.workspace import Cell, Workspace
 
 __all__ = ["HumanPath", "plan_human_path", "path_cells"]
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
-from hri_formal.workspace import Cell
+from hri_formal.core.workspace import Cell
 
 __all__ = ["Intent", "Decision", "resolve", "outranks", "meet"]
 

@@ -24,11 +24,11 @@ from typing import Any
 
 import numpy as np
 
+from hri_formal.core.workspace import OBSTACLE, RISKY, Cell
 from hri_formal.ltl.ast import And, Finally, Formula, Globally, Not, Prop
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.mission.sensing import obstacles_of, touching
 from hri_formal.mission.sim import MissionLog
-from hri_formal.workspace import OBSTACLE, RISKY, Cell
 
 __all__ = ["check_log", "run_json", "decision_cells", "arrival_step"]
 

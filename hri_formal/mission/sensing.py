@@ -16,7 +16,7 @@ from shapely.geometry import Point
 from shapely.geometry.base import BaseGeometry
 from shapely.prepared import prep
 
-from hri_formal.workspace import Cell, Workspace
+from hri_formal.core.workspace import Cell, Workspace
 
 __all__ = ["Obstacle", "ObstacleIndex", "obstacles_of", "sensed", "touching", "known_workspace"]
 

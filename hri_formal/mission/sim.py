@@ -12,7 +12,7 @@ set of goals in a workspace whose obstacles they discover as they go. Time advan
    no plan for its remaining goals or when a known obstacle now lies on its plan (Lemma 1:
    every plan ends by reaching its goals or by discovering an obstacle). It plans over a
    local sub-space around its cell, its goals and the obstacles it knows (the full map
-   when that fails), with :func:`hri_formal.planning.plan`.
+   when that fails), with :func:`hri_formal.planning.single.plan`.
 4. **Human planning switch** (section 4.4). When the operator is free, a robot trusted
    at least ``operator.consent_threshold`` whose next goal the operator can reach in
    ``operator.min_gain`` fewer moves through a gap between obstacles (the path crosses a
@@ -26,7 +26,7 @@ set of goals in a workspace whose obstacles they discover as they go. Time advan
    replans around the other; a robot that waits or replans on the same conflict more than
    ``protocol.wait_bound`` / ``protocol.replan_bound`` times goes, with the robots it
    gives way to, to the human *supervisor*, who plans for them jointly
-   (:func:`hri_formal.planning.plan_joint`, a centralized model of just those robots).
+   (:func:`hri_formal.planning.single.plan_joint`, a centralized model of just those robots).
 6. **Move.** ``protocol.steps_per_move`` simulation steps of :math:`\\dot x = u` (eq. 4.1)
    under the LQR law towards the midpoint of the next cell (robot mode) or the point one
    cell further along the human path (human mode). Every step checks the bisimulation
@@ -57,6 +57,14 @@ from typing import Any, cast
 
 import numpy as np
 
+from hri_formal.core.reservations import Reservations, from_paths, violations
+from hri_formal.core.transition import (
+    TransitionSystem,
+    distances,
+    grid_transition_system,
+    local_subsystem,
+)
+from hri_formal.core.workspace import OBSTACLE, Cell, Workspace, cell_prop
 from hri_formal.errors import CheckTimeout, NoPlanError, ScenarioError, SimulationError
 from hri_formal.ltl.ast import Formula, Globally, Not, Prop, conj
 from hri_formal.ltl.patterns import mission_spec, reach_avoid_parts
@@ -72,16 +80,9 @@ from hri_formal.mission.sensing import (
     sensed,
 )
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
-from hri_formal.planning import plan, plan_joint
-from hri_formal.reservations import Reservations, from_paths, violations
-from hri_formal.scenario import Goal, Robot, Scenario
-from hri_formal.transition import (
-    TransitionSystem,
-    distances,
-    grid_transition_system,
-    local_subsystem,
-)
-from hri_formal.workspace import OBSTACLE, Cell, Workspace, cell_prop
+from hri_formal.planning.joint import plan_joint
+from hri_formal.planning.single import plan
+from hri_formal.scenario.model import Goal, Robot, Scenario
 
 __all__ = ["MissionLog", "RobotLog", "run_mission"]
 

@@ -27,7 +27,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from hri_formal.scenario import TrustParams
+from hri_formal.scenario.model import TrustParams
 
 __all__ = ["utilization", "human_performance", "robot_performance", "TrustState", "TrustModel"]
 

@@ -6,7 +6,7 @@ import yaml
 from typer.testing import CliRunner
 
 from hri_formal.auv.scenario import SCENARIO_DIR, load_scenario, parse_scenario
-from hri_formal.cli_auv import app
+from hri_formal.cli.auv import app
 from hri_formal.errors import ScenarioError
 
 KINDS = ["crosscurrent", "sweep", "obstacles", "figure8"]

@@ -175,7 +175,7 @@ def test_cli_sweep_small_grid(tmp_path):
     import yaml
     from typer.testing import CliRunner
 
-    from hri_formal.cli_auv import app
+    from hri_formal.cli.auv import app
 
     d = yaml.safe_load((SCENARIO_DIR / "auv_sweep.yaml").read_text())
     d["sweep"] = {"widths_m": [200.0], "centers_m": [0.0], "strengths_mps": [0.1, 0.3]}

@@ -10,7 +10,7 @@ from contracts_strategies import formulas
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hri_formal import nusmv
+from hri_formal.checker import nusmv
 from hri_formal.contracts import ltl_backend
 from hri_formal.contracts.ltl_backend import Query, check, free_model, is_satisfiable, is_valid
 from hri_formal.contracts.result import CheckResult, lasso_json

@@ -9,7 +9,7 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from hri_formal import cli_verify
+from hri_formal.cli import verify as cli_verify
 from hri_formal.contracts import ltl_backend
 from hri_formal.errors import CheckTimeout
 

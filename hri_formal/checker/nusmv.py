@@ -388,7 +388,7 @@ class _Worker:
         from_child_r, from_child_w = os.pipe()
         self._log = tempfile.TemporaryFile()
         code = (
-            "from hri_formal.nusmv import _worker_entry; "
+            "from hri_formal.checker.nusmv import _worker_entry; "
             f"_worker_entry({to_child_r}, {from_child_w})"
         )
         self._proc = subprocess.Popen(

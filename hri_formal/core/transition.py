@@ -14,7 +14,7 @@ from typing import cast
 
 import networkx as nx
 
-from hri_formal.workspace import Cell, Workspace
+from hri_formal.core.workspace import Cell, Workspace
 
 __all__ = [
     "GridInfo",

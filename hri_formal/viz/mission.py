@@ -7,7 +7,7 @@ outline of the true shape). In the final paths figure "not yet" means never duri
 in a snapshot or an animation frame, not by that step. With ``obstacles_known`` every
 obstacle is known from the start and drawn solid.
 
-A leaf module, like :mod:`hri_formal.plotting`.
+A leaf module, like :mod:`hri_formal.viz.grid`.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 
 from hri_formal.mission.sensing import Obstacle, obstacles_of  # noqa: E402
 from hri_formal.mission.sim import MissionLog  # noqa: E402
-from hri_formal.plotting import ROBOT_COLORS, draw_workspace  # noqa: E402
+from hri_formal.viz.grid import ROBOT_COLORS, draw_workspace  # noqa: E402
 
 __all__ = [
     "ObstacleView",

@@ -17,8 +17,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from hri_formal.team import TeamPlan, robot_goals  # noqa: E402
-from hri_formal.workspace import Workspace  # noqa: E402
+from hri_formal.core.workspace import Workspace  # noqa: E402
+from hri_formal.planning.team import TeamPlan, robot_goals  # noqa: E402
 
 __all__ = ["draw_workspace", "draw_path", "plot_team_plan", "ROBOT_COLORS"]
 

@@ -34,325 +34,28 @@ obstacle, two robots in one start cell, an LTL syntax error, ...) raises
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Union
+from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt, ValidationError
+from pydantic import ValidationError
 from shapely.geometry import Polygon
 
+from hri_formal.core.workspace import Cell, Workspace, cell_prop
 from hri_formal.errors import ScenarioError, SpecSyntaxError
 from hri_formal.ltl.ast import TRUE, Formula
 from hri_formal.ltl.parser import parse
-from hri_formal.workspace import Cell, Workspace, cell_prop, parse_cell_prop
+from hri_formal.scenario.model import (
+    Goal,
+    OperatorParams,
+    ProtocolParams,
+    Robot,
+    Scenario,
+    TrustParams,
+)
+from hri_formal.scenario.schema import PolygonIn, ScenarioIn
 
-__all__ = [
-    "Goal",
-    "Robot",
-    "TrustParams",
-    "OperatorParams",
-    "ProtocolParams",
-    "Scenario",
-    "load_scenario",
-    "scenario_from_dict",
-]
-
-
-# -- schema (pydantic: types and unknown keys) ----------------------------------------------
-
-_Num = Union[StrictInt, StrictFloat]  # noqa: UP007 - pydantic union of annotated types
-_CellIn = Annotated[list[StrictInt], Field(min_length=2, max_length=2)]
-_Point = Annotated[list[_Num], Field(min_length=2, max_length=2)]
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-
-
-class _PolygonIn(_Strict):
-    polygon: Annotated[list[_Point], Field(min_length=3)]
-
-
-class _WorkspaceIn(_Strict):
-    cols: Annotated[StrictInt, Field(ge=1, le=2000)]
-    rows: Annotated[StrictInt, Field(ge=1, le=2000)]
-    cell_size: Annotated[_Num, Field(gt=0)] = 1.0
-    connectivity: StrictInt = 4
-    obstacles: list[_CellIn | _PolygonIn] = []
-    regions: dict[str, list[_CellIn] | _PolygonIn] = {}
-
-
-_GoalIn = Union[_CellIn, str]  # noqa: UP007
-
-
-class _RobotIn(_Strict):
-    id: str
-    start: _CellIn
-    goals: list[_GoalIn] = []
-    final_goals: list[_GoalIn] = []
-    sensor_range: Annotated[_Num, Field(gt=0)] | None = None
-    comm_range: Annotated[_Num, Field(gt=0)] | None = None
-    priority: StrictInt | None = None
-    initial_trust: Annotated[_Num, Field(ge=0, le=1)] = 0.5
-
-
-class _TrustIn(_Strict):
-    A: _Num = 1.0
-    B1: _Num = 0.02
-    B2: _Num = 0.02
-    C1: _Num = 0.05
-    C2: _Num = 0.05
-    D1: _Num = 0.2
-    D2: _Num = 0.2
-    C_O: Annotated[_Num, Field(ge=0)] = 1.0
-    C_G: Annotated[_Num, Field(ge=0)] = 2.0
-    C_H: Annotated[_Num, Field(le=0)] = -1.0
-
-
-class _OperatorIn(_Strict):
-    consent_threshold: Annotated[_Num, Field(ge=0, le=1)] = 0.6
-    tau: Annotated[_Num, Field(ge=1)] = 50.0
-    release_distance: Annotated[_Num, Field(ge=0)] = 0.15
-    clearance: Annotated[_Num, Field(ge=0)] = 0.3
-    min_gain: Annotated[StrictInt, Field(ge=1)] = 2
-
-
-class _ProtocolIn(_Strict):
-    min_separation: Annotated[_Num, Field(ge=0)] | None = None
-    wait_bound: Annotated[StrictInt, Field(ge=1)] = 6
-    replan_bound: Annotated[StrictInt, Field(ge=1)] = 3
-    local_margin: Annotated[StrictInt, Field(ge=0)] = 2
-    steps_per_move: Annotated[StrictInt, Field(ge=2, le=200)] = 10
-    planning_rounds: Annotated[StrictInt, Field(ge=1, le=20)] = 3
-
-
-class _ScenarioIn(_Strict):
-    name: str
-    description: str = ""
-    workspace: _WorkspaceIn
-    robots: Annotated[list[_RobotIn], Field(min_length=1)]
-    goals: list[_GoalIn] = []
-    final_goals: list[_GoalIn] = []
-    assignment: dict[str, list[_GoalIn]] | None = None
-    spec: str | None = None
-    seed: StrictInt = 0
-    obstacles_known: bool = False
-    trust: _TrustIn = _TrustIn()
-    operator: _OperatorIn = _OperatorIn()
-    protocol: _ProtocolIn = _ProtocolIn()
-    max_steps: Annotated[StrictInt, Field(ge=1)] = 5000
-    dt: Annotated[_Num, Field(gt=0, le=10)] = 0.1
-
-
-# -- domain values --------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Goal:
-    """A goal: the proposition that marks it and the cells where it holds.
-
-    Attributes
-    ----------
-    prop : str
-        ``x{X}y{Y}`` for a cell goal, or a region name.
-    cells : frozenset of Cell
-        Where the goal is reached.
-    """
-
-    prop: str
-    cells: frozenset[Cell]
-
-    @property
-    def cell(self) -> Cell | None:
-        """The cell of a single-cell goal, else None."""
-        return parse_cell_prop(self.prop)
-
-    def to_json(self) -> Any:
-        """Return ``[x, y]`` for a cell goal, the region name otherwise."""
-        c = self.cell
-        return [c[0], c[1]] if c is not None else self.prop
-
-
-@dataclass(frozen=True)
-class Robot:
-    """A robot of a scenario.
-
-    Attributes
-    ----------
-    id : str
-    start : Cell
-    goals : tuple of Goal
-        Goals fixed for this robot (``F goal``).
-    final_goals : tuple of Goal
-        Final goals fixed for this robot (``F G goal``).
-    sensor_range : float
-        Metres within which the robot senses obstacles (default: 3 cells).
-    comm_range : float
-        Metres within which it exchanges maps and plans (default: its sensor range, as in
-        the thesis's section 4.5).
-    priority : int
-        Collision protocol rank: the higher wins; by default robots listed first rank
-        higher.
-    initial_trust : float
-        The operator's trust in the robot at step 0, in [0, 1].
-    """
-
-    id: str
-    start: Cell
-    goals: tuple[Goal, ...] = ()
-    final_goals: tuple[Goal, ...] = ()
-    sensor_range: float = 3.0
-    comm_range: float = 3.0
-    priority: int = 0
-    initial_trust: float = 0.5
-
-
-@dataclass(frozen=True)
-class TrustParams:
-    """Coefficients of the trust model (thesis eqs. 4.3, 4.4 and 4.7).
-
-    ``T(k) = A T(k-1) + B1 P_R(k) - B2 P_R(k-1) + C1 P_H(k) - C2 P_H(k-1)
-    + D1 F(k) - D2 F(k-1)``, with ``P_R = C_O N_O + C_G N_G`` and ``F = C_H N_H``. The
-    defaults make trust grow by 0.02 per obstacle detected and 0.04 per goal reached,
-    follow the operator's performance, and drop by 0.2 per fault, kept in [0, 1].
-    """
-
-    A: float = 1.0
-    B1: float = 0.02
-    B2: float = 0.02
-    C1: float = 0.05
-    C2: float = 0.05
-    D1: float = 0.2
-    D2: float = 0.2
-    C_O: float = 1.0
-    C_G: float = 2.0
-    C_H: float = -1.0
-
-
-@dataclass(frozen=True)
-class OperatorParams:
-    """The simulated human operator.
-
-    Attributes
-    ----------
-    consent_threshold : float
-        Least trust in a robot for the operator to plan its path.
-    tau : float
-        Sensitivity of the utilization ratio (eq. 4.5), in decision steps.
-    release_distance : float
-        The robot drops a human plan when it comes this close to a true obstacle (metres).
-    clearance : float
-        Clearance the operator keeps from known obstacles at full performance (metres);
-        it scales with the operator's performance :math:`P_H`.
-    min_gain : int
-        Least number of moves a human path must save for the robot to ask for one.
-    """
-
-    consent_threshold: float = 0.6
-    tau: float = 50.0
-    release_distance: float = 0.15
-    clearance: float = 0.3
-    min_gain: int = 2
-
-
-@dataclass(frozen=True)
-class ProtocolParams:
-    """The collision avoidance protocol and the mission loop.
-
-    Attributes
-    ----------
-    min_separation : float
-        Least distance between two robots in continuous space (metres; default half a cell).
-    wait_bound : int
-        Decision steps a robot may wait on the same conflict before the supervisor steps in.
-    replan_bound : int
-        Replans for the same conflict before the supervisor steps in.
-    local_margin : int
-        Margin in cells of the local sub-space a robot plans over.
-    steps_per_move : int
-        Simulation steps of one move between cell midpoints.
-    planning_rounds : int
-        How many planning orders to try when several robots plan in one step and some find
-        no plan around the others' (each new order puts those robots first).
-    """
-
-    min_separation: float = 0.5
-    wait_bound: int = 6
-    replan_bound: int = 3
-    local_margin: int = 2
-    steps_per_move: int = 10
-    planning_rounds: int = 3
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A validated scenario.
-
-    Attributes
-    ----------
-    name : str
-    workspace : Workspace
-    robots : tuple of Robot
-    goals, final_goals : tuple of Goal
-        Team goals, each to be reached (or finally kept) by one robot.
-    assignment : mapping of robot id to tuple of Goal, optional
-        Which robot takes which team goals (team goals and final goals alike).
-    spec : Formula
-        Extra specification conjoined to every robot's (``true`` when absent).
-    spec_text : str or None
-        ``spec`` as written in the file.
-    connectivity : int
-        4 or 8.
-    seed : int
-    source : str
-        The file the scenario came from (or ``<dict>``).
-    obstacles_known : bool
-        Whether the robots know every obstacle at the start (the mission loop).
-    trust, operator, protocol : TrustParams, OperatorParams, ProtocolParams
-    max_steps : int
-        Simulation steps after which a mission stops.
-    dt : float
-        Simulation time step, seconds.
-    """
-
-    name: str
-    workspace: Workspace
-    robots: tuple[Robot, ...]
-    goals: tuple[Goal, ...] = ()
-    final_goals: tuple[Goal, ...] = ()
-    assignment: Mapping[str, tuple[Goal, ...]] | None = None
-    spec: Formula = TRUE
-    spec_text: str | None = None
-    connectivity: int = 4
-    seed: int = 0
-    source: str = "<dict>"
-    description: str = ""
-    obstacles_known: bool = False
-    trust: TrustParams = TrustParams()
-    operator: OperatorParams = OperatorParams()
-    protocol: ProtocolParams = ProtocolParams()
-    max_steps: int = 5000
-    dt: float = 0.1
-    raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
-
-    def robot(self, robot_id: str) -> Robot:
-        """Return the robot named ``robot_id``.
-
-        Raises
-        ------
-        ScenarioError
-            If no robot has that id.
-        """
-        for r in self.robots:
-            if r.id == robot_id:
-                return r
-        ids = ", ".join(r.id for r in self.robots)
-        raise ScenarioError(f"no robot {robot_id!r} (robots: {ids})", self.source, "robots")
-
-
-# -- loading --------------------------------------------------------------------------------
-
+__all__ = ["load_scenario", "scenario_from_dict"]
 
 def _loc(loc: Sequence[Any]) -> str:
     out = ""
@@ -430,7 +133,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
             f"a scenario is a mapping of keys, got {type(data).__name__}", source
         )
     try:
-        raw = _ScenarioIn.model_validate(data)
+        raw = ScenarioIn.model_validate(data)
     except ValidationError as err:
         raise _from_validation_error(err, source) from None
     return _Builder(raw, source, data).build()
@@ -439,7 +142,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
 class _Builder:
     """Semantic checks and conversion to domain values."""
 
-    def __init__(self, raw: _ScenarioIn, source: str, data: Mapping[str, Any]):
+    def __init__(self, raw: ScenarioIn, source: str, data: Mapping[str, Any]):
         self.raw = raw
         self.source = source
         self.data = data
@@ -472,7 +175,7 @@ class _Builder:
         polys: list[Polygon] = []
         for i, ob in enumerate(w.obstacles):
             key = f"workspace.obstacles[{i}]"
-            if isinstance(ob, _PolygonIn):
+            if isinstance(ob, PolygonIn):
                 poly = self.polygon(key + ".polygon", ob.polygon)
                 bounds = Workspace(w.cols, w.rows, float(w.cell_size)).bounds
                 if not poly.intersects(bounds) or poly.intersection(bounds).area <= 0:
@@ -488,7 +191,7 @@ class _Builder:
                 Workspace(1, 1, regions={name: frozenset()})
             except ValueError as exc:
                 raise self.fail(key, str(exc)) from None
-            if isinstance(reg, _PolygonIn):
+            if isinstance(reg, PolygonIn):
                 covered = base.cells_covered(self.polygon(key + ".polygon", reg.polygon))
                 if not covered:
                     raise self.fail(key, "polygon covers no cell of the workspace")

@@ -7,26 +7,23 @@ Commands (each driven by a scenario YAML, by default ``scenarios/auv_<command>.y
     hri auv obstacles --out DIR [--scenario FILE]
     hri auv figure8 --out DIR [--scenario FILE]
 
-Each writes ``metrics.json`` and figures into ``DIR``. Input errors (any
-:class:`~hri_formal.errors.HriFormalError`) print one line on stderr and exit with code 2.
+Each writes ``metrics.json`` and figures into ``DIR``. Errors print one line on stderr and
+exit with the code of :func:`hri_formal.errors.exit_code` (2 for bad input).
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from hri_formal.errors import HriFormalError
+from hri_formal.cli.common import reported_errors
 
-__all__ = ["app", "EXIT_INPUT"]
-
-EXIT_INPUT = 2
+__all__ = ["app"]
 
 app = typer.Typer(
     name="auv",
@@ -48,16 +45,6 @@ OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
 ScnOpt = Annotated[
     Path | None, typer.Option("--scenario", help="Scenario YAML (default: scenarios/auv_*.yaml).")
 ]
-
-
-@contextmanager
-def _input_errors() -> Iterator[None]:
-    """Turn library input errors into one message on stderr and exit code 2."""
-    try:
-        yield
-    except HriFormalError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(EXIT_INPUT) from None
 
 
 def _load(kind: str, scenario: Path | None):  # noqa: ANN202 - a scenario model
@@ -84,7 +71,7 @@ def crosscurrent(
     """Cross-current study (section 2.4) in one mode."""
     from hri_formal.auv.studies import run_crosscurrent, write_crosscurrent
 
-    with _input_errors():
+    with reported_errors():
         scn = _load("crosscurrent", scenario)
         res = run_crosscurrent(scn, mode.value if mode else None)
         files = write_crosscurrent(res, out, scn.current.field() if scn.current else None)
@@ -115,7 +102,7 @@ def sweep(
     """Robustness sweep (Table 2.2) over 27 band currents, in parallel on Dask."""
     from hri_formal.auv.studies import run_sweep, write_sweep
 
-    with _input_errors():
+    with reported_errors():
         scn = _load("sweep", scenario)
         res = run_sweep(scn, scheduler=scheduler, workers=workers)
         files = write_sweep(res, out)
@@ -128,7 +115,7 @@ def obstacles(out: OutOpt, scenario: ScnOpt = None) -> None:
     """Obstacle avoidance with operator path updates (chapter 3, Algorithm 2)."""
     from hri_formal.auv.studies import run_obstacles, write_obstacles
 
-    with _input_errors():
+    with reported_errors():
         scn = _load("obstacles", scenario)
         res = run_obstacles(scn)
         files = write_obstacles(res, scn, out)
@@ -156,7 +143,7 @@ def figure8(out: OutOpt, scenario: ScnOpt = None) -> None:
     """Autonomous LQR through a 3-D figure eight (Figs. 2.2-2.3)."""
     from hri_formal.auv.studies import run_figure8, write_figure8
 
-    with _input_errors():
+    with reported_errors():
         scn = _load("figure8", scenario)
         res = run_figure8(scn)
         files = write_figure8(res, out)

@@ -8,11 +8,11 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Hashable
 
+from hri_formal.core.reservations import Reservations
+from hri_formal.core.transition import TransitionSystem
 from hri_formal.ltl.ast import Formula, conj
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid
-from hri_formal.reservations import Reservations
-from hri_formal.transition import TransitionSystem
 
 __all__ = ["optimal_moves", "optimal_path", "optimal_timed_path"]
 
@@ -105,7 +105,7 @@ def optimal_timed_path(
     reservations' horizon (after it only parked cells are taken, so later steps are alike).
     A path may wait (stay put). It ends where every goal has been visited, the final goals
     hold and no other robot enters the state again; it never enters a taken state and never
-    swaps with another robot (:class:`hri_formal.reservations.Reservations`).
+    swaps with another robot (:class:`hri_formal.core.reservations.Reservations`).
 
     Returns
     -------

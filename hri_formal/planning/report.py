@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Hashable
 from typing import Any
 
-from hri_formal.team import TeamPlan
+from hri_formal.planning.team import TeamPlan
 
 __all__ = ["state_json", "team_plan_json"]
 

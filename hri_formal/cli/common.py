@@ -3,13 +3,7 @@
 Domain exceptions become one clear line on stderr and an exit code, here and nowhere else;
 no traceback reaches the user for an input error.
 
-Exit codes
-----------
-0  success
-1  the answer is negative: no plan exists, an obligation fails
-2  bad input: scenario file, specification, option
-3  unknown: a check ran out of time
-4  the model checker failed (crash, rejected model)
+The exit codes are those of :func:`hri_formal.errors.exit_code`.
 """
 
 from __future__ import annotations
@@ -21,18 +15,20 @@ import re
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import typer
 
 from hri_formal.errors import (
-    CheckTimeout,
+    EXIT_FAILURE,
+    EXIT_INPUT,
+    EXIT_NEGATIVE,
+    EXIT_OK,
+    EXIT_UNKNOWN,
     HriFormalError,
-    ModelCheckerError,
     NoPlanError,
-    PlanVerificationError,
     ScenarioError,
-    SpecError,
+    exit_code,
 )
 
 __all__ = [
@@ -40,7 +36,7 @@ __all__ = [
     "EXIT_NEGATIVE",
     "EXIT_INPUT",
     "EXIT_UNKNOWN",
-    "EXIT_CHECKER",
+    "EXIT_FAILURE",
     "reported_errors",
     "fail",
     "Progress",
@@ -49,12 +45,6 @@ __all__ = [
     "dumps_json",
     "prepare_out_dir",
 ]
-
-EXIT_OK = 0
-EXIT_NEGATIVE = 1
-EXIT_INPUT = 2
-EXIT_UNKNOWN = 3
-EXIT_CHECKER = 4
 
 
 def fail(message: str, code: int = EXIT_INPUT) -> typer.Exit:
@@ -68,16 +58,10 @@ def reported_errors() -> Iterator[None]:
     """Turn hri-formal exceptions into a message on stderr and the matching exit code."""
     try:
         yield
-    except (ScenarioError, SpecError) as exc:
-        raise fail(str(exc), EXIT_INPUT) from None
     except NoPlanError as exc:
-        raise fail(f"no plan: {exc.reason}", EXIT_NEGATIVE) from None
-    except CheckTimeout as exc:
-        raise fail(str(exc), EXIT_UNKNOWN) from None
-    except (ModelCheckerError, PlanVerificationError) as exc:
-        raise fail(str(exc), EXIT_CHECKER) from None
+        raise fail(f"no plan: {exc.reason}", exit_code(exc)) from None
     except HriFormalError as exc:
-        raise fail(str(exc), EXIT_CHECKER) from None
+        raise fail(str(exc), exit_code(exc)) from None
 
 
 class Progress:
@@ -137,3 +121,19 @@ def write_json_atomic(path: Path, data: Any) -> None:
     """Write ``data`` as indented JSON, atomically."""
     write_text_atomic(path, dumps_json(data) + "\n")
 
+
+# -- options shared by the commands ---------------------------------------------------------
+
+ScenarioArg = Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)]
+EngineOpt = Annotated[
+    str,
+    typer.Option(
+        "--engine",
+        help="Encoding: 'shortest' (fewest moves, reach/avoid/final-goal specifications), "
+        "'ltl' (any LTL), or 'auto' (shortest when it fits).",
+    ),
+]
+TimeoutOpt = Annotated[
+    float, typer.Option("--timeout", min=0.1, help="Time limit of each NuSMV check, seconds.")
+]
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress messages.")]

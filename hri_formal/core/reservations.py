@@ -3,8 +3,8 @@
 When robots exchange plans (the communication proposition of thesis section 4.3.1), a
 robot can plan around the others *in time*: wait in a side cell while another passes
 through a door, instead of avoiding that door for ever. The other robots' plans become
-reservations, which :func:`hri_formal.planning.plan` turns into constraints of the model
-(:func:`hri_formal.smv.timed_model`):
+reservations, which :func:`hri_formal.planning.single.plan` turns into constraints of the model
+(:func:`hri_formal.checker.smv.timed_model`):
 
 - ``cells``: cell ``c`` is taken at step ``k`` (steps count from the start of the new plan,
   0 being now);

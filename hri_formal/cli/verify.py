@@ -10,8 +10,8 @@ from typing import Annotated
 
 import typer
 
-from hri_formal import nusmv
-from hri_formal.cli_common import (
+from hri_formal.checker import nusmv
+from hri_formal.cli.common import (
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
     prepare_out_dir,
@@ -20,7 +20,7 @@ from hri_formal.cli_common import (
 )
 from hri_formal.contracts.decomposition import verify_scenario
 from hri_formal.contracts.report import verification_json, verification_table
-from hri_formal.scenario import load_scenario
+from hri_formal.scenario.load import load_scenario
 
 __all__ = ["verify"]
 

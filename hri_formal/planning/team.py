@@ -20,15 +20,15 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import cast
 
-from hri_formal import nusmv
+from hri_formal.checker import nusmv
+from hri_formal.checker.smv import SmvModel
+from hri_formal.core.transition import TransitionSystem, distances, grid_transition_system
+from hri_formal.core.workspace import OBSTACLE, Cell
 from hri_formal.errors import CheckTimeout, ModelCheckerError, NoPlanError
 from hri_formal.ltl.ast import Formula, conj
 from hri_formal.ltl.patterns import mission_spec
-from hri_formal.planning import Plan, build_model, plan
-from hri_formal.scenario import Goal, Robot, Scenario
-from hri_formal.smv import SmvModel
-from hri_formal.transition import TransitionSystem, distances, grid_transition_system
-from hri_formal.workspace import OBSTACLE, Cell
+from hri_formal.planning.single import Plan, build_model, plan
+from hri_formal.scenario.model import Goal, Robot, Scenario
 
 __all__ = [
     "default_assignment",

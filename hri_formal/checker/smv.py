@@ -23,6 +23,9 @@ from typing import Any, cast
 
 import jinja2
 
+from hri_formal.core.reservations import Reservations
+from hri_formal.core.transition import TransitionSystem
+from hri_formal.core.workspace import Cell, parse_cell_prop
 from hri_formal.errors import SpecError
 from hri_formal.ltl.ast import (
     And,
@@ -37,9 +40,6 @@ from hri_formal.ltl.ast import (
     rename,
 )
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
-from hri_formal.reservations import Reservations
-from hri_formal.transition import TransitionSystem
-from hri_formal.workspace import Cell, parse_cell_prop
 
 __all__ = [
     "SmvModel",
@@ -92,7 +92,7 @@ class SmvModel:
 def template_dir() -> Path:
     """Return the folder of the SMV templates (in the package when installed from a wheel)."""
     here = Path(__file__).resolve().parent
-    for candidate in (here / "smv_templates", here.parent / "smv_templates"):
+    for candidate in (here.parent / "smv_templates", here.parent.parent / "smv_templates"):
         if candidate.is_dir():
             return candidate
     raise FileNotFoundError("smv_templates/ not found next to the hri_formal package")
@@ -380,7 +380,7 @@ def shortest_model(
     title : str
         Shown in the model's header comment.
     reservations : Reservations, optional
-        Cells and moves other robots have claimed (:mod:`hri_formal.reservations`). Then
+        Cells and moves other robots have claimed (:mod:`hri_formal.core.reservations`). Then
         the model counts steps in a variable ``t`` and the plan keeps out of them: never in
         a taken cell, never swapping with another robot, and it ends only in a cell no other
         robot enters later. The counterexample is then the plan that reaches its goals

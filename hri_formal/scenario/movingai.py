@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from hri_formal.core.workspace import Cell
 from hri_formal.errors import ScenarioError
-from hri_formal.workspace import Cell
 
 __all__ = ["MovingAiMap", "Agent", "read_map", "read_scen", "scenario_data"]
 

@@ -1,0 +1,42 @@
+"""The ``hri`` command line: a thin layer over the library, one module per command group.
+
+Commands::
+
+    hri plan SCENARIO.yaml --out DIR [--engine auto|ltl|shortest] [--timeout S] [--quiet]
+    hri smv SCENARIO.yaml [--robot ID] [--engine ...]
+    hri verify SCENARIO.yaml --out DIR
+    hri run SCENARIO.yaml --out DIR
+    hri import-movingai MAP SCEN --out FILE
+    hri auv ...
+
+Exit codes are those of :mod:`hri_formal.errors` (:func:`~hri_formal.errors.exit_code`);
+:mod:`hri_formal.cli.common` is the only place that turns exceptions into them.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from hri_formal.cli import auv, movingai, plan, run, verify
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(
+    name="hri",
+    help="Formal human-robot interaction: plan, verify and simulate human-robot teams.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+app.command("plan")(plan.plan)
+app.command("smv")(plan.smv)
+app.command("run")(run.run)
+app.command("verify")(verify.verify)
+app.command("import-movingai")(movingai.import_movingai)
+app.add_typer(auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
+
+
+def main() -> None:
+    """Run the ``hri`` command."""
+    app()

@@ -1,0 +1,41 @@
+"""``hri import-movingai``: Moving AI MAPF instances as scenarios."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from hri_formal.cli.common import prepare_out_dir, reported_errors, write_text_atomic
+from hri_formal.scenario import load_scenario
+
+__all__ = ["import_movingai"]
+
+
+def import_movingai(
+    map_file: Annotated[Path, typer.Argument(help="Moving AI .map file.", show_default=False)],
+    scen_file: Annotated[Path, typer.Argument(help="Moving AI .scen file.", show_default=False)],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Scenario YAML file to write.")],
+    agents: Annotated[int, typer.Option("--agents", "-k", min=1, help="First K agents.")] = 10,
+    comm_range: Annotated[
+        float | None,
+        typer.Option(
+            "--comm-range",
+            help="Every robot's communication range in cells (default: the map's diagonal, "
+            "so every robot knows every plan, as in path finding).",
+            show_default=False,
+        ),
+    ] = None,
+) -> None:
+    """Convert a Moving AI MAPF instance into a scenario (each agent's goal a final goal)."""
+    import yaml
+
+    from hri_formal.scenario.movingai import scenario_data
+
+    with reported_errors():
+        data = scenario_data(map_file, scen_file, agents, comm_range)
+        prepare_out_dir(out.parent if str(out.parent) else Path("."))
+        write_text_atomic(out, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+        load_scenario(out)  # the file we wrote must load
+    typer.echo(f"wrote {out} ({agents} agents)", err=True)

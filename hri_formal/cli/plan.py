@@ -1,0 +1,94 @@
+"""``hri plan`` and ``hri smv``: single-robot plans of every robot of a scenario."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from hri_formal.checker import nusmv
+from hri_formal.cli.common import (
+    EXIT_FAILURE,
+    EXIT_NEGATIVE,
+    EXIT_UNKNOWN,
+    EngineOpt,
+    Progress,
+    QuietOpt,
+    ScenarioArg,
+    TimeoutOpt,
+    prepare_out_dir,
+    reported_errors,
+    write_json_atomic,
+    write_text_atomic,
+)
+from hri_formal.planning import ENGINES
+from hri_formal.planning.report import team_plan_json
+from hri_formal.planning.team import plan_scenario, robot_model
+from hri_formal.scenario import load_scenario
+
+__all__ = ["plan", "smv"]
+
+
+def _check_engine(engine: str) -> None:
+    if engine not in ENGINES:
+        raise typer.BadParameter(f"must be one of {', '.join(ENGINES)}", param_hint="--engine")
+
+
+def plan(
+    scenario: ScenarioArg,
+    out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
+    engine: EngineOpt = "auto",
+    timeout: TimeoutOpt = nusmv.DEFAULT_TIMEOUT,
+    quiet: QuietOpt = False,
+    figure: Annotated[bool, typer.Option(help="Save plan.png.")] = True,
+) -> None:
+    """Plan for every robot of a scenario (all obstacles known).
+
+    Writes plan.json, one ROBOT.smv per robot and plan.png in OUT. Exit 0 when every robot
+    has a plan, 1 when one has none, 2 for bad input, 3 on a time-out.
+    """
+    _check_engine(engine)
+    progress = Progress(quiet)
+    with reported_errors():
+        sc = load_scenario(scenario)
+        result = plan_scenario(sc, engine=engine, timeout=timeout, progress=progress)
+        out_dir = prepare_out_dir(out)
+        for rid, outcome in result.outcomes.items():
+            if outcome.model is not None:
+                write_text_atomic(out_dir / f"{rid}.smv", outcome.model.text)
+        write_json_atomic(out_dir / "plan.json", team_plan_json(result))
+        if figure:
+            from hri_formal.viz.grid import plot_team_plan
+
+            plot_team_plan(result, out_dir / "plan.png")
+        for rid, o in result.outcomes.items():
+            if o.plan is not None:
+                progress(f"{rid}: {o.plan.moves} moves ({o.plan.engine}, {o.plan.seconds:.2f} s)")
+            else:  # failures are reported even with --quiet
+                label = o.status.replace("_", " ")
+                typer.echo(f"error: {rid}: {label}: {o.error}", err=True)
+        progress(f"wrote {out_dir / 'plan.json'}")
+    status = result.status
+    if status == "no_plan":
+        raise typer.Exit(EXIT_NEGATIVE)
+    if status == "timeout":
+        raise typer.Exit(EXIT_UNKNOWN)
+    if status == "error":
+        raise typer.Exit(EXIT_FAILURE)
+
+
+def smv(
+    scenario: ScenarioArg,
+    robot: Annotated[
+        str | None, typer.Option("--robot", help="Robot id (default: the first robot).")
+    ] = None,
+    engine: EngineOpt = "auto",
+) -> None:
+    """Print the NuSMV model of a robot's plan (pipe it to NuSMV to rerun it by hand)."""
+    _check_engine(engine)
+    with reported_errors():
+        sc = load_scenario(scenario)
+        rid = robot if robot is not None else sc.robots[0].id
+        sc.robot(rid)
+        typer.echo(robot_model(sc, rid, engine).text, nl=False)

@@ -1,0 +1,64 @@
+"""``hri run``: the multi-robot mission of a scenario."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from hri_formal.cli.common import (
+    EXIT_NEGATIVE,
+    Progress,
+    QuietOpt,
+    ScenarioArg,
+    TimeoutOpt,
+    prepare_out_dir,
+    reported_errors,
+    write_json_atomic,
+)
+from hri_formal.scenario import load_scenario
+
+__all__ = ["run"]
+
+
+def run(
+    scenario: ScenarioArg,
+    out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
+    seed: Annotated[
+        int | None, typer.Option("--seed", help="Overrides the scenario's seed.")
+    ] = None,
+    figures: Annotated[
+        bool, typer.Option("--figures/--no-figures", help="Save figures and the GIF.")
+    ] = True,
+    timeout: TimeoutOpt = 60.0,
+    quiet: QuietOpt = False,
+) -> None:
+    """Run the multi-robot mission of a scenario (unknown obstacles, trust, operator).
+
+    Writes run.json (traces, events, assignments, result) and, unless --no-figures,
+    paths.png, trust.png, snapshots.png and run.gif in OUT. Exit 0 when the independent
+    check finds every goal reached with no collision and no contact, 1 otherwise.
+    """
+    from hri_formal.mission import check_log, run_json, run_mission
+
+    progress = Progress(quiet)
+    with reported_errors():
+        sc = load_scenario(scenario)
+        log = run_mission(sc, seed=seed, timeout=timeout, progress=progress)
+        result = check_log(log)
+        out_dir = prepare_out_dir(out)
+        write_json_atomic(out_dir / "run.json", run_json(log, result))
+        if figures:
+            from hri_formal.viz.mission import save_figures
+
+            save_figures(log, out_dir)
+        progress(
+            f"{sc.name}: {log.steps} steps, {log.seconds:.1f} s; goals reached: "
+            f"{result['all_goals_reached']}, collisions: {result['collisions']}, "
+            f"contacts: {result['obstacle_contacts']}, spec satisfied: {result['spec_satisfied']}"
+        )
+        progress(f"wrote {out_dir / 'run.json'}")
+    if not result["spec_satisfied"]:
+        typer.echo(f"error: the mission did not satisfy its specification: {result}", err=True)
+        raise typer.Exit(EXIT_NEGATIVE)

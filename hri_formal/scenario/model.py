@@ -1,0 +1,221 @@
+"""The domain values of a scenario: goals, robots, parameters and the scenario itself.
+
+Plain frozen dataclasses with their defaults, defined here once; the schema
+(:mod:`hri_formal.scenario.schema`) and the loader (:mod:`hri_formal.scenario.load`) build
+them from YAML, and every algorithm takes them from here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from hri_formal.core.workspace import Cell, Workspace, parse_cell_prop
+from hri_formal.errors import ScenarioError
+from hri_formal.ltl.ast import TRUE, Formula
+
+__all__ = ["Goal", "Robot", "TrustParams", "OperatorParams", "ProtocolParams", "Scenario"]
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A goal: the proposition that marks it and the cells where it holds.
+
+    Attributes
+    ----------
+    prop : str
+        ``x{X}y{Y}`` for a cell goal, or a region name.
+    cells : frozenset of Cell
+        Where the goal is reached.
+    """
+
+    prop: str
+    cells: frozenset[Cell]
+
+    @property
+    def cell(self) -> Cell | None:
+        """The cell of a single-cell goal, else None."""
+        return parse_cell_prop(self.prop)
+
+    def to_json(self) -> Any:
+        """Return ``[x, y]`` for a cell goal, the region name otherwise."""
+        c = self.cell
+        return [c[0], c[1]] if c is not None else self.prop
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot of a scenario.
+
+    Attributes
+    ----------
+    id : str
+    start : Cell
+    goals : tuple of Goal
+        Goals fixed for this robot (``F goal``).
+    final_goals : tuple of Goal
+        Final goals fixed for this robot (``F G goal``).
+    sensor_range : float
+        Metres within which the robot senses obstacles (default: 3 cells).
+    comm_range : float
+        Metres within which it exchanges maps and plans (default: its sensor range, as in
+        the thesis's section 4.5).
+    priority : int
+        Collision protocol rank: the higher wins; by default robots listed first rank
+        higher.
+    initial_trust : float
+        The operator's trust in the robot at step 0, in [0, 1].
+    """
+
+    id: str
+    start: Cell
+    goals: tuple[Goal, ...] = ()
+    final_goals: tuple[Goal, ...] = ()
+    sensor_range: float = 3.0
+    comm_range: float = 3.0
+    priority: int = 0
+    initial_trust: float = 0.5
+
+
+@dataclass(frozen=True)
+class TrustParams:
+    """Coefficients of the trust model (thesis eqs. 4.3, 4.4 and 4.7).
+
+    ``T(k) = A T(k-1) + B1 P_R(k) - B2 P_R(k-1) + C1 P_H(k) - C2 P_H(k-1)
+    + D1 F(k) - D2 F(k-1)``, with ``P_R = C_O N_O + C_G N_G`` and ``F = C_H N_H``. The
+    defaults make trust grow by 0.02 per obstacle detected and 0.04 per goal reached,
+    follow the operator's performance, and drop by 0.2 per fault, kept in [0, 1].
+    """
+
+    A: float = 1.0
+    B1: float = 0.02
+    B2: float = 0.02
+    C1: float = 0.05
+    C2: float = 0.05
+    D1: float = 0.2
+    D2: float = 0.2
+    C_O: float = 1.0
+    C_G: float = 2.0
+    C_H: float = -1.0
+
+
+@dataclass(frozen=True)
+class OperatorParams:
+    """The simulated human operator.
+
+    Attributes
+    ----------
+    consent_threshold : float
+        Least trust in a robot for the operator to plan its path.
+    tau : float
+        Sensitivity of the utilization ratio (eq. 4.5), in decision steps.
+    release_distance : float
+        The robot drops a human plan when it comes this close to a true obstacle (metres).
+    clearance : float
+        Clearance the operator keeps from known obstacles at full performance (metres);
+        it scales with the operator's performance :math:`P_H`.
+    min_gain : int
+        Least number of moves a human path must save for the robot to ask for one.
+    """
+
+    consent_threshold: float = 0.6
+    tau: float = 50.0
+    release_distance: float = 0.15
+    clearance: float = 0.3
+    min_gain: int = 2
+
+
+@dataclass(frozen=True)
+class ProtocolParams:
+    """The collision avoidance protocol and the mission loop.
+
+    Attributes
+    ----------
+    min_separation : float
+        Least distance between two robots in continuous space (metres; default half a cell).
+    wait_bound : int
+        Decision steps a robot may wait on the same conflict before the supervisor steps in.
+    replan_bound : int
+        Replans for the same conflict before the supervisor steps in.
+    local_margin : int
+        Margin in cells of the local sub-space a robot plans over.
+    steps_per_move : int
+        Simulation steps of one move between cell midpoints.
+    planning_rounds : int
+        How many planning orders to try when several robots plan in one step and some find
+        no plan around the others' (each new order puts those robots first).
+    """
+
+    min_separation: float = 0.5
+    wait_bound: int = 6
+    replan_bound: int = 3
+    local_margin: int = 2
+    steps_per_move: int = 10
+    planning_rounds: int = 3
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    Attributes
+    ----------
+    name : str
+    workspace : Workspace
+    robots : tuple of Robot
+    goals, final_goals : tuple of Goal
+        Team goals, each to be reached (or finally kept) by one robot.
+    assignment : mapping of robot id to tuple of Goal, optional
+        Which robot takes which team goals (team goals and final goals alike).
+    spec : Formula
+        Extra specification conjoined to every robot's (``true`` when absent).
+    spec_text : str or None
+        ``spec`` as written in the file.
+    connectivity : int
+        4 or 8.
+    seed : int
+    source : str
+        The file the scenario came from (or ``<dict>``).
+    obstacles_known : bool
+        Whether the robots know every obstacle at the start (the mission loop).
+    trust, operator, protocol : TrustParams, OperatorParams, ProtocolParams
+    max_steps : int
+        Simulation steps after which a mission stops.
+    dt : float
+        Simulation time step, seconds.
+    """
+
+    name: str
+    workspace: Workspace
+    robots: tuple[Robot, ...]
+    goals: tuple[Goal, ...] = ()
+    final_goals: tuple[Goal, ...] = ()
+    assignment: Mapping[str, tuple[Goal, ...]] | None = None
+    spec: Formula = TRUE
+    spec_text: str | None = None
+    connectivity: int = 4
+    seed: int = 0
+    source: str = "<dict>"
+    description: str = ""
+    obstacles_known: bool = False
+    trust: TrustParams = TrustParams()
+    operator: OperatorParams = OperatorParams()
+    protocol: ProtocolParams = ProtocolParams()
+    max_steps: int = 5000
+    dt: float = 0.1
+    raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
+
+    def robot(self, robot_id: str) -> Robot:
+        """Return the robot named ``robot_id``.
+
+        Raises
+        ------
+        ScenarioError
+            If no robot has that id.
+        """
+        for r in self.robots:
+            if r.id == robot_id:
+                return r
+        ids = ", ".join(r.id for r in self.robots)
+        raise ScenarioError(f"no robot {robot_id!r} (robots: {ids})", self.source, "robots")
