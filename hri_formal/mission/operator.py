@@ -1,0 +1,436 @@
+"""The human operator behind one interface: requests, answers, and two operators.
+
+The mission talks to its human supervisor only through an :class:`Operator`. It poses
+:class:`OperatorRequest` records and receives :class:`OperatorAnswer` records; both are
+plain data with the simulation step they belong to, so every exchange can be written to
+``run.json`` (``operator_log``) and replayed.
+
+Three kinds of request (thesis section 4.4 and the supervisor of section 4.3.1):
+
+``consent``
+    May the operator plan for this trusted robot now? ``details``: ``trust``, ``goal`` (the
+    goal's JSON value), ``goal_cell`` [x, y], ``robot_moves`` (moves of the robot's own
+    plan to it), ``human_moves`` (the moves of the robot's estimate of a path through the
+    gap), ``risky_cells`` (the gap cells that estimate crosses).
+``path``
+    Give the robot a path in metres. ``details``: ``start`` [x, y] m (the robot's
+    position), ``goal`` [x, y] m (the goal cell's midpoint), ``goal_cell``, ``clearance``
+    (metres to keep from the obstacles the team has reported).
+``arbitrate``
+    A conflict the collision protocol could not clear: accept the supervisor's joint plan
+    (``details["joint_plan"]``: robot -> list of cells, or None when it found none), or
+    draw ``paths`` (robot -> list of [x, y] m). ``robots`` names the robots.
+
+The mission never blocks on an operator: it polls right after asking and at every decision
+step, and a request still unanswered after its ``deadline`` (a simulation step, from the
+scenario's ``operator.response_budget``) counts as declined.
+
+:class:`SimulatedOperator` is the operator of the thesis's experiments (it answers at once);
+:class:`ReplayOperator` gives the answers recorded in an earlier ``run.json`` or a console
+session log, at the recorded steps, so a recorded session reproduces exactly.
+"""
+
+from __future__ import annotations
+
+import json
+from abc import ABC, abstractmethod
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Literal
+
+from shapely.geometry.base import BaseGeometry
+
+from hri_formal.core.workspace import Workspace
+from hri_formal.errors import ScenarioError
+from hri_formal.mission.human import plan_human_path
+
+__all__ = [
+    "REQUEST_KINDS",
+    "RequestKind",
+    "OperatorRequest",
+    "OperatorAnswer",
+    "OperatorContext",
+    "Operator",
+    "SimulatedOperator",
+    "ReplayOperator",
+]
+
+RequestKind = Literal["consent", "path", "arbitrate"]
+REQUEST_KINDS: tuple[str, ...] = ("consent", "path", "arbitrate")
+
+Point = tuple[float, float]
+
+
+def _plain(value: Any) -> Any:
+    """Return ``value`` as plain JSON data (tuples become lists), checked serialisable."""
+    return json.loads(json.dumps(value))
+
+
+def _frozen(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return MappingProxyType({k: _frozen(v) for k, v in value.items()})
+    if isinstance(value, list | tuple):
+        return tuple(_frozen(v) for v in value)
+    return value
+
+
+def _thawed(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _thawed(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_thawed(v) for v in value]
+    return value
+
+
+def _points(value: Any, what: str) -> tuple[Point, ...]:
+    try:
+        pts = tuple((float(p[0]), float(p[1])) for p in value)
+    except (TypeError, ValueError, IndexError, KeyError):
+        raise ValueError(f"{what} must be a list of [x, y] points, got {value!r}") from None
+    if any(len(p) != 2 for p in value):
+        raise ValueError(f"{what} must be a list of [x, y] points, got {value!r}")
+    return pts
+
+
+@dataclass(frozen=True)
+class OperatorRequest:
+    """What the mission asks of the operator.
+
+    Attributes
+    ----------
+    id : int
+        Increasing within a mission (0, 1, ...).
+    kind : {"consent", "path", "arbitrate"}
+    robot : str
+        The robot concerned (for ``arbitrate``, the first of ``robots``).
+    step : int
+        The simulation step at which it was asked.
+    deadline : int
+        The simulation step after which an unanswered request counts as declined.
+    details : mapping
+        Plain JSON data; its keys depend on ``kind`` (see the module documentation).
+    robots : tuple of str
+        Every robot concerned (one for ``consent`` and ``path``).
+    """
+
+    id: int
+    kind: RequestKind
+    robot: str
+    step: int
+    deadline: int
+    details: Mapping[str, Any] = field(default_factory=dict)
+    robots: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.kind not in REQUEST_KINDS:
+            raise ValueError(f"request kind must be one of {REQUEST_KINDS}, got {self.kind!r}")
+        if self.deadline < self.step:
+            raise ValueError(f"deadline {self.deadline} is before the step {self.step} asked")
+        object.__setattr__(self, "details", _frozen(_plain(_thawed(self.details))))
+        object.__setattr__(self, "robots", tuple(self.robots) or (self.robot,))
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the request as plain JSON data."""
+        return {
+            "id": self.id,
+            "kind": self.kind,
+            "robot": self.robot,
+            "robots": list(self.robots),
+            "step": self.step,
+            "deadline": self.deadline,
+            "details": _thawed(self.details),
+        }
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> OperatorRequest:
+        """Return the request of :meth:`to_json`'s data.
+
+        Raises
+        ------
+        ValueError
+            When a key is missing or a value has the wrong type.
+        """
+        try:
+            return cls(
+                id=int(data["id"]),
+                kind=data["kind"],
+                robot=str(data["robot"]),
+                step=int(data["step"]),
+                deadline=int(data["deadline"]),
+                details=dict(data.get("details") or {}),
+                robots=tuple(str(r) for r in data.get("robots") or ()),
+            )
+        except KeyError as exc:
+            raise ValueError(f"an operator request needs the key {exc.args[0]!r}") from None
+        except TypeError as exc:
+            raise ValueError(f"malformed operator request: {exc}") from None
+
+
+@dataclass(frozen=True)
+class OperatorAnswer:
+    """The operator's answer to one request.
+
+    Attributes
+    ----------
+    request : int
+        The :attr:`OperatorRequest.id` answered.
+    accept : bool
+        Consent given, a path drawn, or the supervisor's joint plan accepted (or ``paths``
+        given instead). False declines.
+    path : tuple of (float, float)
+        For ``path`` requests: waypoints in metres, from the robot's position to the goal.
+    paths : mapping of robot id to tuple of (float, float)
+        For ``arbitrate``: drawn paths that replace the supervisor's joint plan.
+    step : int
+        The simulation step at which the answer is applied.
+    """
+
+    request: int
+    accept: bool
+    step: int
+    path: tuple[Point, ...] = ()
+    paths: Mapping[str, tuple[Point, ...]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "path", _points(self.path, "path"))
+        paths = {str(r): _points(p, f"paths[{r}]") for r, p in dict(self.paths).items()}
+        object.__setattr__(self, "paths", MappingProxyType(paths))
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the answer as plain JSON data."""
+        return {
+            "request": self.request,
+            "accept": self.accept,
+            "step": self.step,
+            "path": [list(p) for p in self.path],
+            "paths": {r: [list(p) for p in pts] for r, pts in self.paths.items()},
+        }
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> OperatorAnswer:
+        """Return the answer of :meth:`to_json`'s data.
+
+        Raises
+        ------
+        ValueError
+            When a key is missing or a value has the wrong type.
+        """
+        try:
+            accept = data["accept"]
+            if not isinstance(accept, bool):
+                raise ValueError(f"'accept' must be true or false, got {accept!r}")
+            return cls(
+                request=int(data["request"]),
+                accept=accept,
+                step=int(data["step"]),
+                path=tuple(data.get("path") or ()),
+                paths=dict(data.get("paths") or {}),
+            )
+        except KeyError as exc:
+            raise ValueError(f"an operator answer needs the key {exc.args[0]!r}") from None
+        except TypeError as exc:
+            raise ValueError(f"malformed operator answer: {exc}") from None
+
+
+@dataclass(frozen=True)
+class OperatorContext:
+    """The read-only view of the mission an operator may use to answer.
+
+    Attributes
+    ----------
+    workspace : Workspace
+        The workspace (its bounds and cells; its obstacles are not all known).
+    reported : tuple of shapely geometries
+        The obstacles the team has reported so far (what the supervisor sees).
+    step : int
+        The simulation step now.
+    """
+
+    workspace: Workspace
+    reported: tuple[BaseGeometry, ...]
+    step: int
+
+
+class Operator(ABC):
+    """The human supervisor as the mission sees it (see the module documentation)."""
+
+    @abstractmethod
+    def ask(self, request: OperatorRequest, context: OperatorContext) -> None:
+        """Take a request; answer it now or later through :meth:`poll`."""
+
+    @abstractmethod
+    def poll(self, step: int) -> list[OperatorAnswer]:
+        """Return the answers ready at simulation step ``step`` (each returned once)."""
+
+    def notify(self, kind: str, step: int, data: Mapping[str, Any]) -> None:  # noqa: B027
+        """Be told of an event: ``human_plan_release``, ``fault``, ``reassignment``, ...
+
+        The default ignores it.
+        """
+
+
+class SimulatedOperator(Operator):
+    """The operator of the thesis's experiments: it answers every request at once.
+
+    - ``consent``: given when the trust in the request is at least ``consent_threshold``.
+    - ``path``: the shortest path from start to goal keeping the requested clearance from
+      the reported obstacles (:func:`hri_formal.mission.human.plan_human_path`); declined
+      when there is none.
+    - ``arbitrate``: the supervisor's joint plan is accepted when there is one.
+
+    Parameters
+    ----------
+    consent_threshold : float
+        Least trust to consent; the mission passes the scenario's
+        ``operator.consent_threshold`` unless told otherwise.
+    """
+
+    def __init__(self, consent_threshold: float = 0.0):
+        self.consent_threshold = consent_threshold
+        self._ready: list[OperatorAnswer] = []
+
+    def ask(self, request: OperatorRequest, context: OperatorContext) -> None:
+        """Answer at once (the answer waits for the next :meth:`poll`)."""
+        d = request.details
+        if request.kind == "consent":
+            ok = float(d["trust"]) >= self.consent_threshold
+            self._ready.append(OperatorAnswer(request.id, ok, request.step))
+        elif request.kind == "path":
+            path = plan_human_path(
+                context.workspace,
+                list(context.reported),
+                (float(d["start"][0]), float(d["start"][1])),
+                (float(d["goal"][0]), float(d["goal"][1])),
+                float(d["clearance"]),
+            )
+            pts = path.points if path is not None else ()
+            self._ready.append(OperatorAnswer(request.id, path is not None, request.step, pts))
+        else:
+            ok = d.get("joint_plan") is not None
+            self._ready.append(OperatorAnswer(request.id, ok, request.step))
+
+    def poll(self, step: int) -> list[OperatorAnswer]:
+        """Return the answers given so far."""
+        ready = [a for a in self._ready if a.step <= step]
+        self._ready = [a for a in self._ready if a.step > step]
+        return ready
+
+
+class ReplayOperator(Operator):
+    """Answers recorded earlier, each delivered at its recorded step.
+
+    Parameters
+    ----------
+    answers : iterable of OperatorAnswer
+        At most one per request id.
+    requests : iterable of OperatorRequest, optional
+        The requests they answered, as recorded: when given, every request the mission
+        asks is checked against the recording (kind, robot, step), so a replay that has
+        drifted from its recording is an error, not a different run.
+    source : str
+        Where the recording came from (for messages).
+
+    Raises
+    ------
+    ScenarioError
+        When two answers are given to one request, or (in :meth:`ask`) when the mission
+        asks something the recording did not.
+    """
+
+    def __init__(
+        self,
+        answers: Iterable[OperatorAnswer],
+        requests: Iterable[OperatorRequest] = (),
+        source: str = "<replay>",
+    ):
+        self.source = source
+        self._answers: dict[int, OperatorAnswer] = {}
+        for a in answers:
+            if a.request in self._answers:
+                raise ScenarioError(f"two answers to request {a.request}", source)
+            self._answers[a.request] = a
+        self._requests = {r.id: r for r in requests}
+        self._asked: set[int] = set()
+
+    @classmethod
+    def from_log(
+        cls, entries: Sequence[Mapping[str, Any]], source: str = "<replay>"
+    ) -> ReplayOperator:
+        """Build from ``operator_log`` entries (``{"request", "answer", "step"}``).
+
+        Entries whose ``answer`` is null (declined by the deadline) replay as unanswered.
+        """
+        answers, requests = [], []
+        for i, entry in enumerate(entries):
+            try:
+                requests.append(OperatorRequest.from_json(entry["request"]))
+                if entry.get("answer") is not None:
+                    answers.append(OperatorAnswer.from_json(entry["answer"]))
+            except (ValueError, KeyError, TypeError) as exc:
+                raise ScenarioError(str(exc), source, f"operator_log[{i}]") from None
+        return cls(answers, requests, source)
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> ReplayOperator:
+        """Read a ``run.json`` (its ``operator_log``) or a session log (its ``answers``).
+
+        A session log is ``{"answers": [answer, ...]}`` with optional ``"requests"``.
+
+        Raises
+        ------
+        ScenarioError
+            When the file cannot be read, is not JSON, or holds neither key.
+        """
+        source = str(path)
+        try:
+            data = json.loads(Path(path).read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise ScenarioError(f"cannot read the file: {exc.strerror or exc}", source) from None
+        except json.JSONDecodeError as exc:
+            raise ScenarioError(f"invalid JSON: {exc}", source) from None
+        if isinstance(data, Mapping) and isinstance(data.get("operator_log"), list):
+            return cls.from_log(data["operator_log"], source)
+        if isinstance(data, Mapping) and isinstance(data.get("answers"), list):
+            try:
+                answers = [OperatorAnswer.from_json(a) for a in data["answers"]]
+                requests = [OperatorRequest.from_json(r) for r in data.get("requests") or ()]
+            except (ValueError, TypeError, AttributeError) as exc:
+                raise ScenarioError(str(exc), source, "answers") from None
+            return cls(answers, requests, source)
+        raise ScenarioError(
+            "not an operator recording: expected a run.json with 'operator_log' or a "
+            "session log with 'answers'",
+            source,
+        )
+
+    def ask(self, request: OperatorRequest, context: OperatorContext) -> None:
+        """Note the request; check it against the recording when there is one."""
+        recorded = self._requests.get(request.id)
+        if self._requests and (
+            recorded is None
+            or (recorded.kind, recorded.robot, recorded.step)
+            != (request.kind, request.robot, request.step)
+        ):
+            was = (
+                f"a {recorded.kind} request for {recorded.robot} at step {recorded.step}"
+                if recorded is not None
+                else "no such request"
+            )
+            raise ScenarioError(
+                f"the replayed mission asks request {request.id}, a {request.kind} request "
+                f"for {request.robot} at step {request.step}, but the recording has {was}",
+                self.source,
+                "operator_log",
+            )
+        self._asked.add(request.id)
+
+    def poll(self, step: int) -> list[OperatorAnswer]:
+        """Return the recorded answers to asked requests whose step has come."""
+        ready = [
+            a for rid, a in sorted(self._answers.items()) if rid in self._asked and a.step <= step
+        ]
+        for a in ready:
+            del self._answers[a.request]
+        return ready
