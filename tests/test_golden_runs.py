@@ -47,6 +47,7 @@ def recorded_text(doc):
 def test_run_json_as_recorded(name):
     log = run_mission(case_scenario(name))
     doc = run_json(log, check_log(log))
+    assert set(ADDED) <= set(doc)  # the new fields are there
     text = recorded_text(doc)
     path = GOLDEN / f"{name}.json.gz"
     if os.environ.get("HRI_UPDATE_GOLDEN"):

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 from hri_formal.cli import app
 from hri_formal.errors import ScenarioError, SimulationError
 from hri_formal.mission import check_log, run_json, run_mission
-from hri_formal.mission.assign import trust_assignment, trust_shares
+from hri_formal.mission.assignment import trust_assignment, trust_shares
 from hri_formal.mission.kinematics import LqrLaw, lqr_law
 from hri_formal.mission.protocol import Intent, resolve
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
@@ -263,10 +263,10 @@ def test_same_seed_same_record():
 
 
 def test_bisimulation_violation_is_an_error(monkeypatch):
-    import hri_formal.mission.sim as sim
+    import hri_formal.mission.loop as loop
 
     overshoot = LqrLaw(0.1, np.eye(2) * 19.0)  # closed loop factor -0.9: overshoots
-    monkeypatch.setattr(sim, "lqr_law", lambda dt: overshoot)
+    monkeypatch.setattr(loop, "lqr_law", lambda dt: overshoot)
     sc = load_scenario(SCENARIOS / "head_on.yaml")
     with pytest.raises(SimulationError, match="bisimulation"):
         run_mission(sc)

@@ -1,13 +1,38 @@
-"""The multi-robot ISR mission with a human supervisor (thesis chapter 4, sections 4.2-4.5)."""
+"""The multi-robot ISR mission with a human supervisor (thesis chapter 4, sections 4.2-4.5).
 
-from hri_formal.mission.assign import trust_assignment, trust_shares
+:class:`Mission` steps a mission one decision step at a time; :func:`run_mission` runs it
+to its end. The human supervisor is an :class:`Operator` (:class:`SimulatedOperator` by
+default, :class:`ReplayOperator` to replay a recorded session).
+"""
+
+from hri_formal.mission.assignment import trust_assignment, trust_shares
+from hri_formal.mission.log import MissionLog, RobotLog
+from hri_formal.mission.loop import Mission, run_mission
+from hri_formal.mission.operator import (
+    Operator,
+    OperatorAnswer,
+    OperatorContext,
+    OperatorRequest,
+    ReplayOperator,
+    SimulatedOperator,
+)
 from hri_formal.mission.protocol import Decision, Intent, resolve
 from hri_formal.mission.report import check_log, run_json
-from hri_formal.mission.sim import MissionLog, RobotLog, run_mission
 from hri_formal.mission.trust import TrustModel, human_performance, utilization
+from hri_formal.mission.view import OperatorView, RobotView, Snapshot
 
 __all__ = [
+    "Mission",
     "run_mission",
+    "Snapshot",
+    "RobotView",
+    "OperatorView",
+    "Operator",
+    "OperatorRequest",
+    "OperatorAnswer",
+    "OperatorContext",
+    "SimulatedOperator",
+    "ReplayOperator",
     "MissionLog",
     "RobotLog",
     "check_log",

@@ -14,6 +14,7 @@ The clearance is ``clearance * P_H``: an operator at full performance keeps the 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import networkx as nx
@@ -24,7 +25,7 @@ from shapely.prepared import prep
 
 from hri_formal.core.workspace import Cell, Workspace
 
-__all__ = ["HumanPath", "plan_human_path", "path_cells"]
+__all__ = ["HumanPath", "plan_human_path", "path_cells", "human_path"]
 
 
 @dataclass(frozen=True)
@@ -55,7 +56,7 @@ class HumanPath:
         return (p.x, p.y)
 
 
-def path_cells(ws: Workspace, points: list[tuple[float, float]]) -> tuple[Cell, ...]:
+def path_cells(ws: Workspace, points: Sequence[tuple[float, float]]) -> tuple[Cell, ...]:
     """Return the cells a polyline crosses, in order, sampled every 1/20 of a cell."""
     line = LineString(points)
     n = max(2, int(math.ceil(line.length / (ws.cell_size / 20.0))) + 1)
@@ -66,6 +67,27 @@ def path_cells(ws: Workspace, points: list[tuple[float, float]]) -> tuple[Cell, 
         if not out or out[-1] != c:
             out.append(c)
     return tuple(out)
+
+
+def human_path(
+    ws: Workspace, points: Sequence[tuple[float, float]], clearance: float
+) -> HumanPath:
+    """Return the :class:`HumanPath` of a polyline (its length and the cells it crosses).
+
+    Parameters
+    ----------
+    ws : Workspace
+        For the cells.
+    points : sequence of (float, float)
+        At least two vertices, metres.
+    clearance : float
+        The clearance it was planned (or asked) with.
+    """
+    pts = [(float(x), float(y)) for x, y in points]
+    if len(pts) < 2:
+        raise ValueError(f"a path needs at least two points, got {len(pts)}")
+    length = sum(math.dist(a, b) for a, b in zip(pts, pts[1:], strict=False))
+    return HumanPath(tuple(pts), length, clearance, path_cells(ws, pts))
 
 
 def plan_human_path(
@@ -121,6 +143,4 @@ def plan_human_path(
         idx = nx.dijkstra_path(graph, 0, 1, weight="weight")
     except nx.NetworkXNoPath:
         return None
-    pts = [nodes[i] for i in idx]
-    length = sum(math.dist(a, b) for a, b in zip(pts, pts[1:], strict=False))
-    return HumanPath(tuple(pts), length, clearance, path_cells(ws, pts))
+    return human_path(ws, [nodes[i] for i in idx], clearance)

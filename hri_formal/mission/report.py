@@ -27,8 +27,8 @@ import numpy as np
 from hri_formal.core.workspace import OBSTACLE, RISKY, Cell
 from hri_formal.ltl.ast import And, Finally, Formula, Globally, Not, Prop
 from hri_formal.ltl.evaluator import Lasso, holds
+from hri_formal.mission.log import MissionLog
 from hri_formal.mission.sensing import obstacles_of, touching
-from hri_formal.mission.sim import MissionLog
 
 __all__ = ["check_log", "run_json", "decision_cells", "arrival_step"]
 
@@ -150,5 +150,6 @@ def run_json(log: MissionLog, result: dict[str, Any]) -> dict[str, Any]:
         "utilization": log.utilization,
         "events": log.events,
         "assignments": log.assignments,
+        "operator_log": log.operator_log,
         "result": result,
     }

@@ -316,6 +316,7 @@ class _Builder:
                 release_distance=float(r.operator.release_distance),
                 clearance=float(r.operator.clearance),
                 min_gain=r.operator.min_gain,
+                response_budget=r.operator.response_budget,
             ),
             protocol=ProtocolParams(
                 min_separation=float(r.protocol.min_separation)
@@ -326,6 +327,14 @@ class _Builder:
                 local_margin=r.protocol.local_margin,
                 steps_per_move=r.protocol.steps_per_move,
                 planning_rounds=r.protocol.planning_rounds,
+                lookahead=r.protocol.lookahead,
+                retry_after=r.protocol.retry_after,
+                blocked_patience=r.protocol.blocked_patience,
+                conflict_limit=r.protocol.conflict_limit,
+                supervisor_reach=r.protocol.supervisor_reach,
+                supervisor_margins=tuple(r.protocol.supervisor_margins),
+                supervisor_full_map=r.protocol.supervisor_full_map,
+                supervisor_timeout=float(r.protocol.supervisor_timeout),
             ),
             max_steps=r.max_steps,
             dt=float(r.dt),

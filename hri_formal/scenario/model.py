@@ -117,6 +117,9 @@ class OperatorParams:
         it scales with the operator's performance :math:`P_H`.
     min_gain : int
         Least number of moves a human path must save for the robot to ask for one.
+    response_budget : int
+        Simulation steps the operator has to answer a request; a request unanswered after
+        them counts as declined (the mission never waits for a person).
     """
 
     consent_threshold: float = 0.6
@@ -124,6 +127,7 @@ class OperatorParams:
     release_distance: float = 0.15
     clearance: float = 0.3
     min_gain: int = 2
+    response_budget: int = 200
 
 
 @dataclass(frozen=True)
@@ -145,6 +149,31 @@ class ProtocolParams:
     planning_rounds : int
         How many planning orders to try when several robots plan in one step and some find
         no plan around the others' (each new order puts those robots first).
+    lookahead : int
+        Cells of its plan, after the coming move, that a robot shows the others (the
+        head-on check) and that a robot replanning around it avoids; a robot on a human
+        path claims its cell for ``lookahead + 2`` steps.
+    retry_after : int
+        Decision steps a robot that found no plan waits before it tries again.
+    blocked_patience : int or None
+        Decision steps a robot blocked by a robot that does not leave its cell waits
+        before it replans around it (None: ``max(2, wait_bound // 2)``, see
+        :attr:`patience`); it replans at once when the blocking robot has nothing left to do.
+    conflict_limit : int
+        Most robots of one conflict handed to the supervisor (the robot that cannot go,
+        those it gives way to, and so on).
+    supervisor_reach : int
+        The supervisor's joint plan takes each moving robot this many free cells along its
+        own plan (or to its end); a robot with no move left keeps its cell.
+    supervisor_margins : tuple of int
+        Margins in cells, added to ``local_margin``, of the local sub-spaces the supervisor
+        plans over, tried in order until a joint plan fits.
+    supervisor_full_map : int
+        Conflicts of at most this many robots are also planned over the whole map when no
+        sub-space fits (the product of more robots' maps is too large to search in time).
+    supervisor_timeout : float
+        Time limit of the supervisor's joint plan, seconds (never more than the mission's
+        model-checker time limit).
     """
 
     min_separation: float = 0.5
@@ -153,6 +182,21 @@ class ProtocolParams:
     local_margin: int = 2
     steps_per_move: int = 10
     planning_rounds: int = 3
+    lookahead: int = 3
+    retry_after: int = 5
+    blocked_patience: int | None = None
+    conflict_limit: int = 4
+    supervisor_reach: int = 6
+    supervisor_margins: tuple[int, ...] = (1, 4)
+    supervisor_full_map: int = 2
+    supervisor_timeout: float = 20.0
+
+    @property
+    def patience(self) -> int:
+        """The decision steps a blocked robot waits before replanning (``blocked_patience``)."""
+        if self.blocked_patience is not None:
+            return self.blocked_patience
+        return max(2, self.wait_bound // 2)
 
 
 @dataclass(frozen=True)

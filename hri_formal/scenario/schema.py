@@ -73,6 +73,7 @@ class _OperatorIn(_Strict):
     release_distance: Annotated[_Num, Field(ge=0)] = _O.release_distance
     clearance: Annotated[_Num, Field(ge=0)] = _O.clearance
     min_gain: Annotated[StrictInt, Field(ge=1)] = _O.min_gain
+    response_budget: Annotated[StrictInt, Field(ge=0)] = _O.response_budget
 
 
 class _ProtocolIn(_Strict):
@@ -82,6 +83,16 @@ class _ProtocolIn(_Strict):
     local_margin: Annotated[StrictInt, Field(ge=0)] = _P.local_margin
     steps_per_move: Annotated[StrictInt, Field(ge=2, le=200)] = _P.steps_per_move
     planning_rounds: Annotated[StrictInt, Field(ge=1, le=20)] = _P.planning_rounds
+    lookahead: Annotated[StrictInt, Field(ge=0, le=50)] = _P.lookahead
+    retry_after: Annotated[StrictInt, Field(ge=1)] = _P.retry_after
+    blocked_patience: Annotated[StrictInt, Field(ge=1)] | None = None
+    conflict_limit: Annotated[StrictInt, Field(ge=2)] = _P.conflict_limit
+    supervisor_reach: Annotated[StrictInt, Field(ge=1)] = _P.supervisor_reach
+    supervisor_margins: Annotated[
+        list[Annotated[StrictInt, Field(ge=0)]], Field(min_length=1)
+    ] = list(_P.supervisor_margins)
+    supervisor_full_map: Annotated[StrictInt, Field(ge=0)] = _P.supervisor_full_map
+    supervisor_timeout: Annotated[_Num, Field(gt=0)] = _P.supervisor_timeout
 
 
 class _ScenarioIn(_Strict):

@@ -1,0 +1,203 @@
+"""Motion: what each robot means to do, the continuous law, and its abstraction check.
+
+Each decision step, every robot states its :class:`~hri_formal.mission.protocol.Intent`
+(the cells of its coming move) and its move: ``protocol.steps_per_move`` references for
+the LQR law on :math:`\\dot x = u` (eq. 4.1), the next cell's midpoint in robot mode or
+points sliding along the human path. :func:`move` runs the law and checks the
+bisimulation property at every simulation step: a robot is only ever in its cell or the
+cells its move names, else :class:`~hri_formal.errors.SimulationError`. Under a human plan,
+a robot that comes within ``operator.release_distance`` of a true obstacle stops, goes
+back to the last free cell behind it and returns to robot planning (a fault).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hri_formal.core.workspace import Cell
+from hri_formal.errors import SimulationError
+from hri_formal.mission.exchange import waiting_robots
+from hri_formal.mission.goals import check_goals
+from hri_formal.mission.human_planning import end_human, release
+from hri_formal.mission.knowledge import known_map
+from hri_formal.mission.protocol import Intent
+from hri_formal.mission.replanning import dissolve
+from hri_formal.mission.state import MissionState, RobotState
+
+__all__ = ["Move", "SAMPLES_PER_MOVE", "intents", "hold", "move", "along_path", "start_return"]
+
+Move = tuple[tuple[Cell, ...], list[np.ndarray]]
+"""The cells a move crosses (ending in its next cell; empty to stay) and its references."""
+
+SAMPLES_PER_MOVE = 40
+"""Points per cell of path at which a human path is looked at for the cells it crosses."""
+
+
+def along_path(m: MissionState, rb: RobotState, s_to: float) -> Move:
+    """Cells crossed and per-step references from the robot's arc length to ``s_to``.
+
+    The LQR law tracks a reference that slides along the operator's polyline, so the
+    robot follows the path's bends instead of cutting across them.
+    """
+    mo = rb.motion
+    assert mo.human is not None
+    n = m.scenario.protocol.steps_per_move
+    s0 = mo.human_s
+    refs = [np.array(mo.human.point_at(s0 + (s_to - s0) * (j + 1) / n)) for j in range(n)]
+    cells: list[Cell] = []
+    for j in range(SAMPLES_PER_MOVE + 1):
+        c = m.ws.cell_at(mo.human.point_at(s0 + (s_to - s0) * j / SAMPLES_PER_MOVE))
+        if c != mo.cell and (not cells or cells[-1] != c):
+            cells.append(c)
+    return tuple(cells), refs
+
+
+def start_return(m: MissionState, rb: RobotState) -> None:
+    """After a release: pick the cell to go back to, the last free one behind the robot."""
+    mo = rb.motion
+    assert mo.human is not None
+    known = known_map(m, rb)
+    step = m.ws.cell_size / SAMPLES_PER_MOVE
+    s = mo.human_s
+    mo.return_cell, mo.return_s = mo.human.cells[0], 0.0
+    while s > 0:
+        s = max(0.0, s - step)
+        c = m.ws.cell_at(mo.human.point_at(s))
+        if c != mo.cell and c not in known.obstacles:
+            mo.return_cell, mo.return_s = c, s
+            break
+    m.set_mode(rb, "returning")
+
+
+def intents(m: MissionState) -> tuple[dict[str, Intent], dict[str, Move]]:
+    """Every robot's intent for the coming move, and the move itself.
+
+    A robot waiting for the operator's path or arbitration holds still.
+    """
+    n = m.scenario.protocol.steps_per_move
+    lookahead = m.scenario.protocol.lookahead
+    size = m.ws.cell_size
+    waiting = waiting_robots(m)
+    moves: dict[str, Move] = {}
+    out: dict[str, Intent] = {}
+    for rid in m.order:
+        rb = m.robots[rid]
+        mo, plan = rb.motion, rb.plan.cells
+        if mo.mode == "human" and mo.human is not None:
+            path, target = along_path(m, rb, min(mo.human_s + size, mo.human.length))
+        elif mo.mode == "returning" and mo.human is not None and mo.human_s > mo.return_s:
+            path, target = along_path(m, rb, max(mo.human_s - size, mo.return_s))
+        elif mo.mode == "returning" and mo.return_cell is not None:
+            path = (mo.return_cell,) if mo.return_cell != mo.cell else ()
+            target = [np.array(m.ws.center(mo.return_cell))] * n
+        elif plan and plan[0] != mo.cell and rid not in waiting:
+            path = (plan[0],)
+            target = [np.array(m.ws.center(plan[0]))] * n
+        else:
+            path, target = (), [np.array(m.ws.center(mo.cell))] * n
+        moves[rid] = (path, target)
+        moving_on = mo.mode == "robot" and rid not in waiting
+        ahead = tuple(plan[1 : 1 + lookahead]) if moving_on else ()
+        out[rid] = Intent(rid, mo.cell, path, ahead, rb.spec.priority)
+    return out, moves
+
+
+def hold(m: MissionState, rb: RobotState) -> Move:
+    """Stay: at the cell midpoint, or where it is on a human path."""
+    n = m.scenario.protocol.steps_per_move
+    mo = rb.motion
+    on_path = mo.mode in ("human", "returning") and mo.human is not None
+    spot = mo.pos.copy() if on_path else np.array(m.ws.center(mo.cell))
+    return (), [spot] * n
+
+
+def move(m: MissionState, moves: dict[str, Move]) -> None:
+    """Run ``steps_per_move`` simulation steps of the LQR law and update every robot.
+
+    Raises
+    ------
+    SimulationError
+        When a robot enters a cell its move did not name (the bisimulation is broken).
+    """
+    n = m.scenario.protocol.steps_per_move
+    released: set[str] = set()
+    for j in range(n):
+        m.step += 1
+        t = m.step * m.scenario.dt
+        for rid in m.order:
+            rb = m.robots[rid]
+            mo = rb.motion
+            path, target = moves[rid]
+            if rid not in released:
+                mo.pos, _u = m.law.step(mo.pos, target[j])
+            here = m.ws.cell_at((mo.pos[0], mo.pos[1]))
+            allowed = {mo.cell, *path}
+            if mo.mode in ("human", "returning") and mo.human is not None:
+                allowed |= set(mo.human.cells)
+            if here not in allowed:
+                raise SimulationError(
+                    f"robot {rid} entered cell {list(here)} at step {m.step}; its move "
+                    f"named only {sorted(list(c) for c in allowed)} (bisimulation broken)"
+                )
+            log = m.log.robots[rid]
+            log.cells.append([m.step, here[0], here[1]])
+            log.trajectory.append([round(t, 6), float(mo.pos[0]), float(mo.pos[1])])
+            if mo.mode == "human" and rid not in released:
+                point = (mo.pos[0], mo.pos[1])
+                near = min(o.distance(point) for o in m.truth) if m.truth else math.inf
+                if near <= m.scenario.operator.release_distance:
+                    released.add(rid)
+                    release(m, rb, near, here)
+    for rid in m.order:
+        _after_move(m, m.robots[rid], moves[rid][0], rid in released)
+    m.faulted.extend(sorted(released))
+
+
+def _after_move(m: MissionState, rb: RobotState, path: tuple[Cell, ...], released: bool) -> None:
+    """Update a robot's cell, human path and plan after a move."""
+    mo = rb.motion
+    size = m.ws.cell_size
+    if released:
+        mo.cell = m.ws.cell_at((mo.pos[0], mo.pos[1]))
+        start_return(m, rb)
+        return
+    if mo.mode == "human" and mo.human is not None:
+        mo.cell = m.ws.cell_at((mo.pos[0], mo.pos[1]))
+        if path:
+            mo.human_s = min(mo.human_s + size, mo.human.length)
+        if mo.human_s >= mo.human.length - 1e-9:
+            mo.cell = mo.human.cells[-1]
+            end_human(m, rb, "human_plan_end", cell=list(mo.cell))
+            _back_to_robot(m, rb)
+    elif mo.mode == "returning":
+        mo.cell = m.ws.cell_at((mo.pos[0], mo.pos[1]))
+        if mo.human is not None and path and mo.human_s > mo.return_s:
+            mo.human_s = max(mo.human_s - size, mo.return_s)
+        elif (
+            mo.return_cell is not None
+            and mo.cell == mo.return_cell
+            and (mo.human is None or mo.human_s <= mo.return_s + 1e-9)
+            and not path
+        ):
+            _back_to_robot(m, rb)
+        elif path and mo.return_cell == path[-1]:
+            mo.cell = mo.return_cell
+            _back_to_robot(m, rb)
+    else:
+        if path:
+            mo.cell = path[-1]
+        plan = rb.plan.cells
+        if plan and plan[0] == mo.cell:  # a move made, or a wait the plan named
+            plan.pop(0)
+        group = rb.plan.group
+        if group and not any(m.robots[r].plan.cells for r in group):
+            dissolve(m, group)
+    check_goals(m, rb)
+
+
+def _back_to_robot(m: MissionState, rb: RobotState) -> None:
+    rb.motion.human = None
+    m.set_mode(rb, "robot")
+    rb.plan.needs_plan = True
