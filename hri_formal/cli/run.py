@@ -33,19 +33,30 @@ def run(
     ] = True,
     timeout: TimeoutOpt = 60.0,
     quiet: QuietOpt = False,
+    replay: Annotated[
+        Path | None,
+        typer.Option(
+            "--replay",
+            help="Take the operator's answers from this file: an earlier run.json (its "
+            "operator_log) or a session log ({\"answers\": [...]}), each at its recorded step.",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Run the multi-robot mission of a scenario (unknown obstacles, trust, operator).
 
-    Writes run.json (traces, events, assignments, result) and, unless --no-figures,
-    paths.png, trust.png, snapshots.png and run.gif in OUT. Exit 0 when the independent
-    check finds every goal reached with no collision and no contact, 1 otherwise.
+    Writes run.json (traces, events, assignments, operator_log, result) and, unless
+    --no-figures, paths.png, trust.png, snapshots.png and run.gif in OUT. Exit 0 when the
+    independent check finds every goal reached with no collision and no contact, 1
+    otherwise.
     """
-    from hri_formal.mission import check_log, run_json, run_mission
+    from hri_formal.mission import ReplayOperator, check_log, run_json, run_mission
 
     progress = Progress(quiet)
     with reported_errors():
         sc = load_scenario(scenario)
-        log = run_mission(sc, seed=seed, timeout=timeout, progress=progress)
+        operator = ReplayOperator.from_file(replay) if replay is not None else None
+        log = run_mission(sc, seed=seed, timeout=timeout, progress=progress, operator=operator)
         result = check_log(log)
         out_dir = prepare_out_dir(out)
         write_json_atomic(out_dir / "run.json", run_json(log, result))

@@ -19,8 +19,10 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any, cast
 
+from shapely.geometry import Point
+
 from hri_formal.core.transition import grid_transition_system, local_subsystem
-from hri_formal.core.workspace import OBSTACLE, Cell, cell_prop
+from hri_formal.core.workspace import OBSTACLE, Cell, Workspace, cell_prop
 from hri_formal.errors import CheckTimeout, NoPlanError
 from hri_formal.ltl.patterns import mission_spec
 from hri_formal.mission.exchange import ask, collect
@@ -31,7 +33,7 @@ from hri_formal.mission.protocol import Decision
 from hri_formal.mission.state import MissionState, Pending
 from hri_formal.planning.joint import JointPlan, plan_joint
 
-__all__ = ["conflict_set", "supervise", "answer_arbitrate", "drawn_plan"]
+__all__ = ["conflict_set", "supervise", "answer_arbitrate", "drawn_plan", "drawn_cells"]
 
 
 def conflict_set(m: MissionState, rid: str, decisions: Mapping[str, Decision]) -> list[str]:
@@ -171,15 +173,27 @@ def answer_arbitrate(m: MissionState, pending: Pending, answer: OperatorAnswer |
     return True
 
 
+def drawn_cells(ws: Workspace, points: Sequence[tuple[float, float]]) -> list[Cell]:
+    """Return the cells a drawn path visits, one per step; a repeated point is a wait."""
+    cells = [ws.cell_at(points[0])]
+    for a, b in zip(points, points[1:], strict=False):
+        if a == b:
+            cells.append(cells[-1])
+        else:
+            cells.extend(c for c in path_cells(ws, [a, b])[1:])
+    return cells
+
+
 def drawn_plan(
     m: MissionState, ids: Sequence[str], paths: Mapping[str, Sequence[tuple[float, float]]]
 ) -> tuple[dict[str, list[Cell]] | None, str]:
     """Turn paths drawn for the robots of a conflict into a joint plan in the grid.
 
-    Each path becomes the cells it crosses; it must start in its robot's cell, move
-    between side neighbours and stay off the obstacles the team knows. The plans are
-    followed in step (a robot that arrives first waits at its end): no two robots may share
-    a cell at one step or swap cells.
+    Each path becomes the cells it crosses, one per step (:func:`drawn_cells`: a point
+    drawn twice in a row is a wait); it must start in its robot's cell, move between side
+    neighbours and stay off the obstacles the team knows. The plans are followed in step
+    (a robot that arrives first waits at its end): no two robots may share a cell at one
+    step or swap cells.
 
     Returns
     -------
@@ -192,12 +206,14 @@ def drawn_plan(
         pts = paths.get(rid)
         if not pts or len(pts) < 2:
             return None, f"no path drawn for {rid}"
-        cells = list(path_cells(m.ws, list(pts)))
+        if not all(m.ws.bounds.covers(Point(p)) for p in pts):
+            return None, f"{rid}'s path leaves the workspace"
+        cells = drawn_cells(m.ws, pts)
         here = m.robots[rid].motion.cell
         if cells[0] != here:
             return None, f"{rid}'s path starts in {list(cells[0])}, not in its cell {list(here)}"
         for a, b in zip(cells, cells[1:], strict=False):
-            if abs(a[0] - b[0]) + abs(a[1] - b[1]) != 1:
+            if abs(a[0] - b[0]) + abs(a[1] - b[1]) > 1:
                 return None, f"{rid}'s path goes from {list(a)} to {list(b)} in one move"
         hit = [c for c in cells if c in blocked]
         if hit:

@@ -27,8 +27,8 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 
-from hri_formal.mission.sensing import Obstacle, obstacles_of  # noqa: E402
 from hri_formal.mission.log import MissionLog  # noqa: E402
+from hri_formal.mission.sensing import Obstacle, obstacles_of  # noqa: E402
 from hri_formal.viz.grid import ROBOT_COLORS, draw_workspace  # noqa: E402
 
 __all__ = [
