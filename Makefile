@@ -19,7 +19,7 @@ test: setup
 	$(PY) -m pytest -q -n 2
 
 lint: setup
-	$(VENV)/bin/ruff check hri_formal
+	$(VENV)/bin/ruff check hri_formal tests benchmarks
 	$(VENV)/bin/mypy hri_formal
 
 bench: setup

@@ -30,23 +30,34 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--maps", nargs="+", default=["empty-16-16", "random-32-32-10", "room-32-32-4"])
     ap.add_argument("--agents", type=int, nargs="+", default=[10, 20, 30])
-    ap.add_argument("--bench-dir", type=Path, default=ROOT.parent / "shared" / "benchmarks" / "mapf")
+    ap.add_argument(
+        "--bench-dir", type=Path, default=ROOT.parent / "shared" / "benchmarks" / "mapf"
+    )
     args = ap.parse_args(argv)
-    print(f"{'instance':<28} {'ok':>3} {'coll':>4} {'SoC':>6} {'LB':>6} {'SoC/LB':>7} {'makespan':>8} {'wall s':>7}")
+    print(
+        f"{'instance':<28} {'ok':>3} {'coll':>4} {'SoC':>6} {'LB':>6} {'SoC/LB':>7} "
+        f"{'makespan':>8} {'wall s':>7}"
+    )
     failures = 0
     for name in args.maps:
         for k in args.agents:
-            data = scenario_data(args.bench_dir / f"{name}.map", args.bench_dir / f"{name}-random-1.scen", k)
+            data = scenario_data(
+                args.bench_dir / f"{name}.map", args.bench_dir / f"{name}-random-1.scen", k
+            )
             sc = scenario_from_dict(data, f"{name}-random-1 k={k}")
             t0 = time.perf_counter()
             log = run_mission(sc)
             wall = time.perf_counter() - t0
             res = check_log(log)
             soc = makespan = lb = 0
-            free = grid_transition_system(sc.workspace, sc.robots[0].start).graph.subgraph(sc.workspace.free_cells)
+            free = grid_transition_system(sc.workspace, sc.robots[0].start).graph.subgraph(
+                sc.workspace.free_cells
+            )
             for r in sc.robots:
                 goal = next(iter(r.final_goals[0].cells))
                 a = arrival_step(decision_cells(log, r.id), goal)
@@ -55,8 +66,12 @@ def main(argv: list[str] | None = None) -> int:
                 lb += nx.shortest_path_length(free, r.start, goal)
             ok = res["all_goals_reached"] and res["collisions"] == 0
             failures += not ok
-            print(f"{name + ' k=' + str(k):<28} {'yes' if ok else 'NO':>3} {res['collisions']:>4} {soc:>6} {lb:>6} "
-                  f"{soc / lb if lb else float('nan'):>7.3f} {makespan:>8} {wall:>7.1f}", flush=True)
+            print(
+                f"{name + ' k=' + str(k):<28} {'yes' if ok else 'NO':>3} "
+                f"{res['collisions']:>4} {soc:>6} {lb:>6} "
+                f"{soc / lb if lb else float('nan'):>7.3f} {makespan:>8} {wall:>7.1f}",
+                flush=True,
+            )
     return 1 if failures else 0
 
 

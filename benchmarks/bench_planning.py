@@ -52,7 +52,9 @@ def instance(n: int, seed: int, blocked: float = 0.12, goals: int = 5):
         if len(candidates) > goals + 1:
             break
     chosen = rng.sample(candidates, goals + 1)
-    spec = mission_spec([cell_prop(c) for c in chosen[:goals]], [cell_prop(chosen[goals])], ["obstacle"])
+    spec = mission_spec(
+        [cell_prop(c) for c in chosen[:goals]], [cell_prop(chosen[goals])], ["obstacle"]
+    )
     return ts, spec
 
 
@@ -76,15 +78,19 @@ def timed_ltl(ts: TransitionSystem, spec, timeout: float) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--sizes", type=int, nargs="+", default=[20, 50, 100, 150])
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--plain-timeout", type=float, default=120.0)
     ap.add_argument("--ltl-timeout", type=float, default=120.0)
     args = ap.parse_args(argv)
 
-    print(f"{'grid':>8} | {'shortest median':>15} {'cold':>7} {'peak MB':>8} {'optimal':>9} | "
-          f"{'ltl x/y (seed 0)':>18} | {'plain enum+LTL (seed 0)':>24}")
+    print(
+        f"{'grid':>8} | {'shortest median':>15} {'cold':>7} {'peak MB':>8} {'optimal':>9} | "
+        f"{'ltl x/y (seed 0)':>18} | {'plain enum+LTL (seed 0)':>24}"
+    )
     ok = True
     for n in args.sizes:
         nusmv.peak_memory_mb(reset=True)  # peak memory per size
@@ -110,8 +116,11 @@ def main(argv: list[str] | None = None) -> int:
         ts0, spec0 = instance(n, 0)
         ltl = timed_ltl(ts0, spec0, args.ltl_timeout)
         plain = timed_ltl(plain_system(ts0), spec0, args.plain_timeout)
-        print(f"{n:>4}x{n:<3} | {statistics.median(times):>13.3f} s {cold:>5.2f} s {mem:>8.0f} "
-              f"{matches:>4}/{args.seeds:<4} | {ltl:>18} | {plain:>24}", flush=True)
+        print(
+            f"{n:>4}x{n:<3} | {statistics.median(times):>13.3f} s {cold:>5.2f} s {mem:>8.0f} "
+            f"{matches:>4}/{args.seeds:<4} | {ltl:>18} | {plain:>24}",
+            flush=True,
+        )
     nusmv.shutdown()
     return 0 if ok else 1
 

@@ -50,24 +50,39 @@ def team(m, n: int, seed: int) -> list[tuple[tuple[int, int], tuple[int, int]]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--robots", type=int, nargs="+", default=[1, 2, 4, 8, 16, 32])
     ap.add_argument("--limit", type=float, default=300.0)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--map", type=Path,
-                    default=ROOT.parent / "shared" / "benchmarks" / "mapf" / "maps-all" / "random-64-64-10.map")
+    ap.add_argument(
+        "--map",
+        type=Path,
+        default=ROOT.parent / "shared" / "benchmarks" / "mapf" / "maps-all" / "random-64-64-10.map",
+    )
     args = ap.parse_args(argv)
     m = read_map(args.map)
     print(f"map {args.map.name}: {m.width} x {m.height}, {len(m.blocked)} blocked cells")
-    print(f"{'robots':>6} | {'decomposed s':>12} {'ok':>3} {'SoC':>6} | {'centralized s':>14} {'makespan':>8}")
+    print(
+        f"{'robots':>6} | {'decomposed s':>12} {'ok':>3} {'SoC':>6} | "
+        f"{'centralized s':>14} {'makespan':>8}"
+    )
     central_alive = True
     for n in args.robots:
         pairs = team(m, n, args.seed)
         data = {
             "name": f"scaling-{n}",
             "obstacles_known": True,
-            "workspace": {"cols": m.width, "rows": m.height, "obstacles": [list(c) for c in sorted(m.blocked)]},
-            "robots": [{"id": f"r{i + 1}", "start": list(s), "final_goals": [list(g)]} for i, (s, g) in enumerate(pairs)],
+            "workspace": {
+                "cols": m.width,
+                "rows": m.height,
+                "obstacles": [list(c) for c in sorted(m.blocked)],
+            },
+            "robots": [
+                {"id": f"r{i + 1}", "start": list(s), "final_goals": [list(g)]}
+                for i, (s, g) in enumerate(pairs)
+            ],
             "max_steps": 50000,
         }
         sc = scenario_from_dict(data, f"scaling n={n}")
@@ -84,8 +99,13 @@ def main(argv: list[str] | None = None) -> int:
         makespan = "-"
         if central_alive:
             systems = {r.id: grid_transition_system(sc.workspace, r.start) for r in sc.robots}
-            specs = {r.id: mission_spec(final_goals=[cell_prop(next(iter(r.final_goals[0].cells)))], obstacles=["obstacle"])
-                     for r in sc.robots}
+            specs = {
+                r.id: mission_spec(
+                    final_goals=[cell_prop(next(iter(r.final_goals[0].cells)))],
+                    obstacles=["obstacle"],
+                )
+                for r in sc.robots
+            }
             t0 = time.perf_counter()
             try:
                 jp = plan_joint(systems, specs, timeout=args.limit)
@@ -97,7 +117,11 @@ def main(argv: list[str] | None = None) -> int:
             except (ModelCheckerError, NoPlanError) as exc:
                 central = f"failed: {str(exc).splitlines()[0][:30]}"
                 central_alive = False
-        print(f"{n:>6} | {dec:>12.2f} {'yes' if ok else 'NO':>3} {soc:>6} | {central:>14} {makespan:>8}", flush=True)
+        print(
+            f"{n:>6} | {dec:>12.2f} {'yes' if ok else 'NO':>3} {soc:>6} | "
+            f"{central:>14} {makespan:>8}",
+            flush=True,
+        )
     return 0
 
 

@@ -41,7 +41,16 @@ def test_plan_writes_json_smv_and_figure(tmp_path):
 
 def test_plan_engines(tmp_path):
     for engine in ("ltl", "shortest", "auto"):
-        res = run("plan", SCENARIOS / "fig44.yaml", "--out", tmp_path / engine, "--engine", engine, "-q", "--no-figure")
+        res = run(
+            "plan",
+            SCENARIOS / "fig44.yaml",
+            "--out",
+            tmp_path / engine,
+            "--engine",
+            engine,
+            "-q",
+            "--no-figure",
+        )
         assert res.exit_code == 0, res.output
         doc = json.loads((tmp_path / engine / "plan.json").read_text())
         assert doc["robots"]["r1"]["engine"] == ("ltl" if engine == "ltl" else "shortest")
@@ -101,8 +110,19 @@ def test_smv_prints_model_nusmv_accepts(tmp_path):
 
 def test_python_dash_m_entry_point(tmp_path):
     done = subprocess.run(
-        [sys.executable, "-m", "hri_formal", "plan", str(SCENARIOS / "fig44.yaml"), "--out", str(tmp_path), "--no-figure"],
-        capture_output=True, text=True, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "hri_formal",
+            "plan",
+            str(SCENARIOS / "fig44.yaml"),
+            "--out",
+            str(tmp_path),
+            "--no-figure",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert done.returncode == 0, done.stderr
     assert "r1: 10 moves" in done.stderr

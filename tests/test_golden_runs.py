@@ -10,13 +10,12 @@ import os
 from pathlib import Path
 
 import pytest
+from _support import SCENARIOS
 
 from hri_formal.cli.common import dumps_json
 from hri_formal.mission import check_log, run_json, run_mission
 from hri_formal.scenario import load_scenario, scenario_from_dict
 from hri_formal.scenario.movingai import scenario_data
-
-from _support import SCENARIOS
 
 DATA = Path(__file__).resolve().parent / "data"
 GOLDEN = DATA / "golden_runs"
@@ -55,7 +54,10 @@ def test_run_json_as_recorded(name):
     expected = gzip.decompress(path.read_bytes()).decode()
     if text != expected:  # show the first differing line, not two 500 kB strings
         got, want = text.splitlines(), expected.splitlines()
-        k = next((i for i, (a, b) in enumerate(zip(got, want)) if a != b), min(len(got), len(want)))
+        k = next(
+            (i for i, (a, b) in enumerate(zip(got, want, strict=False)) if a != b),
+            min(len(got), len(want)),
+        )
         pytest.fail(
             f"{name}: run.json differs from the recording at line {k + 1}:\n"
             f"  recorded: {want[k] if k < len(want) else '<end>'}\n"

@@ -108,7 +108,9 @@ def test_syntax_error_is_value_error():
 
 def test_smv_text_is_fully_parenthesised():
     f = parse("a U b & !(c | d) -> X a")
-    assert f.to_smv() == "((a U b) & !(c | d) -> X a)".replace("(a U b) & !(c | d)", "((a U b) & !(c | d))")
+    assert f.to_smv() == "((a U b) & !(c | d) -> X a)".replace(
+        "(a U b) & !(c | d)", "((a U b) & !(c | d))"
+    )
 
 
 def test_invalid_proposition_name():

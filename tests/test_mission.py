@@ -20,7 +20,9 @@ from hri_formal.scenario import Goal, TrustParams, load_scenario, scenario_from_
 
 
 def test_trust_equation_by_hand():
-    p = TrustParams(A=0.9, B1=0.1, B2=0.05, C1=0.2, C2=0.1, D1=0.3, D2=0.2, C_O=1.0, C_G=2.0, C_H=-1.0)
+    p = TrustParams(
+        A=0.9, B1=0.1, B2=0.05, C1=0.2, C2=0.1, D1=0.3, D2=0.2, C_O=1.0, C_G=2.0, C_H=-1.0
+    )
     m = TrustModel(p, {"r": 0.5})
     # k=1: P_R = 1*2 + 2*1 = 4, P_H = 0.8, F = -1*0; previous P_R = 0, P_H = 1, F = 0
     t1 = m.update("r", obstacles_detected=2, goals_reached=1, p_human=0.8, faults=0)
@@ -70,7 +72,9 @@ def test_shares_follow_trust():
 def test_assignment_minimizes_distance_within_shares():
     goals = [Goal(f"g{i}", frozenset({(i, 0)})) for i in range(4)]
     pos = {"a": 0, "b": 3}
-    asg = trust_assignment(goals, [], {"a": 0.5, "b": 0.5}, lambda r, g: abs(pos[r] - min(g.cells)[0]))
+    asg = trust_assignment(
+        goals, [], {"a": 0.5, "b": 0.5}, lambda r, g: abs(pos[r] - min(g.cells)[0])
+    )
     assert {g.prop for g in asg["a"]} == {"g0", "g1"}
     assert {g.prop for g in asg["b"]} == {"g2", "g3"}
 
@@ -86,7 +90,13 @@ always = lambda a, b: True  # noqa: E731
 
 
 def test_crossing_lower_priority_waits():
-    d = resolve({"a": intent("a", (2, 3), (3, 3), priority=2), "b": intent("b", (3, 2), (3, 3), priority=1)}, always)
+    d = resolve(
+        {
+            "a": intent("a", (2, 3), (3, 3), priority=2),
+            "b": intent("b", (3, 2), (3, 3), priority=1),
+        },
+        always,
+    )
     assert d["a"].action == "go" and d["a"].control
     assert d["b"].action == "wait" and d["b"].conflict == "crossing" and not d["b"].control
     assert d["b"].communication and d["b"].observation
@@ -94,12 +104,21 @@ def test_crossing_lower_priority_waits():
 
 def test_head_on_lower_priority_replans():
     d = resolve(
-        {"a": intent("a", (1, 1), (2, 1), [(3, 1)], 2), "b": intent("b", (3, 1), (2, 1), [(1, 1)], 1)},
+        {
+            "a": intent("a", (1, 1), (2, 1), [(3, 1)], 2),
+            "b": intent("b", (3, 1), (2, 1), [(1, 1)], 1),
+        },
         always,
     )
     assert d["b"].action == "replan" and d["b"].conflict == "head_on"
     assert d["a"].action in ("go", "wait")
-    swap = resolve({"a": intent("a", (1, 1), (2, 1), priority=1), "b": intent("b", (2, 1), (1, 1), priority=5)}, always)
+    swap = resolve(
+        {
+            "a": intent("a", (1, 1), (2, 1), priority=1),
+            "b": intent("b", (2, 1), (1, 1), priority=5),
+        },
+        always,
+    )
     assert swap["a"].action == "replan" and swap["b"].action != "go"  # no swap happens
 
 
@@ -118,10 +137,15 @@ def test_blocked_chain_waits_and_following_goes():
 
 
 def test_out_of_range_sees_nothing_and_groups_are_exempt():
-    d = resolve({"a": intent("a", (0, 0), (1, 1)), "b": intent("b", (2, 1), (1, 1))}, lambda a, b: False)
+    d = resolve(
+        {"a": intent("a", (0, 0), (1, 1)), "b": intent("b", (2, 1), (1, 1))}, lambda a, b: False
+    )
     assert not d["a"].communication and not d["b"].communication
     g = resolve(
-        {"a": intent("a", (1, 1), (2, 1), [(3, 1)], 2), "b": intent("b", (3, 1), (3, 0), [(2, 1)], 1)},
+        {
+            "a": intent("a", (1, 1), (2, 1), [(3, 1)], 2),
+            "b": intent("b", (3, 1), (3, 0), [(2, 1)], 1),
+        },
         always,
         groups=[frozenset({"a", "b"})],
     )
@@ -234,7 +258,15 @@ def test_replans_when_an_obstacle_appears_on_the_plan():
         {
             "name": "wall",
             "workspace": {"cols": 8, "rows": 5, "obstacles": [[4, 1], [4, 2], [4, 3]]},
-            "robots": [{"id": "r1", "start": [0, 2], "sensor_range": 1.5, "comm_range": 3.0, "final_goals": [[7, 2]]}],
+            "robots": [
+                {
+                    "id": "r1",
+                    "start": [0, 2],
+                    "sensor_range": 1.5,
+                    "comm_range": 3.0,
+                    "final_goals": [[7, 2]],
+                }
+            ],
         }
     )
     log = run_mission(sc)
@@ -288,7 +320,11 @@ def test_checker_sees_collisions_and_contacts():
 
 def test_mission_rejects_eight_connectivity():
     sc = scenario_from_dict(
-        {"name": "e", "workspace": {"cols": 3, "rows": 3, "connectivity": 8}, "robots": [{"id": "r", "start": [0, 0]}]}
+        {
+            "name": "e",
+            "workspace": {"cols": 3, "rows": 3, "connectivity": 8},
+            "robots": [{"id": "r", "start": [0, 0]}],
+        }
     )
     with pytest.raises(ScenarioError, match="connectivity 4"):
         run_mission(sc)
@@ -296,7 +332,9 @@ def test_mission_rejects_eight_connectivity():
 
 def test_hri_run_cli(tmp_path):
     runner = CliRunner()
-    res = runner.invoke(app, ["run", str(SCENARIOS / "crossing.yaml"), "--out", str(tmp_path), "-q"])
+    res = runner.invoke(
+        app, ["run", str(SCENARIOS / "crossing.yaml"), "--out", str(tmp_path), "-q"]
+    )
     assert res.exit_code == 0, res.output
     doc = json.loads((tmp_path / "run.json").read_text())
     assert doc["result"]["spec_satisfied"] and doc["scenario"] == "crossing"
@@ -304,13 +342,32 @@ def test_hri_run_cli(tmp_path):
     assert doc["robots"]["r1"]["trajectory"][0] == [0.0, 0.5, 3.5]
     for f in ("paths.png", "trust.png", "snapshots.png", "run.gif"):
         assert (tmp_path / f).stat().st_size > 1000
-    res = runner.invoke(app, ["run", str(SCENARIOS / "head_on.yaml"), "--out", str(tmp_path / "n"), "--no-figures", "-q", "--seed", "3"])
+    res = runner.invoke(
+        app,
+        [
+            "run",
+            str(SCENARIOS / "head_on.yaml"),
+            "--out",
+            str(tmp_path / "n"),
+            "--no-figures",
+            "-q",
+            "--seed",
+            "3",
+        ],
+    )
     assert res.exit_code == 0 and not (tmp_path / "n" / "run.gif").exists()
     assert json.loads((tmp_path / "n" / "run.json").read_text())["seed"] == 3
     bad = tmp_path / "bad.yaml"
-    bad.write_text("name: b\nworkspace: {cols: 3, rows: 3}\nrobots: [{id: r, start: [0, 0], initial_trust: 2}]\n")
+    bad.write_text(
+        "name: b\nworkspace: {cols: 3, rows: 3}\n"
+        "robots: [{id: r, start: [0, 0], initial_trust: 2}]\n"
+    )
     res = runner.invoke(app, ["run", str(bad), "--out", str(tmp_path / "b")])
-    assert res.exit_code == 2 and "robots[0].initial_trust" in res.output and "Traceback" not in res.output
+    assert (
+        res.exit_code == 2
+        and "robots[0].initial_trust" in res.output
+        and "Traceback" not in res.output
+    )
 
 
 def test_walled_in_goal_is_given_up_and_the_rest_is_done():

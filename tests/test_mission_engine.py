@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from _support import ROOT, SCENARIOS
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
@@ -26,8 +27,6 @@ from hri_formal.mission import (
 from hri_formal.mission.kinematics import LqrLaw
 from hri_formal.mission.supervisor import drawn_plan
 from hri_formal.scenario import load_scenario, scenario_from_dict
-
-from _support import ROOT, SCENARIOS
 
 
 def record(log):
@@ -156,7 +155,9 @@ def test_snapshot_on_a_human_path_and_bad_snapshots():
 
 
 def test_requests_and_answers_round_trip_through_json():
-    req = OperatorRequest(3, "arbitrate", "r1", 40, 240, {"joint_plan": {"r1": [(1, 2)]}}, ("r1", "r2"))
+    req = OperatorRequest(
+        3, "arbitrate", "r1", 40, 240, {"joint_plan": {"r1": [(1, 2)]}}, ("r1", "r2")
+    )
     back = OperatorRequest.from_json(json.loads(json.dumps(req.to_json())))
     assert back == req and back.details["joint_plan"]["r1"] == ((1, 2),)
     ans = OperatorAnswer(3, True, 50, paths={"r1": [(0.5, 1.5), (1.5, 1.5)]})
@@ -212,7 +213,9 @@ def test_late_answers_are_applied_when_they_come():
     log = run_mission(sc, operator=Delayed(20))
     consent, path = log.operator_log[:2]
     assert consent["step"] == consent["request"]["step"] + 20
-    assert path["request"]["step"] == consent["step"] and path["step"] == path["request"]["step"] + 20
+    assert (
+        path["request"]["step"] == consent["step"] and path["step"] == path["request"]["step"] + 20
+    )
     start = [e for e in log.events if e["type"] == "human_plan_start"][0]
     assert start["step"] == path["step"]
     cells = {s: (x, y) for s, x, y in log.robots["r1"].cells}
@@ -245,7 +248,9 @@ def test_operator_is_told_of_faults_and_reassignments():
 def test_replay_of_gap_fault_gives_the_same_record(tmp_path):
     runner = CliRunner()
     first, second = tmp_path / "first", tmp_path / "second"
-    res = runner.invoke(app, ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(first), "--no-figures", "-q"])
+    res = runner.invoke(
+        app, ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(first), "--no-figures", "-q"]
+    )
     assert res.exit_code == 0, res.output
     doc = json.loads((first / "run.json").read_text())
     assert [e["request"]["kind"] for e in doc["operator_log"]] == ["consent", "path"]
@@ -274,22 +279,42 @@ def test_replay_uses_the_recorded_answers_not_its_own(tmp_path):
 
 def test_replay_that_drifts_from_its_recording_is_an_error(tmp_path):
     runner = CliRunner()
-    res = runner.invoke(app, ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(tmp_path / "a"), "--no-figures", "-q"])
+    res = runner.invoke(
+        app,
+        ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(tmp_path / "a"), "--no-figures", "-q"],
+    )
     doc = json.loads((tmp_path / "a" / "run.json").read_text())
     doc["operator_log"][0]["answer"]["accept"] = False  # no consent: the path request never comes
     bad = tmp_path / "declined.json"
     bad.write_text(json.dumps(doc))
     out = tmp_path / "b"
-    res = runner.invoke(app, ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(out), "--no-figures", "--replay", str(bad)])
+    res = runner.invoke(
+        app,
+        [
+            "run",
+            str(SCENARIOS / "gap_fault.yaml"),
+            "-o",
+            str(out),
+            "--no-figures",
+            "--replay",
+            str(bad),
+        ],
+    )
     assert res.exit_code == 2 and "Traceback" not in res.output
-    assert "declined.json" in res.output and "operator_log" in res.output and "request 1" in res.output
+    assert (
+        "declined.json" in res.output and "operator_log" in res.output and "request 1" in res.output
+    )
     assert not (out / "run.json").exists()
     for text, what in (("{", "invalid JSON"), ('{"x": 1}', "not an operator recording")):
         bad.write_text(text)
-        res = runner.invoke(app, ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(out), "--replay", str(bad)])
+        res = runner.invoke(
+            app, ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(out), "--replay", str(bad)]
+        )
         assert res.exit_code == 2 and what in res.output and "Traceback" not in res.output
     bad.write_text('{"answers": [{"request": 0, "accept": true}]}')
-    res = runner.invoke(app, ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(out), "--replay", str(bad)])
+    res = runner.invoke(
+        app, ["run", str(SCENARIOS / "gap_fault.yaml"), "-o", str(out), "--replay", str(bad)]
+    )
     assert res.exit_code == 2 and "step" in res.output
 
 
@@ -304,7 +329,10 @@ def test_session_log_feeds_a_replay():
     ]
     op = ReplayOperator(answers)
     log = run_mission(sc, operator=op)
-    kinds = [(e["request"]["id"], e["request"]["kind"], e["answer"] and e["answer"]["accept"]) for e in log.operator_log]
+    kinds = [
+        (e["request"]["id"], e["request"]["kind"], e["answer"] and e["answer"]["accept"])
+        for e in log.operator_log
+    ]
     assert kinds[:2] == [(0, "consent", False), (1, "consent", True)]
     assert kinds[2][:2] == (2, "path") and kinds[2][2] is None  # no path recorded: expired
 
@@ -342,7 +370,11 @@ def test_arbitration_by_drawn_paths_follows_them():
 def test_drawn_plans_are_checked():
     m = Mission(scenario("deadlock")).state
     c = m.ws.center
-    ok, why = drawn_plan(m, ["r1", "r2"], {"r1": [c((0, 1)), c((1, 1))], "r2": [c((6, 1)), c((5, 1)), c((5, 1)), c((4, 1))]})
+    ok, why = drawn_plan(
+        m,
+        ["r1", "r2"],
+        {"r1": [c((0, 1)), c((1, 1))], "r2": [c((6, 1)), c((5, 1)), c((5, 1)), c((4, 1))]},
+    )
     assert ok == {"r1": [(1, 1), (1, 1), (1, 1)], "r2": [(5, 1), (5, 1), (4, 1)]} and not why
     bad = {
         "in one cell": {"r1": [c((0, 1)), c((3, 1))], "r2": [c((6, 1)), c((3, 1))]},
@@ -378,5 +410,7 @@ def test_simulation_error_exits_four_through_the_one_map(monkeypatch, tmp_path):
     monkeypatch.setattr(loop, "lqr_law", lambda dt: LqrLaw(0.1, np.eye(2) * 19.0))
     with pytest.raises(SimulationError):
         run_mission(scenario("head_on"))
-    res = CliRunner().invoke(app, ["run", str(SCENARIOS / "head_on.yaml"), "-o", str(tmp_path), "-q"])
+    res = CliRunner().invoke(
+        app, ["run", str(SCENARIOS / "head_on.yaml"), "-o", str(tmp_path), "-q"]
+    )
     assert res.exit_code == 4 and "bisimulation" in res.output and "Traceback" not in res.output

@@ -48,7 +48,7 @@ def test_ltl_engine_plans_recurrence():
     assert choose_engine(ts, spec) == "ltl"
     p = plan(ts, spec)
     assert p.engine == "ltl"
-    loop = p.path[p.loop_start:]
+    loop = p.path[p.loop_start :]
     assert (3, 2) in loop and (0, 0) in loop
     assert holds(spec, p.lasso(ts))
 
@@ -72,10 +72,12 @@ def test_engine_choice():
 
 
 def test_no_plan_names_the_unreachable_goal():
-    ts = system(5, 5, [(3, 4), (4, 3), (3, 3)] )
+    ts = system(5, 5, [(3, 4), (4, 3), (3, 3)])
     with pytest.raises(NoPlanError) as info:
         plan(ts, parse("F x1y1 & F x4y4 & G !obstacle"))
-    assert "x4y4 ([4, 4]) cannot be reached from [0, 0] without crossing an obstacle" in str(info.value)
+    assert "x4y4 ([4, 4]) cannot be reached from [0, 0] without crossing an obstacle" in str(
+        info.value
+    )
     with pytest.raises(NoPlanError, match=r"x4y4 \(\[4, 4\]\) cannot be reached"):
         plan(ts, parse("F x1y1 & F x4y4 & G !obstacle"), engine="ltl")
 

@@ -14,17 +14,25 @@ from hri_formal.scenario import load_scenario
 
 
 def _enum_system():
-    g = nx.DiGraph([("dock", "hall"), ("hall", "lab"), ("lab", "hall"), ("hall", "dock"), ("lab", "lab")])
+    g = nx.DiGraph(
+        [("dock", "hall"), ("hall", "lab"), ("lab", "hall"), ("hall", "dock"), ("lab", "lab")]
+    )
     labels = {"dock": {"home"}, "hall": set(), "lab": {"sample"}}
-    return TransitionSystem(g, "dock", lambda s: frozenset(labels[s]), frozenset({"home", "sample"}))
+    return TransitionSystem(
+        g, "dock", lambda s: frozenset(labels[s]), frozenset({"home", "sample"})
+    )
 
 
 def cases():
     return {
-        "fig43_r1_shortest.smv": robot_model(load_scenario(SCENARIOS / "fig43.yaml"), "r1", "shortest").text,
+        "fig43_r1_shortest.smv": robot_model(
+            load_scenario(SCENARIOS / "fig43.yaml"), "r1", "shortest"
+        ).text,
         "fig43_r1_ltl.smv": robot_model(load_scenario(SCENARIOS / "fig43.yaml"), "r1", "ltl").text,
         "demo_r1_shortest.smv": robot_model(load_scenario(SCENARIOS / "demo.yaml"), "r1").text,
-        "enum_ltl.smv": ltl_model(_enum_system(), parse("G F sample & G F home"), "enumerated states").text,
+        "enum_ltl.smv": ltl_model(
+            _enum_system(), parse("G F sample & G F home"), "enumerated states"
+        ).text,
     }
 
 
@@ -46,13 +54,35 @@ def test_golden_models_check():
     assert path.found and len(path.states) == 3
     (res,) = nusmv.check_ltl(c["enum_ltl.smv"])
     assert res.holds is False
-    visited = {s["state"] for s in res.states[res.loop_start:]}
+    visited = {s["state"] for s in res.states[res.loop_start :]}
     assert {"s_lab", "s_dock"} <= visited
 
 
 def test_grid_label_expressions_are_exact():
     """Every label DEFINE denotes exactly its cells (checked by NuSMV, cell by cell)."""
-    ws = Workspace(7, 6, obstacle_cells=frozenset({(0, 0), (1, 0), (2, 0), (6, 5), (3, 3), (3, 4), (4, 3), (4, 4), (0, 2), (1, 2), (2, 2), (3, 2), (4, 2), (5, 2), (6, 2)}))
+    ws = Workspace(
+        7,
+        6,
+        obstacle_cells=frozenset(
+            {
+                (0, 0),
+                (1, 0),
+                (2, 0),
+                (6, 5),
+                (3, 3),
+                (3, 4),
+                (4, 3),
+                (4, 4),
+                (0, 2),
+                (1, 2),
+                (2, 2),
+                (3, 2),
+                (4, 2),
+                (5, 2),
+                (6, 2),
+            }
+        ),
+    )
     ts = grid_transition_system(ws, (5, 5))
     spec = parse("G !obstacle")
     model = ltl_model(ts, spec)

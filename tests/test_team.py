@@ -82,7 +82,12 @@ def test_region_goals_and_eight_connectivity():
     sc = scenario_from_dict(
         {
             "name": "r",
-            "workspace": {"cols": 6, "rows": 6, "connectivity": 8, "regions": {"dock": {"polygon": [[4, 4], [6, 4], [6, 6], [4, 6]]}}},
+            "workspace": {
+                "cols": 6,
+                "rows": 6,
+                "connectivity": 8,
+                "regions": {"dock": {"polygon": [[4, 4], [6, 4], [6, 6], [4, 6]]}},
+            },
             "robots": [{"id": "a", "start": [0, 0], "final_goals": ["dock"]}],
         }
     )
