@@ -414,3 +414,13 @@ def test_simulation_error_exits_four_through_the_one_map(monkeypatch, tmp_path):
         app, ["run", str(SCENARIOS / "head_on.yaml"), "-o", str(tmp_path), "-q"]
     )
     assert res.exit_code == 4 and "bisimulation" in res.output and "Traceback" not in res.output
+
+
+def test_readme_mission_example_runs(monkeypatch, capsys):
+    text = (ROOT / "README.md").read_text()
+    start = text.index("import json\nfrom hri_formal.mission import Mission")
+    monkeypatch.chdir(ROOT)
+    exec(compile(text[start : text.index("```", start)], "README.md", "exec"), {})
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("robot ['replan']")
+    assert out[-1].startswith("all goals reached True ")  # round the obstacles, nothing accepted

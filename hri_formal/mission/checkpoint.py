@@ -16,7 +16,8 @@ import numpy as np
 from hri_formal.mission.human import HumanPath
 from hri_formal.mission.kinematics import LqrLaw
 from hri_formal.mission.log import MissionLog, RobotLog
-from hri_formal.mission.operator import Operator, OperatorRequest
+from hri_formal.mission.messages import OperatorRequest
+from hri_formal.mission.operator import Operator
 from hri_formal.mission.sensing import Obstacle
 from hri_formal.mission.state import (
     Counters,

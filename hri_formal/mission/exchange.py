@@ -15,7 +15,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from hri_formal.mission.knowledge import team_known
-from hri_formal.mission.operator import OperatorContext, OperatorRequest, RequestKind
+from hri_formal.mission.messages import OperatorRequest, RequestKind
+from hri_formal.mission.operator import OperatorContext
 from hri_formal.mission.state import MissionState, Pending
 
 __all__ = ["context", "ask", "collect", "busy", "waiting_robots"]

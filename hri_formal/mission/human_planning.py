@@ -28,7 +28,7 @@ from hri_formal.mission.exchange import ask, busy, collect
 from hri_formal.mission.goals import next_goal_cell
 from hri_formal.mission.human import human_path, plan_human_path
 from hri_formal.mission.knowledge import known_map, sense, team_known
-from hri_formal.mission.operator import OperatorAnswer
+from hri_formal.mission.messages import OperatorAnswer
 from hri_formal.mission.sensing import sensed
 from hri_formal.mission.state import MissionState, Pending, RobotState
 from hri_formal.mission.trust import human_performance

@@ -27,7 +27,8 @@ from hri_formal.mission.human import HumanPath
 from hri_formal.mission.kinematics import LqrLaw
 from hri_formal.mission.log import MissionLog
 from hri_formal.mission.maps import KnownMaps
-from hri_formal.mission.operator import Operator, OperatorAnswer, OperatorRequest
+from hri_formal.mission.messages import OperatorAnswer, OperatorRequest
+from hri_formal.mission.operator import Operator
 from hri_formal.mission.sensing import Obstacle, ObstacleIndex
 from hri_formal.mission.trust import TrustModel
 from hri_formal.scenario.model import Goal, Robot, Scenario

@@ -28,7 +28,7 @@ from hri_formal.ltl.patterns import mission_spec
 from hri_formal.mission.exchange import ask, collect
 from hri_formal.mission.human import path_cells
 from hri_formal.mission.knowledge import known_map
-from hri_formal.mission.operator import OperatorAnswer
+from hri_formal.mission.messages import OperatorAnswer
 from hri_formal.mission.protocol import Decision
 from hri_formal.mission.state import MissionState, Pending
 from hri_formal.planning.joint import JointPlan, plan_joint

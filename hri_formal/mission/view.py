@@ -9,7 +9,7 @@ from types import MappingProxyType
 from typing import Any
 
 from hri_formal.core.workspace import Cell
-from hri_formal.mission.operator import OperatorRequest
+from hri_formal.mission.messages import OperatorRequest
 from hri_formal.mission.state import MissionState
 
 __all__ = ["RobotView", "OperatorView", "Snapshot", "snapshot_of"]
