@@ -424,3 +424,18 @@ def test_readme_mission_example_runs(monkeypatch, capsys):
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("robot ['replan']")
     assert out[-1].startswith("all goals reached True ")  # round the obstacles, nothing accepted
+
+
+def test_late_arbitration_holds_the_robots_until_it_comes():
+    sc = scenario("deadlock")
+    log = run_mission(sc, operator=Delayed(30))
+    (entry,) = log.operator_log  # asked once, not again while waiting
+    assert entry["request"]["kind"] == "arbitrate" and entry["answer"]["accept"]
+    asked, applied = entry["request"]["step"], entry["step"]
+    assert applied == asked + 30
+    for rid in ("r1", "r2"):
+        cells = {s: (x, y) for s, x, y in log.robots[rid].cells}
+        assert {cells[s] for s in range(asked, applied + 1)} == {cells[asked]}
+    sup = [e for e in log.events if e["type"] == "supervisor"]
+    assert sup[-1]["outcome"] == "planned" and sup[-1]["step"] == applied
+    assert check_log(log)["spec_satisfied"]

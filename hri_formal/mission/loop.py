@@ -4,11 +4,12 @@ A team of robots, supervised and possibly assisted by one human operator, must r
 set of goals in a workspace whose obstacles they discover as they go. Time advances in
 *decision steps*; :meth:`Mission.step` runs one:
 
-1. the operator's answers that are ready are applied, overdue requests declined
+1. every robot senses, and robots in range share their maps (:mod:`.knowledge`);
+2. robots that need it (re)plan with the model checker (:mod:`.replanning`);
+3. the operator's answers that are ready are applied, overdue requests declined
    (:mod:`.exchange`);
-2. every robot senses, and robots in range share their maps (:mod:`.knowledge`);
-3. robots that need it (re)plan with the model checker (:mod:`.replanning`);
-4. the human planning switch: a trusted robot may ask for a human path (:mod:`.human_planning`);
+4. the human planning switch: a trusted robot may ask for a human path
+   (:mod:`.human_planning`);
 5. the collision protocol decides who goes, waits, replans or goes to the supervisor
    (:mod:`.conflicts`, :mod:`.supervisor`);
 6. ``protocol.steps_per_move`` simulation steps of the LQR law, with the bisimulation check
@@ -57,6 +58,10 @@ SNAPSHOT_FORMAT = "hri-formal mission snapshot 1"
 """The ``format`` of :meth:`Mission.snapshot`'s data."""
 
 DONE_REASONS = ("all goals reached", "nothing left to do", "max_steps")
+"""The values of :attr:`Mission.done_reason`."""
+
+PROGRESS_EVERY = 50
+"""Decision steps between two progress messages of :func:`run_mission`."""
 
 
 def _update_trust(m: MissionState) -> None:
@@ -311,7 +316,7 @@ def run_mission(
     timeout : float or None
         Time limit of each model-checker call, seconds.
     progress : callable, optional
-        Called with a short message every 50 decision steps.
+        Called with a short message every :data:`PROGRESS_EVERY` decision steps.
     operator : Operator, optional
         Default: the simulated operator.
 
@@ -330,7 +335,7 @@ def run_mission(
     mission = Mission(scenario, operator=operator, seed=seed, timeout=timeout)
     while not mission.done:
         view = mission.step()
-        if progress is not None and view.decision % 50 == 0:
+        if progress is not None and view.decision % PROGRESS_EVERY == 0:
             progress(
                 f"step {view.step}: {view.team_goals_reached}/{view.team_goals} "
                 "team goals reached"

@@ -25,7 +25,7 @@ from hri_formal.core.transition import grid_transition_system, local_subsystem
 from hri_formal.core.workspace import OBSTACLE, Cell, Workspace, cell_prop
 from hri_formal.errors import CheckTimeout, NoPlanError
 from hri_formal.ltl.patterns import mission_spec
-from hri_formal.mission.exchange import ask, collect
+from hri_formal.mission.exchange import ask, collect, waiting_robots
 from hri_formal.mission.human import path_cells
 from hri_formal.mission.knowledge import known_map
 from hri_formal.mission.messages import OperatorAnswer
@@ -102,8 +102,11 @@ def supervise(m: MissionState, ids: list[str]) -> bool:
 
     The joint plan (or its absence) goes to the operator as an ``arbitrate`` request; the
     robots get a plan when the operator accepts it or draws paths that fit
-    (:func:`answer_arbitrate`). An answer that comes later is applied then.
+    (:func:`answer_arbitrate`). An answer that comes later is applied then; until it comes
+    the robots hold still and are not handed to the supervisor again.
     """
+    if waiting_robots(m) & set(ids):  # already waiting for the operator's arbitration
+        return False
     jp, error = _joint_plan(m, ids)
     plans: dict[str, list[list[int]]] | None = None
     details: dict[str, Any] = {"robots": list(ids), "joint_plan": None}
