@@ -259,8 +259,16 @@ class MissionState:
     next_request : int
         The id of the next request.
     log : MissionLog
+    truth : tuple of Obstacle
+        The true obstacles (:func:`~hri_formal.mission.sensing.obstacles_of`).
+    law : LqrLaw
+        The robots' control law.
     handlers : dict of str to callable
         How to apply an answer, per request kind (set by the mission loop).
+    index : ObstacleIndex
+        Range queries over ``truth`` (derived).
+    maps : KnownMaps
+        The maps of known obstacles, cached by value (derived).
     """
 
     scenario: Scenario
@@ -281,12 +289,14 @@ class MissionState:
     pending: dict[int, Pending] = field(default_factory=dict)
     next_request: int = 0
     handlers: dict[str, Handler] = field(default_factory=dict)
+    order: list[str] = field(init=False)
+    by_priority: list[str] = field(init=False)
+    index: ObstacleIndex = field(init=False)
+    maps: KnownMaps = field(init=False)
 
     def __post_init__(self) -> None:
         self.order = list(self.robots)
-        self.by_priority = sorted(
-            self.order, key=lambda r: (-self.robots[r].spec.priority, r)
-        )
+        self.by_priority = sorted(self.order, key=lambda r: (-self.robots[r].spec.priority, r))
         self.index = ObstacleIndex(self.truth)
         self.maps = KnownMaps(self.scenario.workspace, self.truth)
 
