@@ -439,3 +439,34 @@ def test_late_arbitration_holds_the_robots_until_it_comes():
     sup = [e for e in log.events if e["type"] == "supervisor"]
     assert sup[-1]["outcome"] == "planned" and sup[-1]["step"] == applied
     assert check_log(log)["spec_satisfied"]
+
+
+class Misdrawn(SimulatedOperator):
+    """Answers path and arbitrate requests with paths that do not fit."""
+
+    def ask(self, request, context):
+        if request.kind == "consent":
+            return super().ask(request, context)
+        d = request.details
+        if request.kind == "path":  # ends one cell short of the goal
+            end = (d["goal"][0], d["goal"][1] - 1.0)
+            answer = OperatorAnswer(request.id, True, request.step, path=[d["start"], end])
+        else:  # the two robots swap cells
+            cells = {r: tuple(d["joint_plan"][r][0]) for r in request.robots}
+            a, b = request.robots
+            paths = {a: [context.workspace.center(cells[a]), context.workspace.center(cells[b])]}
+            paths[b] = [context.workspace.center(cells[b]), context.workspace.center(cells[a])]
+            answer = OperatorAnswer(request.id, True, request.step, paths=paths)
+        self._ready.append(answer)
+
+
+def test_answers_that_do_not_fit_are_not_used():
+    log = run_mission(scenario("fig44_high"), operator=Misdrawn(0.6))
+    rejected = [e for e in log.events if e["type"] == "operator_path_rejected"]
+    assert rejected and "not in the goal cell" in rejected[0]["reason"]
+    assert not [e for e in log.events if e["type"] == "human_plan_start"]
+    assert check_log(log)["spec_satisfied"]  # the robot went round on its own
+    log = run_mission(scenario("deadlock"), operator=Misdrawn(0.6))
+    rejected = [e for e in log.events if e["type"] == "operator_plan_rejected"]
+    assert rejected and "swap cells" in rejected[0]["reason"]
+    assert not [e for e in log.events if e["type"] == "supervisor" and e["outcome"] != "no_plan"]
