@@ -402,6 +402,88 @@ def test_protocol_parameters_take_effect():
         scenario("deadlock", protocol={"conflict_limit": 1})
     with pytest.raises(ScenarioError, match="operator.response_budget"):
         scenario("deadlock", operator={"response_budget": -1})
+    for key, value in (("lookahead", 0), ("blocked_patience", 1), ("supervisor_timeout", 1e-3)):
+        assert record(run_mission(scenario("deadlock", protocol={key: value}))) != record(base)
+    timed_out = run_mission(scenario("deadlock", protocol={"supervisor_timeout": 1e-3}))
+    sup = [e for e in timed_out.events if e["type"] == "supervisor"]
+    assert sup and all(e["outcome"] == "no_plan" for e in sup)
+
+
+def test_supervisor_sub_spaces_follow_the_protocol(monkeypatch):
+    """The sub-spaces tried: local_margin + each supervisor margin, then the whole map."""
+    import hri_formal.mission.supervisor as supervisor
+    from hri_formal.errors import NoPlanError
+
+    tried = []
+
+    def no_plan(systems, specs, timeout, title):
+        tried.append((len(systems), max(ts.graph.number_of_nodes() for ts in systems.values())))
+        raise NoPlanError("none")
+
+    monkeypatch.setattr(supervisor, "plan_joint", no_plan)
+    walls = [[x, y] for x in range(12) for y in (0, 2)]
+    data = {"name": "c", "obstacles_known": True, "workspace": {"cols": 12, "rows": 5}}
+    data["workspace"]["obstacles"] = walls
+    data["robots"] = [{"id": "r1", "start": [5, 1]}, {"id": "r2", "start": [6, 1]}]
+    for protocol, sizes in (  # cells of x 5..6, y 1 grown by the margin, clipped to 12 x 5
+        ({}, [(2, 8 * 5), (2, 12 * 5), (2, 12 * 5)]),  # margins 3, 6, then the whole map
+        ({"supervisor_margins": [0], "supervisor_full_map": 1}, [(2, 6 * 4)]),
+        (
+            {"local_margin": 0, "supervisor_margins": [1, 2, 3]},
+            [(2, 12), (2, 24), (2, 40), (2, 60)],
+        ),
+    ):
+        tried.clear()
+        m = Mission(scenario_from_dict(dict(data, protocol=protocol))).state
+        assert supervisor._joint_plan(m, ["r1", "r2"]) == (None, "none")
+        assert tried == sizes, protocol
+
+
+def test_conflict_sets_follow_the_limit():
+    from hri_formal.mission.protocol import Decision
+    from hri_formal.mission.supervisor import conflict_set
+
+    robots = [{"id": f"r{i}", "start": [i, 0]} for i in range(5)]
+    sc = scenario_from_dict(
+        {"name": "chain", "workspace": {"cols": 5, "rows": 1}, "robots": robots}
+    )
+    m = Mission(sc).state
+    gives_way = {f"r{i}": (f"r{i + 1}",) if i < 4 else () for i in range(5)}
+    decisions = {
+        r: Decision(r, True, True, False, "wait", "blocked", o) for r, o in gives_way.items()
+    }
+    assert conflict_set(m, "r0", decisions) == ["r0", "r1", "r2", "r3"]  # default limit 4
+    m2 = Mission(scenario_from_dict(dict(sc.raw, protocol={"conflict_limit": 2}))).state
+    assert conflict_set(m2, "r0", decisions) == ["r0", "r1"]
+
+
+def test_a_robot_without_a_plan_retries_after_retry_after(monkeypatch):
+    """The spec forbids the only way to the goal: no plan; it tries again every N steps."""
+    import hri_formal.mission.replanning as replanning
+
+    calls = []
+    real = replanning.plan
+
+    def counting(*args, **kw):
+        calls.append(1)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(replanning, "plan", counting)
+    data = {
+        "name": "stuck",
+        "obstacles_known": True,
+        "workspace": {"cols": 4, "rows": 1},
+        "robots": [{"id": "r1", "start": [0, 0], "goals": [[3, 0]]}],
+        "spec": "G !x2y0",
+        "max_steps": 200,
+    }
+    counts = {}
+    for n in (1, 5):
+        calls.clear()
+        log = run_mission(scenario_from_dict(dict(data, protocol={"retry_after": n})))
+        assert [e["type"] for e in log.events].count("no_plan") == 1 and log.decisions == 20
+        counts[n] = len(calls)
+    assert counts[1] > 3 * counts[5] > 0
 
 
 def test_simulation_error_exits_four_through_the_one_map(monkeypatch, tmp_path):
