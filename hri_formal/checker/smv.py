@@ -16,7 +16,7 @@ variables with a comment naming its cells.
 from __future__ import annotations
 
 from collections.abc import Hashable, Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, cast
@@ -74,6 +74,9 @@ class SmvModel:
         For ``"enum"``: the SMV value of each state of the system, to map traces back.
     target : str, optional
         For ``"shortest"``: the DEFINE to reach.
+    fixed : dict of str to str
+        Variables with a single possible value (``y : 0..0`` on a one-row grid) and that
+        value: NuSMV stores them as constants, so traces do not list them.
     """
 
     text: str
@@ -81,12 +84,28 @@ class SmvModel:
     state_kind: str
     state_names: dict[str, Hashable]
     target: str | None = None
+    fixed: Mapping[str, str] = field(default_factory=dict)
 
     def decode(self, values: dict[str, str]) -> Hashable:
         """Return the transition-system state of one trace state."""
+        values = {**self.fixed, **values}
         if self.state_kind == "grid":
             return (int(values["x"]), int(values["y"]))
         return self.state_names[values["state"]]
+
+
+def _fixed_values(
+    sys_ctx: Mapping[str, Any], names: Mapping[Hashable, str], prefix: str = ""
+) -> dict[str, str]:
+    """Return the single-valued state variables of a system context (see ``SmvModel.fixed``)."""
+    out = {}
+    if sys_ctx["kind"] == "grid":
+        for v in ("x", "y"):
+            if sys_ctx[f"{v}_min"] == sys_ctx[f"{v}_max"]:
+                out[f"{prefix}{v}"] = str(sys_ctx[f"{v}_min"])
+    elif len(names) == 1:
+        out[f"{prefix}state"] = next(iter(names.values()))
+    return out
 
 
 def template_dir() -> Path:
@@ -357,7 +376,8 @@ def ltl_model(ts: TransitionSystem, spec: Formula, title: str = "plan") -> SmvMo
     ctx["spec_smv"] = spec.to_smv()
     text = render("ltl.smv.j2", **ctx)
     names = ctx["_names"]
-    return SmvModel(text, "ltl", ctx["sys"]["kind"], {v: k for k, v in names.items()})
+    fixed = _fixed_values(ctx["sys"], names)
+    return SmvModel(text, "ltl", ctx["sys"]["kind"], {v: k for k, v in names.items()}, None, fixed)
 
 
 def shortest_model(
@@ -419,7 +439,9 @@ def shortest_model(
     text = render("shortest.smv.j2", **ctx)
     names = ctx["_names"]
     encoding = "shortest" if timed is None else "timed"
-    return SmvModel(text, encoding, ctx["sys"]["kind"], {v: k for k, v in names.items()}, TARGET)
+    fixed = _fixed_values(ctx["sys"], names)
+    states = {v: k for k, v in names.items()}
+    return SmvModel(text, encoding, ctx["sys"]["kind"], states, TARGET, fixed)
 
 
 def _state_set_expr(
@@ -519,9 +541,11 @@ class TeamModel:
     text: str
     robots: tuple[str, ...]
     target: str = TARGET
+    fixed: Mapping[str, str] = field(default_factory=dict)
 
     def decode(self, values: dict[str, str]) -> dict[str, Cell]:
-        """Return every robot's cell in one trace state."""
+        """Return every robot's cell in one trace state (``fixed`` as in :class:`SmvModel`)."""
+        values = {**self.fixed, **values}
         return {r: (int(values[f"{r}#x"]), int(values[f"{r}#y"])) for r in self.robots}
 
 
@@ -599,4 +623,7 @@ def team_model(
         pairs=pairs,
         done_expr=" & ".join(done) if done else "TRUE",
     )
-    return TeamModel(text, tuple(r["id"] for r in robots))
+    fixed: dict[str, str] = {}
+    for r in robots:
+        fixed.update(_fixed_values(r["sys"], {}, f"{r['id']}#"))
+    return TeamModel(text, tuple(r["id"] for r in robots), TARGET, fixed)
