@@ -15,6 +15,8 @@ code  meaning
 3     unknown: a check ran out of time
 4     a tool failed: the model checker (crash, rejected model), a solver, a
       broken invariant of a plan or a simulation
+5     an output could not be written (no space left on the device, no permission);
+      the files that were there before are left as they were
 ====  ==========================================================================
 """
 
@@ -30,11 +32,13 @@ __all__ = [
     "CheckTimeout",
     "PlanVerificationError",
     "SimulationError",
+    "OutputError",
     "EXIT_OK",
     "EXIT_NEGATIVE",
     "EXIT_INPUT",
     "EXIT_UNKNOWN",
     "EXIT_FAILURE",
+    "EXIT_OUTPUT",
     "exit_code",
 ]
 
@@ -43,6 +47,7 @@ EXIT_NEGATIVE = 1
 EXIT_INPUT = 2
 EXIT_UNKNOWN = 3
 EXIT_FAILURE = 4
+EXIT_OUTPUT = 5
 
 
 class HriFormalError(Exception):
@@ -106,7 +111,12 @@ class SpecSyntaxError(SpecError):
     def __str__(self) -> str:
         lines = self.text.split("\n")
         src = lines[self.line - 1] if self.line - 1 < len(lines) else ""
-        caret = " " * (self.column - 1) + "^"
+        col = self.column - 1
+        if len(src) > 100:  # a window of the line around the fault, never the whole line
+            start = max(0, col - 50)
+            src = ("..." if start else "") + src[start : start + 100] + "..."
+            col = col - start + (3 if start else 0)
+        caret = " " * col + "^"
         return (
             f"LTL syntax error at line {self.line}, column {self.column}: {self.message}\n"
             f"  {src}\n  {caret}"
@@ -143,6 +153,26 @@ class SimulationError(HriFormalError, RuntimeError):
     """A simulation broke one of its invariants (e.g. a robot entered an unplanned cell)."""
 
 
+class OutputError(HriFormalError, OSError):
+    """An output file could not be written (e.g. no space left); the old file is intact.
+
+    Parameters
+    ----------
+    message : str
+        What went wrong.
+    path : str
+        The output file.
+    """
+
+    def __init__(self, message: str, path: str):
+        self.message = message
+        self.path = path
+        super().__init__(f"{path}: {message}")
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.message}"
+
+
 def exit_code(exc: BaseException) -> int:
     """Return the exit code of a command that stopped on ``exc`` (table above).
 
@@ -161,4 +191,6 @@ def exit_code(exc: BaseException) -> int:
         return EXIT_NEGATIVE
     if isinstance(exc, CheckTimeout):
         return EXIT_UNKNOWN
+    if isinstance(exc, OutputError):
+        return EXIT_OUTPUT
     return EXIT_FAILURE

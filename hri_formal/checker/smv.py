@@ -50,6 +50,7 @@ __all__ = [
     "template_dir",
     "render",
     "state_name",
+    "comment_text",
     "TeamModel",
     "team_model",
 ]
@@ -117,14 +118,41 @@ def template_dir() -> Path:
     raise FileNotFoundError("smv_templates/ not found next to the hri_formal package")
 
 
+#: Longest text put in one comment of a model.
+COMMENT_CHARS = 300
+
+
+def comment_text(value: object) -> str:
+    """Return ``value`` as text that is safe inside a one-line SMV comment (``-- ...``).
+
+    Every text a template puts after ``--`` goes through this function (the ``comment``
+    filter): line breaks and other control or non-printable characters become visible
+    escapes (``\\n``, ``\\x1b``), so no user text (a scenario name, say) can end the comment
+    and turn into model text; the text is cut to :data:`COMMENT_CHARS` characters.
+
+    Examples
+    --------
+    >>> comment_text("demo\\nMODULE evil")
+    'demo\\\\nMODULE evil'
+    """
+    text = str(value)
+    if not text.isprintable():
+        text = "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in text)
+    if len(text) > COMMENT_CHARS:
+        text = text[: COMMENT_CHARS - 3] + "..."
+    return text
+
+
 @lru_cache(maxsize=1)
 def _env() -> jinja2.Environment:
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(template_dir())),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         autoescape=False,
     )
+    env.filters["comment"] = comment_text
+    return env
 
 
 def render(template: str, **context: Any) -> str:

@@ -24,7 +24,7 @@ from shapely.geometry import LineString, Polygon, box
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
 
-from hri_formal.ltl.ast import IDENTIFIER, KEYWORDS
+from hri_formal.core.names import name_problem
 
 __all__ = [
     "Cell",
@@ -103,10 +103,9 @@ class Workspace:
             if not self.contains(c):
                 raise ValueError(f"obstacle cell {list(c)} is off the {self.cols}x{self.rows} grid")
         for name, cells in self.regions.items():
-            if not IDENTIFIER.fullmatch(name) or name in KEYWORDS:
-                raise ValueError(f"region name {name!r} is not a valid proposition name")
-            if name in RESERVED_LABELS or parse_cell_prop(name) is not None:
-                raise ValueError(f"region name {name!r} clashes with a built-in label")
+            problem = name_problem(name)
+            if problem is not None:
+                raise ValueError(f"bad region name: {problem}")
             for c in cells:
                 if not self.contains(c):
                     raise ValueError(f"region {name!r} has cell {list(c)} off the grid")

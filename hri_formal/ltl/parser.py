@@ -13,6 +13,12 @@ Grammar, from the loosest to the tightest binding::
 ``TRUE``/``FALSE``, ``&&``, ``||`` and ``~`` are accepted as synonyms. A syntax error raises
 :class:`~hri_formal.errors.SpecSyntaxError` with the line, the column, a caret under the
 fault and what was expected there.
+
+The parser is iterative (operator precedence with explicit stacks), so no input makes it
+recurse. Operators may nest at most :data:`MAX_DEPTH` deep (``X X ... X a`` with 100
+``X``; parentheses alone do not count): a deeper formula is a syntax error at the operator
+that goes past the limit, so every later use of a parsed formula (printing, evaluation,
+model generation) stays far from Python's recursion limit.
 """
 
 from __future__ import annotations
@@ -37,13 +43,20 @@ from hri_formal.ltl.ast import (
     Until,
 )
 
-__all__ = ["parse"]
+__all__ = ["parse", "MAX_DEPTH"]
+
+#: Deepest nesting of operators in a parsed formula.
+MAX_DEPTH = 100
 
 _TOKEN = re.compile(
     r"(?P<ws>\s+)|(?P<op><->|->|&&|\|\||[!~&|()])|(?P<word>[A-Za-z_][A-Za-z0-9_]*)"
 )
 _SYNONYM = {"&&": "&", "||": "|", "~": "!", "TRUE": "true", "FALSE": "false"}
 _START = "a proposition, 'true', 'false', '(', '!', 'X', 'F' or 'G'"
+_OPERATOR = "an operator ('&', '|', '->', '<->', 'U') or end of input"
+#: Binary operators: binding strength (larger binds tighter) and right associativity.
+_BINARY = {"<->": (1, False), "->": (2, True), "|": (3, False), "&": (4, False), "U": (5, True)}
+_UNARY = {"!": Not, "X": Next, "F": Finally, "G": Globally}
 
 
 @dataclass(frozen=True)
@@ -68,111 +81,153 @@ def _tokenize(text: str) -> list[_Tok]:
     return tokens
 
 
+@dataclass
+class _Operand:
+    """A parsed operand; a conjunction or disjunction stays open (a list) while it grows."""
+
+    formula: Formula | None
+    depth: int
+    kind: str = ""  # "&" or "|" while open
+    parts: list[Formula] | None = None
+    part_depth: int = 0
+
+    def close(self) -> Formula:
+        if self.formula is None:
+            assert self.parts is not None
+            node = And if self.kind == "&" else Or
+            self.formula = node(tuple(self.parts))
+            self.kind, self.parts = "", None
+        return self.formula
+
+
 class _Parser:
     def __init__(self, text: str):
         self.text = text
         self.tokens = _tokenize(text)
         self.i = 0
+        self.operands: list[_Operand] = []
+        self.ops: list[_Tok] = []  # unary and binary operators, and '(' markers
 
-    # -- helpers --------------------------------------------------------------------------
     @property
     def tok(self) -> _Tok:
         return self.tokens[self.i]
 
-    def at(self, text: str) -> bool:
-        return self.tok.kind in ("op", "word") and self.tok.text == text
-
-    def advance(self) -> _Tok:
-        tok = self.tok
-        self.i += 1
-        return tok
+    def is_op(self, tok: _Tok, table: dict[str, object]) -> bool:
+        return tok.kind in ("op", "word") and tok.text in table
 
     def fail(self, expected: str) -> SpecSyntaxError:
         found = "end of input" if self.tok.kind == "end" else repr(self.tok.text)
         return SpecSyntaxError(f"expected {expected}, found {found}", self.text, self.tok.pos)
 
-    # -- grammar --------------------------------------------------------------------------
+    # -- reductions -----------------------------------------------------------------------
+    def push(self, formula: Formula) -> None:
+        self.operands.append(_Operand(formula, 0))
+
+    def check_depth(self, depth: int, op: _Tok) -> None:
+        if depth > MAX_DEPTH:
+            raise SpecSyntaxError(
+                f"the formula nests operators more than {MAX_DEPTH} deep (this {op.text!r} "
+                f"is level {depth})",
+                self.text,
+                op.pos,
+            )
+
+    def reduce(self) -> None:
+        op = self.ops.pop()
+        if op.text in _UNARY:
+            arg = self.operands.pop()
+            depth = arg.depth + 1
+            self.check_depth(depth, op)
+            self.operands.append(_Operand(_UNARY[op.text](arg.close()), depth))
+            return
+        right = self.operands.pop()
+        left = self.operands.pop()
+        if op.text in ("&", "|"):
+            if left.kind == op.text and left.parts is not None:
+                parts, part_depth, sides = left.parts, left.part_depth, (right,)
+            else:
+                parts, part_depth, sides = [], 0, (left, right)
+            for side in sides:
+                if side.kind == op.text and side.parts is not None:
+                    parts.extend(side.parts)
+                    part_depth = max(part_depth, side.part_depth)
+                    continue
+                f = side.close()
+                if isinstance(f, And if op.text == "&" else Or):
+                    parts.extend(f.args)
+                    part_depth = max(part_depth, side.depth - 1)
+                else:
+                    parts.append(f)
+                    part_depth = max(part_depth, side.depth)
+            self.check_depth(part_depth + 1, op)
+            self.operands.append(_Operand(None, part_depth + 1, op.text, parts, part_depth))
+            return
+        depth = max(left.depth, right.depth) + 1
+        self.check_depth(depth, op)
+        node = {"<->": Iff, "->": Implies, "U": Until}[op.text]
+        self.operands.append(_Operand(node(left.close(), right.close()), depth))
+
+    def reduce_for(self, text: str) -> None:
+        """Reduce the operators on the stack that bind at least as tightly as ``text``."""
+        prec, right_assoc = _BINARY[text]
+        while self.ops and self.ops[-1].text != "(":
+            top = self.ops[-1].text
+            if top in _UNARY:
+                self.reduce()
+                continue
+            top_prec = _BINARY[top][0]
+            if top_prec > prec or (top_prec == prec and not right_assoc):
+                self.reduce()
+            else:
+                break
+
+    def open_paren(self) -> _Tok | None:
+        return next((t for t in reversed(self.ops) if t.text == "(" and t.kind == "op"), None)
+
+    # -- the loop -------------------------------------------------------------------------
     def parse(self) -> Formula:
         if self.tok.kind == "end":
             raise SpecSyntaxError(f"empty formula: expected {_START}", self.text, 0)
-        formula = self.iff()
-        if self.tok.kind != "end":
-            if self.at(")"):
-                raise SpecSyntaxError("unmatched ')'", self.text, self.tok.pos)
-            raise self.fail("an operator ('&', '|', '->', '<->', 'U') or end of input")
-        return formula
-
-    def iff(self) -> Formula:
-        left = self.implies()
-        while self.at("<->"):
-            self.advance()
-            left = Iff(left, self.implies())
-        return left
-
-    def implies(self) -> Formula:
-        left = self.or_()
-        if self.at("->"):
-            self.advance()
-            return Implies(left, self.implies())
-        return left
-
-    def or_(self) -> Formula:
-        parts = [self.and_()]
-        while self.at("|"):
-            self.advance()
-            parts.append(self.and_())
-        return _flat(Or, parts)
-
-    def and_(self) -> Formula:
-        parts = [self.until()]
-        while self.at("&"):
-            self.advance()
-            parts.append(self.until())
-        return _flat(And, parts)
-
-    def until(self) -> Formula:
-        left = self.unary()
-        if self.at("U"):
-            self.advance()
-            return Until(left, self.until())
-        return left
-
-    def unary(self) -> Formula:
-        ops = {"!": Not, "X": Next, "F": Finally, "G": Globally}
-        if self.tok.kind in ("op", "word") and self.tok.text in ops:
-            node = ops[self.advance().text]
-            return node(self.unary())
-        return self.atom()
-
-    def atom(self) -> Formula:
-        tok = self.tok
-        if self.at("("):
-            self.advance()
-            inner = self.iff()
-            if not self.at(")"):
-                line_col = _line_col(self.text, tok.pos)
-                raise self.fail(f"')' to close the '(' at {line_col}")
-            self.advance()
-            return inner
-        if tok.kind == "word":
-            if tok.text in ("true", "false"):
-                self.advance()
-                return TRUE if tok.text == "true" else FALSE
-            if tok.text == "U":
-                raise self.fail(f"{_START} before 'U'")
-            self.advance()
-            return Prop(tok.text)
-        raise self.fail(_START)
-
-
-def _flat(node: type[And] | type[Or], parts: list[Formula]) -> Formula:
-    """Join operands with ``node``, flattening nested ones of the same kind (no other change)."""
-    if len(parts) == 1:
-        return parts[0]
-    flat: list[Formula] = []
-    for p in parts:
-        flat.extend(p.args if isinstance(p, node) else (p,))
-    return node(tuple(flat))
+        want_operand = True
+        while True:
+            tok = self.tok
+            if want_operand:
+                if self.is_op(tok, _UNARY) or (tok.kind == "op" and tok.text == "("):
+                    self.ops.append(tok)
+                elif tok.kind == "word" and tok.text in ("true", "false"):
+                    self.push(TRUE if tok.text == "true" else FALSE)
+                    want_operand = False
+                elif tok.kind == "word" and tok.text == "U":
+                    raise self.fail(f"{_START} before 'U'")
+                elif tok.kind == "word":
+                    self.push(Prop(tok.text))
+                    want_operand = False
+                else:
+                    raise self.fail(_START)
+                self.i += 1
+                continue
+            if self.is_op(tok, _BINARY):
+                self.reduce_for(tok.text)
+                self.ops.append(tok)
+                want_operand = True
+                self.i += 1
+                continue
+            if tok.kind == "op" and tok.text == ")":
+                if self.open_paren() is None:
+                    raise SpecSyntaxError("unmatched ')'", self.text, tok.pos)
+                while self.ops[-1].text != "(":
+                    self.reduce()
+                self.ops.pop()
+                self.i += 1
+                continue
+            paren = self.open_paren()
+            if paren is not None:
+                raise self.fail(f"')' to close the '(' at {_line_col(self.text, paren.pos)}")
+            if tok.kind != "end":
+                raise self.fail(_OPERATOR)
+            while self.ops:
+                self.reduce()
+            return self.operands.pop().close()
 
 
 def _line_col(text: str, pos: int) -> str:
@@ -196,7 +251,8 @@ def parse(text: str) -> Formula:
     Raises
     ------
     SpecSyntaxError
-        When the text is not a formula; the message gives line, column and a caret.
+        When the text is not a formula, or nests operators deeper than :data:`MAX_DEPTH`;
+        the message gives line, column and a caret.
 
     Examples
     --------

@@ -37,11 +37,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import ValidationError
 from shapely.geometry import Polygon
 
+from hri_formal.core.messages import clip, excerpt
+from hri_formal.core.names import key_path, name_problem
 from hri_formal.core.workspace import Cell, Workspace, cell_prop
+from hri_formal.core.yaml_input import load_yaml
 from hri_formal.errors import ScenarioError, SpecSyntaxError
 from hri_formal.ltl.ast import TRUE, Formula
 from hri_formal.ltl.parser import parse
@@ -67,7 +69,7 @@ def _loc(loc: Sequence[Any]) -> str:
         ):
             continue  # pydantic's names of union branches are noise for users
         else:
-            out += f".{part}" if out else str(part)
+            out = key_path(out, part)
     return out or "<top level>"
 
 
@@ -76,13 +78,13 @@ def _from_validation_error(err: ValidationError, source: str) -> ScenarioError:
     # Prefer the deepest, most specific error; report how many more there are.
     first = max(errors, key=lambda e: len(e["loc"]))
     if first["type"] == "extra_forbidden":
-        msg = f"unknown key (value {first['input']!r})"
+        msg = f"unknown key (value {excerpt(first['input'])})"
         key = _loc(first["loc"])
     elif first["type"] == "missing":
         msg = "required key is missing"
         key = _loc(first["loc"])
     else:
-        msg = f"{first['msg']} (got {first['input']!r})"
+        msg = f"{first['msg']} (got {excerpt(first['input'])})"
         key = _loc(first["loc"])
     # Errors of the other branches of a union share the key: they are not more problems.
     others = {_loc(e["loc"]) for e in errors} - {key}
@@ -109,17 +111,7 @@ def load_scenario(path: str | Path) -> Scenario:
         names the file, the key path and the value.
     """
     source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScenarioError(f"cannot read the file: {exc.strerror or exc}", source) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ScenarioError(f"invalid YAML: {where}{problem}", source) from None
+    data = load_yaml(Path(path), "file")
     return scenario_from_dict(data, source)
 
 
@@ -137,6 +129,19 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     except ValidationError as err:
         raise _from_validation_error(err, source) from None
     return _Builder(raw, source, data).build()
+
+
+def _text_problem(text: str, limit: int) -> str | None:
+    """Say what is wrong with a one-line text (a scenario name), or return None."""
+    if len(text) > limit:
+        return f"{excerpt(text, 40)} has {len(text)} characters, at most {limit} are allowed"
+    bad = next((ch for ch in text if not ch.isprintable()), None)
+    if bad is not None:
+        return (
+            f"{excerpt(text, 60)} has the character {bad!r}: no line break or other "
+            "control character is allowed"
+        )
+    return None
 
 
 class _Builder:
@@ -163,7 +168,9 @@ class _Builder:
     def polygon(self, key: str, points: list[list[float]]) -> Polygon:
         poly = Polygon([tuple(float(v) for v in p) for p in points])
         if not poly.is_valid or poly.area <= 0:
-            raise self.fail(key, f"polygon {points} is not a valid simple polygon with an area")
+            raise self.fail(
+            key, f"polygon {excerpt(points)} is not a valid simple polygon with an area"
+        )
         return poly
 
     def build(self) -> Scenario:
@@ -179,7 +186,9 @@ class _Builder:
                 poly = self.polygon(key + ".polygon", ob.polygon)
                 bounds = Workspace(w.cols, w.rows, float(w.cell_size)).bounds
                 if not poly.intersects(bounds) or poly.intersection(bounds).area <= 0:
-                    raise self.fail(key, f"polygon {ob.polygon} lies outside the workspace")
+                    raise self.fail(
+                        key, f"polygon {excerpt(ob.polygon)} lies outside the workspace"
+                    )
                 polys.append(poly)
             else:
                 cells.add(self.cell(key, ob, w.cols, w.rows))
@@ -187,6 +196,9 @@ class _Builder:
         base = Workspace(w.cols, w.rows, float(w.cell_size))
         for name, reg in w.regions.items():
             key = f"workspace.regions.{name}"
+            problem = name_problem(name)
+            if problem is not None:
+                raise self.fail(key_path("workspace.regions", name), f"bad region name: {problem}")
             try:
                 Workspace(1, 1, regions={name: frozenset()})
             except ValueError as exc:
@@ -208,7 +220,9 @@ class _Builder:
             if isinstance(g, str):
                 if g not in regions:
                     known = ", ".join(sorted(regions)) or "none defined"
-                    raise self.fail(key, f"unknown region {g!r} (regions: {known})")
+                    raise self.fail(
+                        key, f"unknown region {excerpt(g, 40)} (regions: {clip(known, 200)})"
+                    )
                 region = regions[g]
                 if region <= ws.obstacles:
                     raise self.fail(key, f"every cell of region {g!r} is inside an obstacle")
@@ -220,12 +234,27 @@ class _Builder:
 
         robots: list[Robot] = []
         starts: dict[Cell, str] = {}
+        problem = _text_problem(r.name, 200)
+        if problem is not None:
+            raise self.fail("name", problem)
         for i, rb in enumerate(r.robots):
             key = f"robots[{i}]"
-            if not rb.id or not rb.id.replace("_", "").isalnum():
-                raise self.fail(key + ".id", f"robot id {rb.id!r} must be letters, digits or _")
-            if any(o.id == rb.id for o in robots):
-                raise self.fail(key + ".id", f"duplicate robot id {rb.id!r}")
+            problem = name_problem(rb.id)
+            if problem is not None:
+                raise self.fail(key + ".id", f"bad robot id: {problem}")
+            for j, o in enumerate(robots):
+                if o.id.lower() == rb.id.lower():
+                    same = "" if o.id == rb.id else " (ignoring case: they would share a file)"
+                    raise self.fail(
+                        key + ".id", f"duplicate robot id {rb.id!r}: robots[{j}]{same}"
+                    )
+                a, b = sorted((o.id, rb.id), key=len)
+                if b.startswith(a + "_"):
+                    raise self.fail(
+                        key + ".id",
+                        f"robot ids {a!r} (robots[{j}] or here) and {b!r} make team "
+                        f"propositions <robot>_<label> ambiguous; rename one of them",
+                    )
             start = self.cell(key + ".start", rb.start, w.cols, w.rows)
             if start in ws.obstacles:
                 raise self.fail(key + ".start", f"start {list(start)} is inside an obstacle")
@@ -265,7 +294,7 @@ class _Builder:
             taken: dict[str, str] = {}
             for rid, gl in r.assignment.items():
                 if rid not in ids:
-                    raise self.fail(f"assignment.{rid}", f"no robot {rid!r}")
+                    raise self.fail(key_path("assignment", rid), f"no robot {excerpt(rid, 40)}")
                 got = []
                 for j, g in enumerate(gl):
                     gg = goal(f"assignment.{rid}[{j}]", g)
@@ -292,7 +321,8 @@ class _Builder:
             if unknown:
                 raise self.fail(
                     "spec",
-                    f"unknown proposition(s) {', '.join(unknown)} in {r.spec!r} (labels: "
+                    f"unknown proposition(s) {clip(', '.join(unknown), 200)} in "
+                    f"{excerpt(r.spec)} (labels: "
                     "cells x<column>y<row> on the grid, obstacle, risky, and the regions)",
                 )
         return Scenario(

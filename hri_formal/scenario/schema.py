@@ -24,7 +24,9 @@ _Point = Annotated[list[_Num], Field(min_length=2, max_length=2)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
+    # NaN and infinities are meaningless for every number of a scenario (sizes, ranges,
+    # coefficients): YAML's .nan / .inf are refused.
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
 
 class _PolygonIn(_Strict):
