@@ -11,6 +11,15 @@ over between jobs, and a crash takes down only that job), on a thread with a lar
 (NuSMV recurses deeply on big models), with dynamic BDD variable reordering on unless the
 job asks otherwise.
 
+Faults: the worker dies with its caller. It asks the kernel for SIGKILL when the caller
+goes (``prctl(PR_SET_PDEATHSIG)`` on Linux, when the worker was started from the main
+thread), and it also watches the pipe from the caller while a job runs: when the caller is
+gone (even after ``kill -9``), the worker kills the job and exits. Each job process gets the
+same parent-death signal from the worker. Every job has a time limit, even when the caller
+gives none (:data:`JOB_TIME_LIMIT`); the worker enforces it itself (and a CPU-time limit
+backs it up), so a job never outlives its limit by more than a few seconds whatever
+happens to the caller.
+
 Two kinds of job:
 
 - :func:`check_ltl`: every ``LTLSPEC`` of a model; a violated one comes with its
@@ -46,10 +55,15 @@ __all__ = [
     "shutdown",
     "peak_memory_mb",
     "DEFAULT_TIMEOUT",
+    "JOB_TIME_LIMIT",
 ]
 
 #: Default time limit of one check, in seconds.
 DEFAULT_TIMEOUT = 300.0
+#: Time limit of a job whose caller gives none (``timeout=None``), in seconds.
+JOB_TIME_LIMIT = 3600.0
+#: Seconds the worker waits past a job's limit before it kills the job itself.
+_GRACE = 3.0
 _STACK_BYTES = 1 << 30
 
 
@@ -317,7 +331,54 @@ def _run_in_thread(job: dict[str, Any]) -> dict[str, Any]:
     return box["result"]
 
 
-def _worker_entry(read_fd: int, write_fd: int) -> None:
+def _die_with_parent() -> None:
+    """Ask Linux to send SIGKILL to this process when its parent exits (no-op elsewhere)."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def _job_limit(job: dict[str, Any]) -> float:
+    limit = job.get("timeout")
+    return float(limit) if limit is not None else JOB_TIME_LIMIT
+
+
+def _wait_reply(reply: Connection, inbox: Connection, pid: int, limit: float) -> Any:
+    """Wait for a job's answer; kill the job on its time limit or when the caller is gone.
+
+    Returns the answer, None when the job died without one, or the string "timeout".
+    """
+    import select
+
+    deadline = time.monotonic() + limit + _GRACE
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+            return "timeout"
+        ready, _, _ = select.select([reply.fileno(), inbox.fileno()], [], [], min(left, 1.0))
+        if reply.fileno() in ready:
+            try:
+                return reply.recv()
+            except EOFError:
+                return None
+        if inbox.fileno() in ready:
+            # The caller sends nothing while a job runs: the pipe is readable because the
+            # caller is gone (end of file). Kill the job and leave.
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            os._exit(0)
+
+
+def _worker_entry(
+    read_fd: int, write_fd: int, parent_pid: int = 0, pdeathsig: bool = False
+) -> None:
     """Serve jobs from the caller until it sends None or closes the pipe (worker side).
 
     The worker imports pynusmv once, then forks a fresh child for every job: NuSMV's
@@ -325,6 +386,12 @@ def _worker_entry(read_fd: int, write_fd: int) -> None:
     process were seen to slow down by two orders of magnitude), and a crash of NuSMV
     kills only that child, which the worker reports.
     """
+    if pdeathsig:
+        _die_with_parent()
+    if parent_pid and os.getppid() != parent_pid:
+        return  # the caller died before the parent-death signal was armed
+    import resource
+
     import pynusmv  # noqa: F401 - imported once, inherited by every forked child
 
     inbox = Connection(read_fd, writable=False)
@@ -340,21 +407,30 @@ def _worker_entry(read_fd: int, write_fd: int) -> None:
         r, w = os.pipe()
         pid = os.fork()
         if pid == 0:  # the job's own process
+            _die_with_parent()  # the worker forked it from its main thread
             os.close(r)
             inbox.close()
             outbox.close()  # only the worker answers the caller: if it dies, the caller sees EOF
+            cpu = int(_job_limit(job) + 2 * _GRACE) + 1
+            with contextlib.suppress(ValueError, OSError):
+                resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
             Connection(w, readable=False).send(_run_in_thread(job))
             os._exit(0)
         os.close(w)
         reply = Connection(r, writable=False)
-        result: dict[str, Any] | None = None
-        try:
-            result = reply.recv()
-        except EOFError:
-            pass
+        answer = _wait_reply(reply, inbox, pid, _job_limit(job))
         reply.close()
         _, status, usage = os.wait4(pid, 0)
-        if result is None:
+        result: dict[str, Any] | None = answer if isinstance(answer, dict) else None
+        if answer == "timeout":
+            limit = _job_limit(job)
+            result = {
+                "ok": False,
+                "crash": "time limit",
+                "timeout": limit,
+                "error": f"NuSMV did not finish within {limit:g} s",
+            }
+        elif result is None:
             sig = os.WTERMSIG(status) if os.WIFSIGNALED(status) else None
             code = os.WEXITSTATUS(status) if os.WIFEXITED(status) else None
             how = f"signal {sig}" if sig is not None else f"exit code {code}"
@@ -387,9 +463,10 @@ class _Worker:
         to_child_r, to_child_w = os.pipe()
         from_child_r, from_child_w = os.pipe()
         self._log = tempfile.TemporaryFile()
+        main = threading.current_thread() is threading.main_thread()
         code = (
             "from hri_formal.checker.nusmv import _worker_entry; "
-            f"_worker_entry({to_child_r}, {from_child_w})"
+            f"_worker_entry({to_child_r}, {from_child_w}, {os.getpid()}, {main})"
         )
         self._proc = subprocess.Popen(
             [sys.executable, "-c", code],
@@ -429,6 +506,9 @@ class _Worker:
         return self._proc is not None and self._proc.poll() is None
 
     def run(self, job: dict[str, Any], timeout: float | None) -> dict[str, Any]:
+        if timeout is None:
+            timeout = JOB_TIME_LIMIT
+        job = {**job, "timeout": timeout}
         with self._lock:
             if self._pid != os.getpid():  # forked caller: the worker belongs to the parent
                 self._proc = self._conn = self._send = None
@@ -443,6 +523,9 @@ class _Worker:
             except (BrokenPipeError, OSError) as exc:
                 self._kill()
                 raise ModelCheckerError(f"the NuSMV worker could not be reached: {exc}") from exc
+            except BaseException:  # Ctrl-C, a command's time limit: the job must not go on
+                self._kill()
+                raise
             if not ready:
                 self._kill()
                 raise CheckTimeout(f"NuSMV did not finish within {timeout:g} s")
@@ -456,6 +539,8 @@ class _Worker:
                 detail = f": {tail}" if tail else ""
                 raise ModelCheckerError(f"NuSMV crashed ({how}){detail}") from None
         self.peak_kb = max(self.peak_kb, int(result.get("peak_kb", 0)))
+        if not result["ok"] and "timeout" in result:
+            raise CheckTimeout(result["error"])
         if not result["ok"] and "crash" in result:
             tail = self._log_tail()
             detail = f": {tail}" if tail else ""
@@ -522,7 +607,7 @@ def check_ltl(
     model : str
         NuSMV model text.
     timeout : float or None
-        Time limit in seconds for the whole job (None: no limit).
+        Time limit in seconds for the whole job (None: :data:`JOB_TIME_LIMIT`).
     reorder : bool
         Enable dynamic BDD variable reordering (sifting).
 
@@ -567,7 +652,7 @@ def shortest_path_to(
     target : str
         A simple expression of the model, usually a ``DEFINE`` name.
     timeout : float or None
-        Time limit in seconds.
+        Time limit in seconds (None: :data:`JOB_TIME_LIMIT`).
     reorder : bool
         Enable dynamic BDD variable reordering.
 

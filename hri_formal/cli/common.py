@@ -9,25 +9,33 @@ The exit codes are those of :func:`hri_formal.errors.exit_code`.
 from __future__ import annotations
 
 import contextlib
-import json
-import os
-import re
-import tempfile
-from collections.abc import Iterator
+import errno
+import math
+import signal
+import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from types import FrameType
 from typing import Annotated, Any
 
 import typer
 
+from hri_formal.core.files import (
+    check_output_dir,
+    dumps_json,
+    write_json_atomic,
+    write_text_atomic,
+)
+from hri_formal.core.messages import clip
 from hri_formal.errors import (
     EXIT_FAILURE,
     EXIT_INPUT,
     EXIT_NEGATIVE,
     EXIT_OK,
+    EXIT_OUTPUT,
     EXIT_UNKNOWN,
     HriFormalError,
     NoPlanError,
-    ScenarioError,
     exit_code,
 )
 
@@ -37,6 +45,7 @@ __all__ = [
     "EXIT_INPUT",
     "EXIT_UNKNOWN",
     "EXIT_FAILURE",
+    "EXIT_OUTPUT",
     "reported_errors",
     "fail",
     "Progress",
@@ -44,13 +53,54 @@ __all__ = [
     "write_json_atomic",
     "dumps_json",
     "prepare_out_dir",
+    "CommandTimeout",
+    "time_limit",
+    "finite_float",
 ]
 
 
 def fail(message: str, code: int = EXIT_INPUT) -> typer.Exit:
-    """Print ``error: message`` on stderr and return the Exit to raise."""
-    typer.echo(f"error: {message}", err=True)
+    """Print ``error: message`` (at most about 1 kB) on stderr and return the Exit to raise."""
+    typer.echo(f"error: {clip(message)}", err=True)
     return typer.Exit(code)
+
+
+class CommandTimeout(BaseException):
+    """A command ran past its ``--timeout`` (raised by :func:`time_limit`).
+
+    A ``BaseException`` like ``KeyboardInterrupt``: library code that handles its own
+    errors (a robot's failed check, say) does not swallow it, and every clean-up on the
+    way out runs (the NuSMV worker is stopped, temporary files are removed).
+    """
+
+
+@contextlib.contextmanager
+def time_limit(seconds: float | None, what: str) -> Iterator[None]:
+    """Stop the work inside the block after ``seconds`` with :class:`CommandTimeout`.
+
+    The limit covers everything in the block (reading the scenario, building models and
+    labels, the NuSMV checks). It uses ``SIGALRM``, so it applies in the main thread only;
+    elsewhere (or with ``seconds=None``) the block runs without it.
+    """
+    if (
+        seconds is None
+        or not hasattr(signal, "setitimer")
+        or threading.current_thread() is not threading.main_thread()
+    ):
+        yield
+        return
+
+    def on_alarm(signum: int, frame: FrameType | None) -> None:
+        raise CommandTimeout(f"{what} did not finish within {seconds:g} s (--timeout)")
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    # Re-armed every half second: an alarm caught by accident is raised again.
+    signal.setitimer(signal.ITIMER_REAL, seconds, 0.5)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 @contextlib.contextmanager
@@ -62,6 +112,13 @@ def reported_errors() -> Iterator[None]:
         raise fail(f"no plan: {exc.reason}", exit_code(exc)) from None
     except HriFormalError as exc:
         raise fail(str(exc), exit_code(exc)) from None
+    except CommandTimeout as exc:
+        raise fail(str(exc), EXIT_UNKNOWN) from None
+    except OSError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT):  # a write outside the atomic writer
+            where = f"{exc.filename}: " if exc.filename else ""
+            raise fail(f"{where}no space left on the device", EXIT_OUTPUT) from None
+        raise
 
 
 class Progress:
@@ -77,49 +134,35 @@ class Progress:
 
 
 def prepare_out_dir(path: Path) -> Path:
-    """Create the output folder (and parents); raise a clear error if it cannot be."""
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ScenarioError(
-            f"cannot create the output folder: {exc.strerror or exc}", str(path)
-        ) from None
-    if not path.is_dir():
-        raise ScenarioError("the output path exists and is not a folder", str(path))
-    return path
+    """Create the output folder (and parents) before any work; fail clearly if it cannot be.
+
+    See :func:`hri_formal.core.files.check_output_dir`.
+    """
+    return check_output_dir(path)
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file, so a failure leaves the old file."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+def finite_float(
+    minimum: float | None = None, strictly_above: bool = False
+) -> Callable[[Any], float]:
+    """Return an option parser that accepts finite numbers of at least ``minimum`` only.
 
+    NaN and infinities are refused (``--timeout inf``, ``--comm-range nan``); the message
+    repeats the value given. Use as ``typer.Option(..., parser=finite_float(0.1))``.
+    """
 
-_FLAT_LIST = re.compile(r"\[[^\[\]{}]*\]")
+    def parse(value: Any) -> float:
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{value!r} is not a number") from None
+        if not math.isfinite(number):
+            raise ValueError(f"{value!r} is not a finite number")
+        if minimum is not None and (number <= minimum if strictly_above else number < minimum):
+            bound = "above" if strictly_above else "at least"
+            raise ValueError(f"{value!r} is out of range: it must be {bound} {minimum:g}")
+        return number
 
-
-def dumps_json(data: Any) -> str:
-    """Return indented JSON with innermost lists (cells, rows of numbers) on one line."""
-    text = json.dumps(data, indent=2)
-    def flatten(m: re.Match[str]) -> str:
-        return re.sub(r"\s*\n\s*", " ", m.group()).replace("[ ", "[").replace(" ]", "]")
-
-    return _FLAT_LIST.sub(flatten, text)
-
-
-def write_json_atomic(path: Path, data: Any) -> None:
-    """Write ``data`` as indented JSON, atomically."""
-    write_text_atomic(path, dumps_json(data) + "\n")
+    return parse
 
 
 # -- options shared by the commands ---------------------------------------------------------
@@ -134,6 +177,20 @@ EngineOpt = Annotated[
     ),
 ]
 TimeoutOpt = Annotated[
-    float, typer.Option("--timeout", min=0.1, help="Time limit of each NuSMV check, seconds.")
+    float,
+    typer.Option(
+        "--timeout",
+        parser=finite_float(0.1),
+        help="Time limit of each NuSMV check, seconds.",
+    ),
+]
+CommandTimeoutOpt = Annotated[
+    float,
+    typer.Option(
+        "--timeout",
+        parser=finite_float(0.1),
+        help="Time limit of the whole command, seconds: reading the scenario, building the "
+        "models and labels, and every NuSMV check (exit 3 when reached, nothing written).",
+    ),
 ]
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress messages.")]

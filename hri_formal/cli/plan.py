@@ -12,16 +12,16 @@ from hri_formal.cli.common import (
     EXIT_FAILURE,
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
+    CommandTimeoutOpt,
     EngineOpt,
     Progress,
     QuietOpt,
     ScenarioArg,
-    TimeoutOpt,
     prepare_out_dir,
     reported_errors,
-    write_json_atomic,
-    write_text_atomic,
+    time_limit,
 )
+from hri_formal.core.files import atomic_files
 from hri_formal.planning import ENGINES
 from hri_formal.planning.report import team_plan_json
 from hri_formal.planning.team import plan_scenario, robot_model
@@ -32,14 +32,16 @@ __all__ = ["plan", "smv"]
 
 def _check_engine(engine: str) -> None:
     if engine not in ENGINES:
-        raise typer.BadParameter(f"must be one of {', '.join(ENGINES)}", param_hint="--engine")
+        raise typer.BadParameter(
+            f"{engine!r} is not one of {', '.join(ENGINES)}", param_hint="--engine"
+        )
 
 
 def plan(
     scenario: ScenarioArg,
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
     engine: EngineOpt = "auto",
-    timeout: TimeoutOpt = nusmv.DEFAULT_TIMEOUT,
+    timeout: CommandTimeoutOpt = nusmv.DEFAULT_TIMEOUT,
     quiet: QuietOpt = False,
     figure: Annotated[bool, typer.Option(help="Save plan.png.")] = True,
 ) -> None:
@@ -51,17 +53,21 @@ def plan(
     _check_engine(engine)
     progress = Progress(quiet)
     with reported_errors():
-        sc = load_scenario(scenario)
-        result = plan_scenario(sc, engine=engine, timeout=timeout, progress=progress)
-        out_dir = prepare_out_dir(out)
-        for rid, outcome in result.outcomes.items():
-            if outcome.model is not None:
-                write_text_atomic(out_dir / f"{rid}.smv", outcome.model.text)
-        write_json_atomic(out_dir / "plan.json", team_plan_json(result))
-        if figure:
-            from hri_formal.viz.grid import plot_team_plan
+        out_dir = prepare_out_dir(out)  # before the work: a bad --out fails at once
+        with time_limit(timeout, "planning"):
+            sc = load_scenario(scenario)
+            result = plan_scenario(sc, engine=engine, timeout=timeout, progress=progress)
+        # Every file is staged first and renamed into place only when all are written: a
+        # failure (a full disk, say) leaves the previous outputs as they were.
+        with atomic_files() as files:
+            for rid, outcome in result.outcomes.items():
+                if outcome.model is not None:
+                    files.text(out_dir / f"{rid}.smv", outcome.model.text)
+            files.json(out_dir / "plan.json", team_plan_json(result))
+            if figure:
+                from hri_formal.viz.grid import plot_team_plan
 
-            plot_team_plan(result, out_dir / "plan.png")
+                plot_team_plan(result, out_dir / "plan.png", writer=files.write)
         for rid, o in result.outcomes.items():
             if o.plan is not None:
                 progress(f"{rid}: {o.plan.moves} moves ({o.plan.engine}, {o.plan.seconds:.2f} s)")

@@ -54,11 +54,11 @@ def run(
 
     progress = Progress(quiet)
     with reported_errors():
+        out_dir = prepare_out_dir(out)  # before the work: a bad --out fails at once
         sc = load_scenario(scenario)
         operator = ReplayOperator.from_file(replay) if replay is not None else None
         log = run_mission(sc, seed=seed, timeout=timeout, progress=progress, operator=operator)
         result = check_log(log)
-        out_dir = prepare_out_dir(out)
         write_json_atomic(out_dir / "run.json", run_json(log, result))
         if figures:
             from hri_formal.viz.mission import save_figures

@@ -14,8 +14,10 @@ from hri_formal.checker import nusmv
 from hri_formal.cli.common import (
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
+    CommandTimeoutOpt,
     prepare_out_dir,
     reported_errors,
+    time_limit,
     write_json_atomic,
 )
 from hri_formal.contracts.decomposition import verify_scenario
@@ -31,9 +33,7 @@ def verify(
         Path | None,
         typer.Option("--out", "-o", help="Folder for verify.json (default: the current folder)."),
     ] = None,
-    timeout: Annotated[
-        float, typer.Option("--timeout", min=0.1, help="Time limit of each NuSMV check, seconds.")
-    ] = nusmv.DEFAULT_TIMEOUT,
+    timeout: CommandTimeoutOpt = nusmv.DEFAULT_TIMEOUT,
 ) -> None:
     """Check the assume-guarantee contracts that decompose a scenario's team specification.
 
@@ -43,9 +43,10 @@ def verify(
     every obligation holds, 1 when one fails, 2 for bad input, 3 when one is unknown.
     """
     with reported_errors():
-        sc = load_scenario(scenario)
-        result = verify_scenario(sc, timeout=timeout)
         out_dir = prepare_out_dir(out if out is not None else Path("."))
+        with time_limit(timeout, "the verification"):
+            sc = load_scenario(scenario)
+            result = verify_scenario(sc, timeout=timeout)
         write_json_atomic(out_dir / "verify.json", verification_json(result))
     typer.echo(verification_table(result))
     typer.echo(f"wrote {out_dir / 'verify.json'}", err=True)

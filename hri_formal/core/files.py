@@ -144,7 +144,7 @@ def _describe(exc: OSError) -> str:
     return exc.strerror or str(exc)
 
 
-def _stage(path: Path, write: Callable[[IO[bytes]], None]) -> Path:
+def _stage(path: Path, write: Callable[[IO[bytes]], object]) -> Path:
     """Write a temporary file next to ``path`` and return it (not yet renamed)."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
@@ -184,7 +184,7 @@ def _commit(staged: list[tuple[Path, Path]]) -> None:
             raise OutputError(f"cannot write: {_describe(exc)}", str(path)) from None
 
 
-def write_atomic(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
+def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> Path:
     """Write a file atomically: ``write(fh)`` fills a temporary file, then it is renamed.
 
     Parameters
@@ -261,7 +261,7 @@ class _Batch:
     def __init__(self) -> None:
         self.staged: list[tuple[Path, Path]] = []
 
-    def write(self, path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
+    def write(self, path: str | Path, write: Callable[[IO[bytes]], object]) -> Path:
         path = Path(path)
         self.staged.append((_stage(path, write), path))
         return path

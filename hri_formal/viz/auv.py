@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from hri_formal.auv.currents import BandCurrent  # noqa: E402
 from hri_formal.auv.missions import MissionResult  # noqa: E402
 from hri_formal.auv.obstacles import BoxObstacle, ObstacleResult  # noqa: E402
+from hri_formal.core.files import write_atomic  # noqa: E402
 
 __all__ = [
     "plot_path_3d",
@@ -32,9 +33,12 @@ __all__ = [
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        fig.tight_layout()
+        fmt = path.suffix.lstrip(".") or "png"
+        write_atomic(path, lambda fh: fig.savefig(fh, dpi=110, format=fmt))
+    finally:
+        plt.close(fig)
     return path
 
 

@@ -6,8 +6,9 @@ works without a screen.
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from pathlib import Path
+from typing import IO
 
 import matplotlib
 
@@ -17,6 +18,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
+from hri_formal.core.files import write_atomic  # noqa: E402
 from hri_formal.core.workspace import Workspace  # noqa: E402
 from hri_formal.planning.team import TeamPlan, robot_goals  # noqa: E402
 
@@ -108,7 +110,12 @@ def draw_path(
     ax.plot(xs[-1], ys[-1], "s", color=color, ms=5, zorder=6)
 
 
-def plot_team_plan(result: TeamPlan, path: Path, title: str | None = None) -> None:
+def plot_team_plan(
+    result: TeamPlan,
+    path: Path,
+    title: str | None = None,
+    writer: Callable[[Path, Callable[[IO[bytes]], object]], object] = write_atomic,
+) -> None:
     """Save the figure of a team plan: workspace, goals (diamonds) and every robot's path.
 
     Parameters
@@ -118,6 +125,10 @@ def plot_team_plan(result: TeamPlan, path: Path, title: str | None = None) -> No
         PNG file to write.
     title : str, optional
         Defaults to the scenario's name and status.
+    writer : callable, optional
+        ``writer(path, fill)`` writes the file (default: the atomic writer
+        :func:`~hri_formal.core.files.write_atomic`; the CLI passes a batch's, so the figure
+        is renamed into place with the plan).
     """
     sc = result.scenario
     ws = sc.workspace
@@ -146,8 +157,6 @@ def plot_team_plan(result: TeamPlan, path: Path, title: str | None = None) -> No
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         fig.tight_layout()
-        tmp = path.with_name(f".{path.name}.tmp.png")
-        fig.savefig(tmp, dpi=110)
-        tmp.replace(path)
+        writer(path, lambda fh: fig.savefig(fh, dpi=110, format="png"))
     finally:
         plt.close(fig)

@@ -27,6 +27,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 
+from hri_formal.core.files import write_atomic  # noqa: E402
 from hri_formal.mission.log import MissionLog  # noqa: E402
 from hri_formal.mission.sensing import Obstacle, obstacles_of  # noqa: E402
 from hri_formal.viz.grid import ROBOT_COLORS, draw_workspace  # noqa: E402
@@ -210,10 +211,9 @@ def _draw_goals(ax: Any, log: MissionLog) -> list[Any]:
 
 
 def _save(fig: Any, path: Path) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
     try:
-        fig.savefig(tmp, dpi=100)
-        tmp.replace(path)
+        fmt = path.suffix.lstrip(".") or "png"
+        write_atomic(path, lambda fh: fig.savefig(fh, dpi=100, format=fmt))
     finally:
         plt.close(fig)
 
@@ -471,9 +471,12 @@ def animation_frames(log: MissionLog, frames: int = 80) -> AnimationFrames:
 def animate(log: MissionLog, path: Path, frames: int = 80) -> None:
     """Write an animated GIF of the whole run (the frames of :func:`animation_frames`)."""
     images = animation_frames(log, frames).images
-    tmp = path.with_name(f".{path.name}.tmp.gif")
-    images[0].save(tmp, save_all=True, append_images=images[1:], duration=100, loop=0)
-    tmp.replace(path)
+    write_atomic(
+        path,
+        lambda fh: images[0].save(
+            fh, format="GIF", save_all=True, append_images=images[1:], duration=100, loop=0
+        ),
+    )
 
 
 def save_figures(log: MissionLog, out: Path, animation: bool = True) -> list[Path]:
