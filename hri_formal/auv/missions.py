@@ -32,6 +32,7 @@ in the thesis; they are scenario parameters.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -274,7 +275,9 @@ class MissionResult:
             "waypoints_reached": self.waypoints_reached,
             "finished": self.finished,
             "deviation_m": self.deviation_m,
-            "closest_approach_m": [round(d, 3) for d in self.closest_m],
+            "closest_approach_m": [
+                round(d, 3) if math.isfinite(d) else None for d in self.closest_m
+            ],
             "final_position_m": [round(float(v), 2) for v in self.states[-1, :3]],
             "next_waypoint_distance_m": (
                 None

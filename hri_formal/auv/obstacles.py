@@ -426,7 +426,10 @@ class ObstacleResult:
             "waypoints_reached": len(self.reached_time_s),
             "finished": self.finished,
             "collided": self.collided,
-            "min_clearance_m": round(self.min_clearance_m, 3),
+            # null when no obstacle was ever in range (standard JSON has no Infinity)
+            "min_clearance_m": round(self.min_clearance_m, 3)
+            if math.isfinite(self.min_clearance_m)
+            else None,
             "mission_time_s": round(self.mission_time_s, 2),
             "requests": self.metrics_requests(),
             "riccati_set_sizes": list(self.riccati_set_sizes),

@@ -13,12 +13,14 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from hri_formal.auv.currents import BandCurrent
 from hri_formal.auv.missions import ControlConfig, initial_state
 from hri_formal.auv.obstacles import BoxObstacle, ObstacleConfig
+from hri_formal.core.messages import excerpt
+from hri_formal.core.names import key_path
+from hri_formal.core.yaml_input import load_yaml
 from hri_formal.errors import ScenarioError
 
 __all__ = [
@@ -48,7 +50,8 @@ Pos = Annotated[float, Field(gt=0)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    # NaN and infinities are meaningless for every number here (positions, weights, times).
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
 
 class StartSpec(_Strict):
@@ -243,7 +246,7 @@ def _key(loc: tuple[Any, ...]) -> str:
         if isinstance(part, int):
             out += f"[{part}]"
         else:
-            out += ("." if out else "") + str(part)
+            out = key_path(out, part)
     return out
 
 
@@ -273,20 +276,20 @@ def parse_scenario(data: Any, source: str = "<scenario>", kind: str | None = Non
     got = data.get("kind")
     if got not in _KINDS:
         raise ScenarioError(
-            f"unknown or missing kind {got!r}; expected one of {sorted(_KINDS)}",
+            f"unknown or missing kind {excerpt(got, 40)}; expected one of {sorted(_KINDS)}",
             source=source,
             key="kind",
         )
     if kind is not None and got != kind:
         raise ScenarioError(
-            f"this command needs kind {kind!r}, got {got!r}", source=source, key="kind"
+            f"this command needs kind {kind!r}, got {excerpt(got, 40)}", source=source, key="kind"
         )
     try:
         return _KINDS[got].model_validate(data)  # type: ignore[return-value]
     except ValidationError as exc:
         err = exc.errors()[0]
         value = err.get("input")
-        shown = repr(value) if not isinstance(value, dict) else "{...}"
+        shown = excerpt(value) if not isinstance(value, dict) else "{...}"
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
@@ -312,14 +315,7 @@ def load_scenario(path: str | Path, kind: str | None = None) -> Scenario:
         If the file cannot be read or parsed, or fails validation.
     """
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise ScenarioError(f"cannot read file: {exc.strerror}", source=str(p)) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"invalid YAML: {exc}", source=str(p)) from None
+    data = load_yaml(p, "scenario")
     scn = parse_scenario(data, source=str(p), kind=kind)
     if scn.vehicle_file is not None and not Path(scn.vehicle_file).is_absolute():
         # a relative vehicle data file is relative to the scenario file

@@ -10,8 +10,8 @@
 from __future__ import annotations
 
 import csv
+import io
 import itertools
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,6 +39,7 @@ from hri_formal.auv.scenario import (
     SweepScenario,
 )
 from hri_formal.auv.vehicle import VehicleParams, load_vehicle
+from hri_formal.core.files import write_json_atomic, write_text_atomic
 from hri_formal.errors import ScenarioError
 
 __all__ = [
@@ -304,7 +305,7 @@ def run_sweep(
 
 
 def _write_json(path: Path, data: Any) -> None:
-    path.write_text(json.dumps(data, indent=2) + "\n")
+    write_json_atomic(path, data)  # standard JSON (no NaN), written atomically
 
 
 def write_crosscurrent(
@@ -341,42 +342,43 @@ def write_sweep(res: SweepResult, out: Path) -> list[Path]:
     """Write ``runs.csv`` (one row per run), ``metrics.json`` (summary + runs)."""
     out.mkdir(parents=True, exist_ok=True)
     n_wp = len(res.runs[0].metrics["deviation_m"]) if res.runs else 0
-    with (out / "runs.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
+    buffer = io.StringIO(newline="")
+    w = csv.writer(buffer)
+    w.writerow(
+        [
+            "index",
+            "width_m",
+            "center_m",
+            "strength_mps",
+            "finished",
+            "waypoints_reached",
+            "mission_time_s",
+            "operator_time_s",
+            "operator_share",
+            "max_utilization",
+            "final_utilization",
+            *[f"deviation_{i + 1}_m" for i in range(n_wp)],
+        ]
+    )
+    for r in res.runs:
+        m = r.metrics
         w.writerow(
             [
-                "index",
-                "width_m",
-                "center_m",
-                "strength_mps",
-                "finished",
-                "waypoints_reached",
-                "mission_time_s",
-                "operator_time_s",
-                "operator_share",
-                "max_utilization",
-                "final_utilization",
-                *[f"deviation_{i + 1}_m" for i in range(n_wp)],
+                r.index,
+                r.width_m,
+                r.center_m,
+                r.strength_mps,
+                m["finished"],
+                m["waypoints_reached"],
+                m["mission_time_s"],
+                m["operator_time_s"],
+                m["operator_share"],
+                m["max_utilization"],
+                m["final_utilization"],
+                *["" if d is None else d for d in m["deviation_m"]],
             ]
         )
-        for r in res.runs:
-            m = r.metrics
-            w.writerow(
-                [
-                    r.index,
-                    r.width_m,
-                    r.center_m,
-                    r.strength_mps,
-                    m["finished"],
-                    m["waypoints_reached"],
-                    m["mission_time_s"],
-                    m["operator_time_s"],
-                    m["operator_share"],
-                    m["max_utilization"],
-                    m["final_utilization"],
-                    *["" if d is None else d for d in m["deviation_m"]],
-                ]
-            )
+    write_text_atomic(out / "runs.csv", buffer.getvalue())
     _write_json(
         out / "metrics.json",
         {

@@ -38,8 +38,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
+from hri_formal.core.messages import excerpt
+from hri_formal.core.names import key_path
+from hri_formal.core.yaml_input import load_yaml
 from hri_formal.errors import ScenarioError
 
 __all__ = [
@@ -150,18 +152,21 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
         If the file is missing, unreadable or lacks a required key.
     """
     p = Path(path) if path is not None else DATA_FILE
-    try:
-        raw: dict[str, Any] = yaml.safe_load(p.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise ScenarioError(f"cannot read vehicle data: {exc}", source=str(p)) from exc
+    raw = load_yaml(p, "vehicle data")
+    if not isinstance(raw, dict):
+        raise ScenarioError("vehicle data must be a mapping of keys", source=str(p))
+    _check_numbers(raw, str(p))
     try:
         prop = raw["propulsion"]
-        c_t = float(prop["cruise_thrust"]) / float(prop["cruise_rpm"]) ** 2
-        c_q = (
-            float(prop["cruise_torque"]) / float(prop["cruise_rpm"]) ** 2
-            if prop.get("include_torque", False)
-            else 0.0
-        )
+        rpm = float(prop["cruise_rpm"])
+        if rpm <= 0:
+            raise ScenarioError(
+                f"must be a positive number of revolutions per minute, got {excerpt(rpm)}",
+                source=str(p),
+                key="propulsion.cruise_rpm",
+            )
+        c_t = float(prop["cruise_thrust"]) / rpm**2
+        c_q = float(prop["cruise_torque"]) / rpm**2 if prop.get("include_torque", False) else 0.0
         lim = raw["limits"]
         return VehicleParams(
             mass=float(raw["mass"]),
@@ -178,12 +183,25 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
             rpm_max=float(lim["rpm_max"]),
             source=str(raw.get("source", "")),
         )
-    except KeyError as exc:
-        raise ScenarioError(f"missing key {exc}", source=str(p), key=str(exc)) from exc
-    except (TypeError, ValueError, AttributeError) as exc:
-        raise ScenarioError(f"bad value: {exc}", source=str(p)) from exc
     except ScenarioError as exc:
-        raise ScenarioError(exc.message, source=str(p), key=exc.key) from exc
+        raise ScenarioError(exc.message, source=str(p), key=exc.key) from None
+    except KeyError as exc:
+        raise ScenarioError(f"missing key {exc}", source=str(p), key=str(exc)) from None
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise ScenarioError(f"bad value: {excerpt(str(exc), 200)}", source=str(p)) from None
+
+
+def _check_numbers(raw: Any, source: str) -> None:
+    """Refuse NaN and infinities anywhere in vehicle data, naming the key path."""
+    stack: list[tuple[Any, str]] = [(raw, "")]
+    while stack:
+        node, key = stack.pop()
+        if isinstance(node, float) and not math.isfinite(node):
+            raise ScenarioError(f"{node} is not a finite number", source=source, key=key)
+        if isinstance(node, dict):
+            stack.extend((v, key_path(key, k)) for k, v in node.items())
+        elif isinstance(node, list):
+            stack.extend((v, f"{key}[{i}]") for i, v in enumerate(node))
 
 
 def saturate(params: VehicleParams, inputs: np.ndarray) -> np.ndarray:

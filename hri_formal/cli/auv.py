@@ -21,7 +21,7 @@ from typing import Annotated
 
 import typer
 
-from hri_formal.cli.common import reported_errors
+from hri_formal.cli.common import check_out_dir, reported_errors
 
 __all__ = ["app"]
 
@@ -72,6 +72,7 @@ def crosscurrent(
     from hri_formal.auv.studies import run_crosscurrent, write_crosscurrent
 
     with reported_errors():
+        check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("crosscurrent", scenario)
         res = run_crosscurrent(scn, mode.value if mode else None)
         files = write_crosscurrent(res, out, scn.current.field() if scn.current else None)
@@ -103,6 +104,7 @@ def sweep(
     from hri_formal.auv.studies import run_sweep, write_sweep
 
     with reported_errors():
+        check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("sweep", scenario)
         res = run_sweep(scn, scheduler=scheduler, workers=workers)
         files = write_sweep(res, out)
@@ -116,6 +118,7 @@ def obstacles(out: OutOpt, scenario: ScnOpt = None) -> None:
     from hri_formal.auv.studies import run_obstacles, write_obstacles
 
     with reported_errors():
+        check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("obstacles", scenario)
         res = run_obstacles(scn)
         files = write_obstacles(res, scn, out)
@@ -144,6 +147,7 @@ def figure8(out: OutOpt, scenario: ScnOpt = None) -> None:
     from hri_formal.auv.studies import run_figure8, write_figure8
 
     with reported_errors():
+        check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("figure8", scenario)
         res = run_figure8(scn)
         files = write_figure8(res, out)

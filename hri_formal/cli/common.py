@@ -23,6 +23,7 @@ import typer
 from hri_formal.core.files import (
     check_output_dir,
     dumps_json,
+    make_output_dir,
     write_json_atomic,
     write_text_atomic,
 )
@@ -53,6 +54,7 @@ __all__ = [
     "write_json_atomic",
     "dumps_json",
     "prepare_out_dir",
+    "check_out_dir",
     "CommandTimeout",
     "time_limit",
     "finite_float",
@@ -134,10 +136,16 @@ class Progress:
 
 
 def prepare_out_dir(path: Path) -> Path:
-    """Create the output folder (and parents) before any work; fail clearly if it cannot be.
+    """Create the output folder (and parents); raise a clear error if it cannot be.
 
-    See :func:`hri_formal.core.files.check_output_dir`.
+    Commands call :func:`check_out_dir` before their work and this just before writing,
+    so a failed command creates no folder.
     """
+    return make_output_dir(path)
+
+
+def check_out_dir(path: Path) -> Path:
+    """Check that the output folder can be created, creating nothing (before the work)."""
     return check_output_dir(path)
 
 

@@ -7,8 +7,10 @@ from typing import Annotated
 
 import typer
 
-from hri_formal.cli.common import prepare_out_dir, reported_errors, write_text_atomic
-from hri_formal.scenario import load_scenario
+from hri_formal.cli.common import check_out_dir, finite_float, prepare_out_dir, reported_errors
+from hri_formal.core.files import write_text_atomic
+from hri_formal.errors import ScenarioError
+from hri_formal.scenario.load import scenario_from_dict
 
 __all__ = ["import_movingai"]
 
@@ -25,6 +27,7 @@ def import_movingai(
             help="Every robot's communication range in cells (default: the map's diagonal, "
             "so every robot knows every plan, as in path finding).",
             show_default=False,
+            parser=finite_float(2.0),
         ),
     ] = None,
 ) -> None:
@@ -34,8 +37,13 @@ def import_movingai(
     from hri_formal.scenario.movingai import scenario_data
 
     with reported_errors():
+        # Everything is checked before anything is written: the output path, the inputs,
+        # and the scenario they make (its errors name the input files).
+        if out.is_dir():
+            raise ScenarioError("--out is a folder: give the scenario file to write", str(out))
+        check_out_dir(out.parent if str(out.parent) else Path("."))
         data = scenario_data(map_file, scen_file, agents, comm_range)
+        scenario_from_dict(data, f"{map_file} + {scen_file} (converted)")
         prepare_out_dir(out.parent if str(out.parent) else Path("."))
         write_text_atomic(out, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
-        load_scenario(out)  # the file we wrote must load
     typer.echo(f"wrote {out} ({agents} agents)", err=True)

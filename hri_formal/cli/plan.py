@@ -17,6 +17,7 @@ from hri_formal.cli.common import (
     Progress,
     QuietOpt,
     ScenarioArg,
+    check_out_dir,
     prepare_out_dir,
     reported_errors,
     time_limit,
@@ -53,10 +54,11 @@ def plan(
     _check_engine(engine)
     progress = Progress(quiet)
     with reported_errors():
-        out_dir = prepare_out_dir(out)  # before the work: a bad --out fails at once
+        check_out_dir(out)  # before the work: a bad --out fails at once
         with time_limit(timeout, "planning"):
             sc = load_scenario(scenario)
             result = plan_scenario(sc, engine=engine, timeout=timeout, progress=progress)
+        out_dir = prepare_out_dir(out)
         # Every file is staged first and renamed into place only when all are written: a
         # failure (a full disk, say) leaves the previous outputs as they were.
         with atomic_files() as files:

@@ -13,6 +13,7 @@ from hri_formal.cli.common import (
     QuietOpt,
     ScenarioArg,
     TimeoutOpt,
+    check_out_dir,
     prepare_out_dir,
     reported_errors,
     write_json_atomic,
@@ -54,11 +55,12 @@ def run(
 
     progress = Progress(quiet)
     with reported_errors():
-        out_dir = prepare_out_dir(out)  # before the work: a bad --out fails at once
+        check_out_dir(out)  # before the work: a bad --out fails at once
         sc = load_scenario(scenario)
         operator = ReplayOperator.from_file(replay) if replay is not None else None
         log = run_mission(sc, seed=seed, timeout=timeout, progress=progress, operator=operator)
         result = check_log(log)
+        out_dir = prepare_out_dir(out)
         write_json_atomic(out_dir / "run.json", run_json(log, result))
         if figures:
             from hri_formal.viz.mission import save_figures

@@ -15,6 +15,7 @@ from hri_formal.cli.common import (
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
     CommandTimeoutOpt,
+    check_out_dir,
     prepare_out_dir,
     reported_errors,
     time_limit,
@@ -43,10 +44,11 @@ def verify(
     every obligation holds, 1 when one fails, 2 for bad input, 3 when one is unknown.
     """
     with reported_errors():
-        out_dir = prepare_out_dir(out if out is not None else Path("."))
+        check_out_dir(out if out is not None else Path("."))
         with time_limit(timeout, "the verification"):
             sc = load_scenario(scenario)
             result = verify_scenario(sc, timeout=timeout)
+        out_dir = prepare_out_dir(out if out is not None else Path("."))
         write_json_atomic(out_dir / "verify.json", verification_json(result))
     typer.echo(verification_table(result))
     typer.echo(f"wrote {out_dir / 'verify.json'}", err=True)

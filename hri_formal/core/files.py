@@ -40,6 +40,7 @@ __all__ = [
     "dumps_json",
     "atomic_files",
     "check_output_dir",
+    "make_output_dir",
 ]
 
 #: Largest input file read, in bytes (64 MiB).
@@ -102,25 +103,44 @@ def read_text(
 
 
 def check_output_dir(path: Path) -> Path:
-    """Create the output folder (and parents) before any work; fail clearly if it cannot be.
+    """Check, before any work, that the output folder can be made; create nothing.
 
     Raises
     ------
     ScenarioError
-        When ``path`` exists and is not a folder, or cannot be created.
+        When ``path`` exists and is not a folder, when the nearest existing folder above it
+        is in fact a file, or when that folder is not writable.
     """
+    path = Path(path)
     if path.exists() and not path.is_dir():
         raise ScenarioError("the output path exists and is not a folder", str(path))
+    probe = path
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise ScenarioError(f"cannot create the output folder: {probe} is a file", str(path))
+    if probe.exists() and not os.access(probe, os.W_OK | os.X_OK):
+        raise ScenarioError(f"the output folder {probe} is not writable", str(path))
+    return path
+
+
+def make_output_dir(path: Path) -> Path:
+    """Create the output folder (and parents) after :func:`check_output_dir`.
+
+    Raises
+    ------
+    ScenarioError
+        When it cannot be created.
+    """
+    path = check_output_dir(path)
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ScenarioError(
             f"cannot create the output folder: {exc.strerror or exc}", str(path)
         ) from None
-    if not path.is_dir():
-        raise ScenarioError("the output path exists and is not a folder", str(path))
-    if not os.access(path, os.W_OK | os.X_OK):
-        raise ScenarioError("the output folder is not writable", str(path))
     return path
 
 

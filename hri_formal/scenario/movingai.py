@@ -15,8 +15,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from hri_formal.core.files import read_text
+from hri_formal.core.messages import excerpt
 from hri_formal.core.workspace import Cell
 from hri_formal.errors import ScenarioError
+from hri_formal.scenario.schema import MAX_SIDE
 
 __all__ = ["MovingAiMap", "Agent", "read_map", "read_scen", "scenario_data"]
 
@@ -47,6 +50,7 @@ class Agent:
     start: Cell
     goal: Cell
     optimal_length: float
+    line: int = 0
 
 
 def read_map(path: str | Path) -> MovingAiMap:
@@ -58,10 +62,7 @@ def read_map(path: str | Path) -> MovingAiMap:
         When the file cannot be read or is not in the format.
     """
     src = str(path)
-    try:
-        lines = Path(path).read_text(encoding="ascii").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"cannot read the map: {exc}", src) from None
+    lines = read_text(path, "map", encoding="ascii").splitlines()
     header: dict[str, str] = {}
     i = 0
     while i < len(lines) and lines[i].strip() != "map":
@@ -73,13 +74,27 @@ def read_map(path: str | Path) -> MovingAiMap:
         height, width = int(header["height"]), int(header["width"])
     except (KeyError, ValueError):
         raise ScenarioError("missing or bad 'height' / 'width' header lines", src) from None
+    if width < 1 or height < 1:
+        raise ScenarioError(
+            f"the map is {width} x {height} cells (header lines 'width', 'height'): a map "
+            "needs at least one cell",
+            src,
+        )
+    if width > MAX_SIDE or height > MAX_SIDE:
+        raise ScenarioError(
+            f"the map is {width} x {height} cells: at most {MAX_SIDE} cells a side are "
+            "supported (the scenario limit)",
+            src,
+        )
     rows = lines[i + 1 : i + 1 + height]
     if i >= len(lines) or len(rows) != height:
         raise ScenarioError(f"expected {height} map rows after the 'map' line", src)
     blocked = set()
     for r, row in enumerate(rows):
         if len(row) < width:
-            raise ScenarioError(f"map row {r} has {len(row)} characters, expected {width}", src)
+            raise ScenarioError(
+                f"line {i + 2 + r}: map row {r} has {len(row)} characters, expected {width}", src
+            )
         for x, ch in enumerate(row[:width]):
             if ch not in _FREE:
                 blocked.add((x, height - 1 - r))
@@ -95,23 +110,24 @@ def read_scen(path: str | Path, height: int) -> list[Agent]:
         When a line is not in the format.
     """
     src = str(path)
-    try:
-        lines = Path(path).read_text(encoding="ascii").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"cannot read the scenario: {exc}", src) from None
+    lines = read_text(path, "scenario", encoding="ascii").splitlines()
     agents = []
     for n, line in enumerate(lines, start=1):
         if not line.strip() or line.startswith("version"):
             continue
         parts = line.split("\t")
         if len(parts) < 9:
-            raise ScenarioError(f"line {n}: expected 9 tab-separated fields", src)
+            raise ScenarioError(f"line {n}: expected 9 tab-separated fields, got {len(parts)}", src)
         try:
             sx, sy, gx, gy = (int(v) for v in parts[4:8])
             opt = float(parts[8])
         except ValueError:
-            raise ScenarioError(f"line {n}: bad number", src) from None
-        agents.append(Agent((sx, height - 1 - sy), (gx, height - 1 - gy), opt))
+            raise ScenarioError(
+                f"line {n}: bad number in {excerpt(chr(9).join(parts[4:9]), 60)}", src
+            ) from None
+        if not math.isfinite(opt) or opt < 0:
+            raise ScenarioError(f"line {n}: bad optimal length {parts[8].strip()!r}", src)
+        agents.append(Agent((sx, height - 1 - sy), (gx, height - 1 - gy), opt, n))
     return agents
 
 
@@ -143,16 +159,38 @@ def scenario_data(
     chosen = scen[:agents]
     if comm_range is None:
         comm_range = float(math.ceil(math.hypot(m.width, m.height)))
-    if comm_range < 2:
-        raise ScenarioError(
-            f"--comm-range must be at least 2 cells, got {comm_range}", str(scen_path)
-        )
+    if not math.isfinite(comm_range) or comm_range < 2:
+        raise ScenarioError(f"--comm-range must be a number of at least 2 cells, got {comm_range}")
+    src = str(scen_path)
+    starts: dict[Cell, int] = {}
+    goals: dict[Cell, int] = {}
     for k, a in enumerate(chosen):
         for what, c in (("start", a.start), ("goal", a.goal)):
-            if c in m.blocked or not (0 <= c[0] < m.width and 0 <= c[1] < m.height):
+            where = f"line {a.line}: agent {k + 1}"
+            if not (0 <= c[0] < m.width and 0 <= c[1] < m.height):
                 raise ScenarioError(
-                    f"agent {k + 1}: {what} {list(c)} is blocked or off the map", str(scen_path)
+                    f"{where}: {what} {list(c)} is off the {m.width} x {m.height} map "
+                    f"{Path(map_path).name}",
+                    src,
                 )
+            if c in m.blocked:
+                raise ScenarioError(
+                    f"{where}: {what} {list(c)} is a blocked cell of {Path(map_path).name}", src
+                )
+        for what, c, seen in (("start", a.start, starts), ("goal", a.goal, goals)):
+            if c in seen:
+                j = seen[c]
+                why = (
+                    "two robots cannot start in one cell"
+                    if what == "start"
+                    else "both must end there for good, so the mission could never succeed"
+                )
+                raise ScenarioError(
+                    f"line {a.line}: agents {j + 1} (line {chosen[j].line}) and {k + 1} share "
+                    f"the {what} {list(c)}: {why}",
+                    src,
+                )
+            seen[c] = k
     return {
         "name": f"{Path(scen_path).stem}-k{agents}",
         "description": f"Moving AI benchmark {Path(map_path).name} / {Path(scen_path).name}, "

@@ -16,7 +16,10 @@ from hri_formal.scenario.model import Robot as _R
 from hri_formal.scenario.model import Scenario as _S
 from hri_formal.scenario.model import TrustParams as _T
 
-__all__ = ["ScenarioIn", "PolygonIn"]
+__all__ = ["ScenarioIn", "PolygonIn", "MAX_SIDE"]
+
+#: Most cells along a side of a workspace.
+MAX_SIDE = 2000
 
 _Num = Union[StrictInt, StrictFloat]  # noqa: UP007 - pydantic union of annotated types
 _CellIn = Annotated[list[StrictInt], Field(min_length=2, max_length=2)]
@@ -34,8 +37,8 @@ class _PolygonIn(_Strict):
 
 
 class _WorkspaceIn(_Strict):
-    cols: Annotated[StrictInt, Field(ge=1, le=2000)]
-    rows: Annotated[StrictInt, Field(ge=1, le=2000)]
+    cols: Annotated[StrictInt, Field(ge=1, le=MAX_SIDE)]
+    rows: Annotated[StrictInt, Field(ge=1, le=MAX_SIDE)]
     cell_size: Annotated[_Num, Field(gt=0)] = 1.0
     connectivity: StrictInt = 4
     obstacles: list[_CellIn | _PolygonIn] = []
