@@ -21,7 +21,7 @@ from typing import Annotated
 
 import typer
 
-from hri_formal.cli.common import check_out_dir, reported_errors
+from hri_formal.cli.common import check_out_dir, reported_errors, whole_number
 
 __all__ = ["app"]
 
@@ -97,7 +97,9 @@ def sweep(
     scheduler: Annotated[
         str | None, typer.Option("--scheduler", help="Dask scheduler address.")
     ] = None,
-    workers: Annotated[int, typer.Option("--workers", min=1, help="Local Dask workers.")] = 2,
+    workers: Annotated[
+        int, typer.Option("--workers", parser=whole_number(1), help="Local Dask workers.")
+    ] = 2,
     scenario: ScnOpt = None,
 ) -> None:
     """Robustness sweep (Table 2.2) over 27 band currents, in parallel on Dask."""

@@ -58,6 +58,7 @@ __all__ = [
     "CommandTimeout",
     "time_limit",
     "finite_float",
+    "whole_number",
 ]
 
 
@@ -168,6 +169,27 @@ def finite_float(
         if minimum is not None and (number <= minimum if strictly_above else number < minimum):
             bound = "above" if strictly_above else "at least"
             raise ValueError(f"{value!r} is out of range: it must be {bound} {minimum:g}")
+        return number
+
+    return parse
+
+
+def whole_number(minimum: int | None = None) -> Callable[[Any], int]:
+    """Return an option parser of integers of at least ``minimum`` that repeats bad values.
+
+    Use as ``typer.Option(..., parser=whole_number(1))``.
+    """
+
+    def parse(value: Any) -> int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            number = value
+        else:
+            try:
+                number = int(str(value).strip())
+            except ValueError:
+                raise ValueError(f"{value!r} is not a whole number") from None
+        if minimum is not None and number < minimum:
+            raise ValueError(f"{value!r} is out of range: it must be at least {minimum}")
         return number
 
     return parse

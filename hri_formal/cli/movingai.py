@@ -7,7 +7,13 @@ from typing import Annotated
 
 import typer
 
-from hri_formal.cli.common import check_out_dir, finite_float, prepare_out_dir, reported_errors
+from hri_formal.cli.common import (
+    check_out_dir,
+    finite_float,
+    prepare_out_dir,
+    reported_errors,
+    whole_number,
+)
 from hri_formal.core.files import write_text_atomic
 from hri_formal.errors import ScenarioError
 from hri_formal.scenario.load import scenario_from_dict
@@ -19,7 +25,9 @@ def import_movingai(
     map_file: Annotated[Path, typer.Argument(help="Moving AI .map file.", show_default=False)],
     scen_file: Annotated[Path, typer.Argument(help="Moving AI .scen file.", show_default=False)],
     out: Annotated[Path, typer.Option("--out", "-o", help="Scenario YAML file to write.")],
-    agents: Annotated[int, typer.Option("--agents", "-k", min=1, help="First K agents.")] = 10,
+    agents: Annotated[
+        int, typer.Option("--agents", "-k", parser=whole_number(1), help="First K agents.")
+    ] = 10,
     comm_range: Annotated[
         float | None,
         typer.Option(

@@ -16,6 +16,7 @@ from hri_formal.cli.common import (
     check_out_dir,
     prepare_out_dir,
     reported_errors,
+    whole_number,
     write_json_atomic,
 )
 from hri_formal.scenario import load_scenario
@@ -27,7 +28,8 @@ def run(
     scenario: ScenarioArg,
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
     seed: Annotated[
-        int | None, typer.Option("--seed", help="Overrides the scenario's seed.")
+        int | None,
+        typer.Option("--seed", parser=whole_number(), help="Overrides the scenario's seed."),
     ] = None,
     figures: Annotated[
         bool, typer.Option("--figures/--no-figures", help="Save figures and the GIF.")
