@@ -17,6 +17,7 @@ code  meaning
       broken invariant of a plan or a simulation
 5     an output could not be written (no space left on the device, no permission);
       the files that were there before are left as they were
+130   interrupted (Ctrl-C); nothing is written
 ====  ==========================================================================
 """
 
@@ -39,6 +40,7 @@ __all__ = [
     "EXIT_UNKNOWN",
     "EXIT_FAILURE",
     "EXIT_OUTPUT",
+    "EXIT_INTERRUPTED",
     "exit_code",
 ]
 
@@ -48,6 +50,7 @@ EXIT_INPUT = 2
 EXIT_UNKNOWN = 3
 EXIT_FAILURE = 4
 EXIT_OUTPUT = 5
+EXIT_INTERRUPTED = 130
 
 
 class HriFormalError(Exception):
@@ -193,4 +196,6 @@ def exit_code(exc: BaseException) -> int:
         return EXIT_UNKNOWN
     if isinstance(exc, OutputError):
         return EXIT_OUTPUT
+    if isinstance(exc, KeyboardInterrupt):
+        return EXIT_INTERRUPTED
     return EXIT_FAILURE

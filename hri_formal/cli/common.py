@@ -117,6 +117,8 @@ def reported_errors() -> Iterator[None]:
         raise fail(str(exc), exit_code(exc)) from None
     except CommandTimeout as exc:
         raise fail(str(exc), EXIT_UNKNOWN) from None
+    except KeyboardInterrupt as exc:  # Ctrl-C: the NuSMV worker is already stopped
+        raise fail("interrupted (Ctrl-C)", exit_code(exc)) from None
     except OSError as exc:
         if exc.errno in (errno.ENOSPC, errno.EDQUOT):  # a write outside the atomic writer
             where = f"{exc.filename}: " if exc.filename else ""
