@@ -28,7 +28,7 @@ __all__ = ["load_yaml", "parse_yaml", "MAX_EXPANDED_NODES"]
 #: Most nodes that aliases may add to a document when expanded.
 MAX_EXPANDED_NODES = 1_000_000
 
-_Loader: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # type: ignore[assignment]
+_Loader: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 class _DuplicateKey(Exception):
@@ -52,7 +52,7 @@ class _StrictLoader(_Loader):  # type: ignore[misc, valid-type]
                     seen[key] = key_node.start_mark.line + 1
                 except TypeError:  # an unhashable key: the base class reports it
                     pass
-        return super().construct_mapping(node, deep=deep)  # type: ignore[no-any-return]
+        return super().construct_mapping(node, deep=deep)
 
 
 def _expanded_size(root: yaml.Node) -> tuple[int, int]:

@@ -24,6 +24,7 @@ model generation) stays far from Python's recursion limit.
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from hri_formal.errors import SpecSyntaxError
@@ -112,7 +113,7 @@ class _Parser:
     def tok(self) -> _Tok:
         return self.tokens[self.i]
 
-    def is_op(self, tok: _Tok, table: dict[str, object]) -> bool:
+    def is_op(self, tok: _Tok, table: Mapping[str, object]) -> bool:
         return tok.kind in ("op", "word") and tok.text in table
 
     def fail(self, expected: str) -> SpecSyntaxError:
@@ -143,6 +144,7 @@ class _Parser:
         right = self.operands.pop()
         left = self.operands.pop()
         if op.text in ("&", "|"):
+            sides: tuple[_Operand, ...]
             if left.kind == op.text and left.parts is not None:
                 parts, part_depth, sides = left.parts, left.part_depth, (right,)
             else:
