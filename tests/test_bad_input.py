@@ -151,6 +151,9 @@ VALUES = [
     ("polygon_two_points", ("workspace", "obstacles"), [{"polygon": [[0, 0], [1, 1]]}],
      "workspace.obstacles[0]"),
     ("description_list", ("description",), ["a"], "description"),
+    ("many_bad_obstacles", ("workspace", "obstacles"), [[0.5, 1]] * 30000,
+     "workspace.obstacles[0]"),
+    ("one_row_bad_goal", ("goals",), [[0, 9]], "goals[0]"),
     ("trust_list", ("trust",), [1, 2], "trust"),
 ]
 

@@ -12,10 +12,10 @@ import pytest
 from hri_formal import Workspace, grid_transition_system, holds, parse, plan
 from hri_formal.checker.smv import comment_text, ltl_model
 from hri_formal.core.files import (
-    atomic_files,
     check_output_dir,
     dumps_json,
     read_text,
+    staged_folder,
     write_atomic,
     write_json_atomic,
     write_text_atomic,
@@ -133,14 +133,33 @@ def test_a_failed_write_leaves_the_old_file_and_no_temp(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["plan.json"]
 
 
-def test_batch_is_all_or_nothing(tmp_path):
+def test_staged_folder_is_all_or_nothing(tmp_path):
     (tmp_path / "a.txt").write_text("old a")
-    with pytest.raises(RuntimeError), atomic_files() as files:
-        files.text(tmp_path / "a.txt", "new a")
-        files.text(tmp_path / "b.txt", "new b")
+    with pytest.raises(RuntimeError), staged_folder(tmp_path) as stage:
+        (stage / "a.txt").write_text("new a")
+        (stage / "b.txt").write_text("new b")
         raise RuntimeError("figure failed")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
     assert (tmp_path / "a.txt").read_text() == "old a"
+    victim = tmp_path / "victim"
+    victim.write_text("precious")
+    (tmp_path / "b.txt").symlink_to(victim)
+    with staged_folder(tmp_path) as stage:
+        assert stage.parent == tmp_path and oct(stage.stat().st_mode)[-3:] == "700"
+        (stage / "a.txt").write_text("new a")
+        (stage / "b.txt").write_text("new b")
+    assert (tmp_path / "a.txt").read_text() == "new a"
+    assert not (tmp_path / "b.txt").is_symlink() and victim.read_text() == "precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt", "b.txt", "victim"]
+
+
+def test_staged_folder_turns_a_full_disk_into_output_error(tmp_path):
+    (tmp_path / "run.json").write_text("old")
+    with pytest.raises(OutputError, match="no space left"), staged_folder(tmp_path) as stage:
+        (stage / "run.json").write_text("new")
+        raise OSError(errno.ENOSPC, "No space left on device")
+    assert [p.name for p in tmp_path.iterdir()] == ["run.json"]
+    assert (tmp_path / "run.json").read_text() == "old"
 
 
 def test_output_is_a_folder(tmp_path):

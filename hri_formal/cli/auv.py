@@ -22,6 +22,7 @@ from typing import Annotated
 import typer
 
 from hri_formal.cli.common import check_out_dir, reported_errors, whole_number
+from hri_formal.core.files import staged_folder
 
 __all__ = ["app"]
 
@@ -75,7 +76,9 @@ def crosscurrent(
         check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("crosscurrent", scenario)
         res = run_crosscurrent(scn, mode.value if mode else None)
-        files = write_crosscurrent(res, out, scn.current.field() if scn.current else None)
+        with staged_folder(out) as stage:  # moved into OUT only when complete
+            files = write_crosscurrent(res, stage, scn.current.field() if scn.current else None)
+        files = [out / f.relative_to(stage) for f in files]
         _report(
             files,
             res.metrics(),
@@ -109,7 +112,9 @@ def sweep(
         check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("sweep", scenario)
         res = run_sweep(scn, scheduler=scheduler, workers=workers)
-        files = write_sweep(res, out)
+        with staged_folder(out) as stage:  # moved into OUT only when complete
+            files = write_sweep(res, stage)
+        files = [out / f.relative_to(stage) for f in files]
         typer.echo(json.dumps(res.summary))
         typer.echo(f"wrote {len(files)} files to {out}")
 
@@ -123,7 +128,9 @@ def obstacles(out: OutOpt, scenario: ScnOpt = None) -> None:
         check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("obstacles", scenario)
         res = run_obstacles(scn)
-        files = write_obstacles(res, scn, out)
+        with staged_folder(out) as stage:  # moved into OUT only when complete
+            files = write_obstacles(res, scn, stage)
+        files = [out / f.relative_to(stage) for f in files]
         m = res.metrics()
         _report(
             files,
@@ -152,7 +159,9 @@ def figure8(out: OutOpt, scenario: ScnOpt = None) -> None:
         check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("figure8", scenario)
         res = run_figure8(scn)
-        files = write_figure8(res, out)
+        with staged_folder(out) as stage:  # moved into OUT only when complete
+            files = write_figure8(res, stage)
+        files = [out / f.relative_to(stage) for f in files]
         _report(
             files,
             res.metrics(),

@@ -22,7 +22,8 @@ from hri_formal.cli.common import (
     reported_errors,
     time_limit,
 )
-from hri_formal.core.files import atomic_files
+from hri_formal.core.files import staged_folder, write_json_atomic, write_text_atomic
+from hri_formal.core.messages import clip
 from hri_formal.planning import ENGINES
 from hri_formal.planning.report import team_plan_json
 from hri_formal.planning.team import plan_scenario, robot_model
@@ -58,24 +59,30 @@ def plan(
         with time_limit(timeout, "planning"):
             sc = load_scenario(scenario)
             result = plan_scenario(sc, engine=engine, timeout=timeout, progress=progress)
+        if any(o.status == "error" for o in result.outcomes.values()):
+            # a tool failure (NuSMV crashed or rejected a model): keep the previous outputs
+            for rid, o in result.outcomes.items():
+                if o.status == "error":
+                    typer.echo(f"error: {rid}: {clip(str(o.error))}", err=True)
+            raise typer.Exit(EXIT_FAILURE)
         out_dir = prepare_out_dir(out)
-        # Every file is staged first and renamed into place only when all are written: a
+        # Every file is staged first and moved into place only when all are written: a
         # failure (a full disk, say) leaves the previous outputs as they were.
-        with atomic_files() as files:
+        with staged_folder(out_dir) as stage:
             for rid, outcome in result.outcomes.items():
                 if outcome.model is not None:
-                    files.text(out_dir / f"{rid}.smv", outcome.model.text)
-            files.json(out_dir / "plan.json", team_plan_json(result))
+                    write_text_atomic(stage / f"{rid}.smv", outcome.model.text)
+            write_json_atomic(stage / "plan.json", team_plan_json(result))
             if figure:
                 from hri_formal.viz.grid import plot_team_plan
 
-                plot_team_plan(result, out_dir / "plan.png", writer=files.write)
+                plot_team_plan(result, stage / "plan.png")
         for rid, o in result.outcomes.items():
             if o.plan is not None:
                 progress(f"{rid}: {o.plan.moves} moves ({o.plan.engine}, {o.plan.seconds:.2f} s)")
             else:  # failures are reported even with --quiet
                 label = o.status.replace("_", " ")
-                typer.echo(f"error: {rid}: {label}: {o.error}", err=True)
+                typer.echo(f"error: {rid}: {label}: {clip(str(o.error))}", err=True)
         progress(f"wrote {out_dir / 'plan.json'}")
     status = result.status
     if status == "no_plan":

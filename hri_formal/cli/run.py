@@ -19,6 +19,7 @@ from hri_formal.cli.common import (
     whole_number,
     write_json_atomic,
 )
+from hri_formal.core.files import staged_folder
 from hri_formal.scenario import load_scenario
 
 __all__ = ["run"]
@@ -63,11 +64,13 @@ def run(
         log = run_mission(sc, seed=seed, timeout=timeout, progress=progress, operator=operator)
         result = check_log(log)
         out_dir = prepare_out_dir(out)
-        write_json_atomic(out_dir / "run.json", run_json(log, result))
-        if figures:
-            from hri_formal.viz.mission import save_figures
+        # Staged, then moved into OUT together: a failure leaves the earlier run intact.
+        with staged_folder(out_dir) as stage:
+            write_json_atomic(stage / "run.json", run_json(log, result))
+            if figures:
+                from hri_formal.viz.mission import save_figures
 
-            save_figures(log, out_dir)
+                save_figures(log, stage)
         progress(
             f"{sc.name}: {log.steps} steps, {log.seconds:.1f} s; goals reached: "
             f"{result['all_goals_reached']}, collisions: {result['collisions']}, "

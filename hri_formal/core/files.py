@@ -25,6 +25,7 @@ import math
 import os
 import re
 import secrets
+import shutil
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, Any
@@ -38,7 +39,7 @@ __all__ = [
     "write_text_atomic",
     "write_json_atomic",
     "dumps_json",
-    "atomic_files",
+    "staged_folder",
     "check_output_dir",
     "make_output_dir",
 ]
@@ -272,51 +273,68 @@ def dumps_json(data: Any) -> str:
     return _FLAT_LIST.sub(flatten, text)
 
 
+def _json_text(path: str | Path, data: Any) -> str:
+    try:
+        return dumps_json(data) + "\n"
+    except ValueError as exc:
+        raise OutputError(f"not written: {exc}", str(path)) from None
+
+
 def write_json_atomic(path: str | Path, data: Any) -> Path:
-    """Write ``data`` as standard JSON (:func:`dumps_json`), atomically."""
-    return write_text_atomic(path, dumps_json(data) + "\n")
+    """Write ``data`` as standard JSON (:func:`dumps_json`), atomically.
 
-
-class _Batch:
-    def __init__(self) -> None:
-        self.staged: list[tuple[Path, Path]] = []
-
-    def write(self, path: str | Path, write: Callable[[IO[bytes]], object]) -> Path:
-        path = Path(path)
-        self.staged.append((_stage(path, write), path))
-        return path
-
-    def text(self, path: str | Path, text: str) -> Path:
-        data = text.encode("utf-8")
-        return self.write(path, lambda fh: fh.write(data))
-
-    def json(self, path: str | Path, data: Any) -> Path:
-        return self.text(path, dumps_json(data) + "\n")
+    Raises
+    ------
+    OutputError
+        When the file cannot be written, or ``data`` holds NaN or an infinity.
+    """
+    return write_text_atomic(path, _json_text(path, data))
 
 
 @contextlib.contextmanager
-def atomic_files() -> Iterator[_Batch]:
-    """Write several files as one step: all are staged first, renamed only if all succeed.
+def staged_folder(out: str | Path) -> Iterator[Path]:
+    """Stage every output of a command in a private folder, then move them into ``out``.
 
-    Yields a batch with ``write(path, fn)``, ``text(path, str)`` and ``json(path, data)``.
-    When anything fails before the end of the ``with`` block, no target is touched.
+    Yields a fresh folder inside ``out`` (a random name, created exclusively, mode 0700,
+    so no link can be planted in it). Whatever writes into it (JSON, figures, CSV,
+    animations, by any library) writes there; when the block ends without an error, each
+    file is renamed into ``out`` (replacing a symbolic link there, never following it) and
+    the folder is removed. When the block fails, nothing in ``out`` is touched.
 
-    Examples
-    --------
-    >>> import tempfile
-    >>> d = Path(tempfile.mkdtemp())
-    >>> with atomic_files() as out:
-    ...     _ = out.text(d / "a.txt", "A")
-    ...     _ = out.json(d / "b.json", {"b": 1})
-    >>> sorted(p.name for p in d.iterdir())
-    ['a.txt', 'b.json']
+    Raises
+    ------
+    OutputError
+        When the files cannot be written (a full disk, say): the previous files are intact.
     """
-    batch = _Batch()
+    out = Path(out)
     try:
-        yield batch
-    except BaseException:
-        for tmp, _ in batch.staged:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-        raise
-    _commit(batch.staged)
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create the folder: {_describe(exc)}", str(out)) from None
+    stage = out / f".hri-staging-{secrets.token_hex(8)}"
+    try:
+        stage.mkdir(mode=0o700)
+    except OSError as exc:
+        raise OutputError(f"cannot write: {_describe(exc)}", str(out)) from None
+    try:
+        try:
+            yield stage
+        except OSError as exc:
+            if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+                raise OutputError(f"cannot write: {_describe(exc)}", str(out)) from None
+            raise
+        staged = [
+            (p, out / p.relative_to(stage)) for p in sorted(stage.rglob("*")) if p.is_file()
+        ]
+        for tmp, _ in staged:
+            with open(tmp, "rb") as fh:
+                os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        for tmp, target in staged:
+            os.chmod(tmp, 0o666 & ~umask)
+            if target.parent != out:
+                target.parent.mkdir(parents=True, exist_ok=True)
+        _commit(staged)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)

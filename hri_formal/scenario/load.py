@@ -89,7 +89,9 @@ def _from_validation_error(err: ValidationError, source: str) -> ScenarioError:
     # Errors of the other branches of a union share the key: they are not more problems.
     others = {_loc(e["loc"]) for e in errors} - {key}
     if others:
-        msg += f" [and {len(others)} more problem(s), at {', '.join(sorted(others))}]"
+        shown = sorted(others)[:5]
+        more = ", ..." if len(others) > len(shown) else ""
+        msg += f" [and {len(others)} more problem(s), at {', '.join(shown)}{more}]"
     return ScenarioError(msg, source, key)
 
 

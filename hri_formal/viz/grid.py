@@ -6,9 +6,8 @@ works without a screen.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from pathlib import Path
-from typing import IO
 
 import matplotlib
 
@@ -110,12 +109,7 @@ def draw_path(
     ax.plot(xs[-1], ys[-1], "s", color=color, ms=5, zorder=6)
 
 
-def plot_team_plan(
-    result: TeamPlan,
-    path: Path,
-    title: str | None = None,
-    writer: Callable[[Path, Callable[[IO[bytes]], object]], object] = write_atomic,
-) -> None:
+def plot_team_plan(result: TeamPlan, path: Path, title: str | None = None) -> None:
     """Save the figure of a team plan: workspace, goals (diamonds) and every robot's path.
 
     Parameters
@@ -125,10 +119,6 @@ def plot_team_plan(
         PNG file to write.
     title : str, optional
         Defaults to the scenario's name and status.
-    writer : callable, optional
-        ``writer(path, fill)`` writes the file (default: the atomic writer
-        :func:`~hri_formal.core.files.write_atomic`; the CLI passes a batch's, so the figure
-        is renamed into place with the plan).
     """
     sc = result.scenario
     ws = sc.workspace
@@ -157,6 +147,6 @@ def plot_team_plan(
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         fig.tight_layout()
-        writer(path, lambda fh: fig.savefig(fh, dpi=110, format="png"))
+        write_atomic(path, lambda fh: fig.savefig(fh, dpi=110, format="png"))
     finally:
         plt.close(fig)
