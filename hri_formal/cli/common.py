@@ -27,7 +27,7 @@ from hri_formal.core.files import (
     write_json_atomic,
     write_text_atomic,
 )
-from hri_formal.core.messages import clip
+from hri_formal.core.messages import clip, excerpt
 from hri_formal.errors import (
     EXIT_FAILURE,
     EXIT_INPUT,
@@ -165,12 +165,13 @@ def finite_float(
         try:
             number = float(value)
         except (TypeError, ValueError):
-            raise ValueError(f"{value!r} is not a number") from None
+            raise ValueError(f"{excerpt(value, 40)} is not a number") from None
         if not math.isfinite(number):
-            raise ValueError(f"{value!r} is not a finite number")
+            raise ValueError(f"{excerpt(value, 40)} is not a finite number")
         if minimum is not None and (number <= minimum if strictly_above else number < minimum):
             bound = "above" if strictly_above else "at least"
-            raise ValueError(f"{value!r} is out of range: it must be {bound} {minimum:g}")
+            shown = excerpt(value, 40)
+            raise ValueError(f"{shown} is out of range: it must be {bound} {minimum:g}")
         return number
 
     return parse
@@ -189,9 +190,9 @@ def whole_number(minimum: int | None = None) -> Callable[[Any], int]:
             try:
                 number = int(str(value).strip())
             except ValueError:
-                raise ValueError(f"{value!r} is not a whole number") from None
+                raise ValueError(f"{excerpt(value, 40)} is not a whole number") from None
         if minimum is not None and number < minimum:
-            raise ValueError(f"{value!r} is out of range: it must be at least {minimum}")
+            raise ValueError(f"{excerpt(value, 40)} is out of range: it must be at least {minimum}")
         return number
 
     return parse

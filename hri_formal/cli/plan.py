@@ -23,7 +23,7 @@ from hri_formal.cli.common import (
     time_limit,
 )
 from hri_formal.core.files import staged_folder, write_json_atomic, write_text_atomic
-from hri_formal.core.messages import clip
+from hri_formal.core.messages import clip, excerpt
 from hri_formal.planning import ENGINES
 from hri_formal.planning.report import team_plan_json
 from hri_formal.planning.team import plan_scenario, robot_model
@@ -35,7 +35,7 @@ __all__ = ["plan", "smv"]
 def _check_engine(engine: str) -> None:
     if engine not in ENGINES:
         raise typer.BadParameter(
-            f"{engine!r} is not one of {', '.join(ENGINES)}", param_hint="--engine"
+            f"{excerpt(engine, 40)} is not one of {', '.join(ENGINES)}", param_hint="--engine"
         )
 
 

@@ -14,7 +14,7 @@ __all__ = ["excerpt", "clip", "EXCERPT_CHARS", "MESSAGE_CHARS"]
 
 #: Most characters of a value shown in a message.
 EXCERPT_CHARS = 80
-#: Most characters of a whole message.
+#: Most bytes (UTF-8) of a whole message.
 MESSAGE_CHARS = 1000
 
 _REPR = reprlib.Repr()
@@ -62,8 +62,9 @@ def excerpt(value: Any, limit: int = EXCERPT_CHARS) -> str:
 
 
 def clip(message: str, limit: int = MESSAGE_CHARS) -> str:
-    """Return ``message`` cut to at most ``limit`` characters (marked where it was cut)."""
-    if len(message) <= limit:
+    """Return ``message`` cut to at most ``limit`` bytes of UTF-8 (marked where it was cut)."""
+    data = message.encode("utf-8", "replace")
+    if len(data) <= limit:
         return message
-    tail = f"... [{len(message) - limit + 40} more characters]"
-    return message[: limit - len(tail)] + tail
+    kept = data[: limit - 40].decode("utf-8", "ignore")
+    return f"{kept}... [{len(message) - len(kept)} more characters]"

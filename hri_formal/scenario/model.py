@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from hri_formal.core.messages import clip, excerpt
 from hri_formal.core.workspace import Cell, Workspace, parse_cell_prop
 from hri_formal.errors import ScenarioError
 from hri_formal.ltl.ast import TRUE, Formula
@@ -262,4 +263,6 @@ class Scenario:
             if r.id == robot_id:
                 return r
         ids = ", ".join(r.id for r in self.robots)
-        raise ScenarioError(f"no robot {robot_id!r} (robots: {ids})", self.source, "robots")
+        raise ScenarioError(
+            f"no robot {excerpt(robot_id, 40)} (robots: {clip(ids, 300)})", self.source, "robots"
+        )
