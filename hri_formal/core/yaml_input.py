@@ -20,7 +20,7 @@ from typing import Any
 import yaml
 
 from hri_formal.core.files import MAX_INPUT_BYTES, read_text
-from hri_formal.core.messages import excerpt
+from hri_formal.core.messages import clip, excerpt
 from hri_formal.errors import ScenarioError
 
 __all__ = ["load_yaml", "parse_yaml", "MAX_EXPANDED_NODES"]
@@ -125,6 +125,8 @@ def parse_yaml(text: str, source: str) -> Any:
             node = loader.get_single_node()
         except yaml.YAMLError as exc:
             raise ScenarioError(_yaml_message(exc), source) from None
+        except RecursionError:
+            raise ScenarioError("invalid YAML: nested too deeply", source) from None
         if node is None:
             return None
         try:
@@ -159,8 +161,8 @@ def parse_yaml(text: str, source: str) -> Any:
 def _yaml_message(exc: yaml.YAMLError) -> str:
     mark = getattr(exc, "problem_mark", None)
     where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-    problem = getattr(exc, "problem", None) or str(exc)
-    return f"invalid YAML: {where}{excerpt(problem, 200).strip(chr(39))}"
+    problem = str(getattr(exc, "problem", None) or exc)
+    return f"invalid YAML: {where}{clip(problem, 300)}"
 
 
 def load_yaml(path: str | Path, what: str = "file", max_bytes: int = MAX_INPUT_BYTES) -> Any:
