@@ -16,7 +16,7 @@ from hri_formal.contracts.decomposition import (
     team_spec,
     verify_scenario,
 )
-from hri_formal.errors import CheckTimeout, SpecError
+from hri_formal.errors import ScenarioError, CheckTimeout, SpecError
 from hri_formal.ltl import Implies, holds, parse
 from hri_formal.scenario import load_scenario, scenario_from_dict
 
@@ -163,15 +163,17 @@ def test_scenario_files_say_what_they_test() -> None:
 
 
 def test_ambiguous_robot_ids_are_rejected() -> None:
-    sc = scenario_from_dict(
-        {
-            "name": "amb",
-            "workspace": {"cols": 3, "rows": 1, "regions": {"x_g": [[2, 0]]}},
-            "robots": [
-                {"id": "r", "start": [0, 0], "goals": ["x_g"]},
-                {"id": "r_x", "start": [1, 0]},
-            ],
-        }
-    )
-    with pytest.raises(SpecError, match="ambiguous"):
-        decompose(sc)
+    # Robot ids r and r_x would make r_x_g (robot r at x_g, or robot r_x at g?) ambiguous:
+    # the scenario loader refuses them, before any contract is built.
+    with pytest.raises(ScenarioError, match="ambiguous") as info:
+        scenario_from_dict(
+            {
+                "name": "amb",
+                "workspace": {"cols": 3, "rows": 1, "regions": {"x_g": [[2, 0]]}},
+                "robots": [
+                    {"id": "r", "start": [0, 0], "goals": ["x_g"]},
+                    {"id": "r_x", "start": [1, 0]},
+                ],
+            }
+        )
+    assert info.value.key == "robots[1].id"
