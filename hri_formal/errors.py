@@ -23,6 +23,8 @@ code  meaning
 
 from __future__ import annotations
 
+import errno
+
 __all__ = [
     "HriFormalError",
     "ScenarioError",
@@ -34,6 +36,7 @@ __all__ = [
     "PlanVerificationError",
     "SimulationError",
     "OutputError",
+    "CommandTimeout",
     "EXIT_OK",
     "EXIT_NEGATIVE",
     "EXIT_INPUT",
@@ -176,6 +179,15 @@ class OutputError(HriFormalError, OSError):
         return f"{self.path}: {self.message}"
 
 
+class CommandTimeout(BaseException):
+    """A command ran past its ``--timeout`` (raised by the command line's time limit).
+
+    A ``BaseException`` like ``KeyboardInterrupt``: library code that handles its own
+    errors (a robot's failed check, say) does not swallow it, and every clean-up on the
+    way out runs (the NuSMV worker is stopped, temporary files are removed).
+    """
+
+
 def exit_code(exc: BaseException) -> int:
     """Return the exit code of a command that stopped on ``exc`` (table above).
 
@@ -192,9 +204,11 @@ def exit_code(exc: BaseException) -> int:
         return EXIT_INPUT
     if isinstance(exc, NoPlanError):
         return EXIT_NEGATIVE
-    if isinstance(exc, CheckTimeout):
+    if isinstance(exc, (CheckTimeout, CommandTimeout)):
         return EXIT_UNKNOWN
-    if isinstance(exc, OutputError):
+    if isinstance(exc, OutputError) or (
+        isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT)
+    ):
         return EXIT_OUTPUT
     if isinstance(exc, KeyboardInterrupt):
         return EXIT_INTERRUPTED

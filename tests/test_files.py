@@ -281,3 +281,14 @@ def test_no_user_text_can_leave_a_model_comment():
     assert [ln for ln in model.text.splitlines() if ln.startswith("MODULE")] == ["MODULE main"]
     assert comment_text("a\u2028b\x1b") == "a\\u2028b\\x1b"
     assert len(comment_text("c" * 10**5)) <= 300
+
+
+def test_exit_codes_of_the_new_failures():
+    from hri_formal.errors import CommandTimeout, exit_code
+
+    assert exit_code(OutputError("no space", "a")) == 5
+    assert exit_code(OSError(errno.ENOSPC, "No space left on device")) == 5
+    assert exit_code(OSError(errno.EACCES, "Permission denied")) == 4
+    assert exit_code(CommandTimeout("late")) == 3
+    assert exit_code(KeyboardInterrupt()) == 130
+    assert exit_code(ScenarioError("bad")) == 2

@@ -9,7 +9,6 @@ The exit codes are those of :func:`hri_formal.errors.exit_code`.
 from __future__ import annotations
 
 import contextlib
-import errno
 import math
 import signal
 import threading
@@ -35,6 +34,7 @@ from hri_formal.errors import (
     EXIT_OK,
     EXIT_OUTPUT,
     EXIT_UNKNOWN,
+    CommandTimeout,
     HriFormalError,
     NoPlanError,
     exit_code,
@@ -66,15 +66,6 @@ def fail(message: str, code: int = EXIT_INPUT) -> typer.Exit:
     """Print ``error: message`` (at most about 1 kB) on stderr and return the Exit to raise."""
     typer.echo(f"error: {clip(message)}", err=True)
     return typer.Exit(code)
-
-
-class CommandTimeout(BaseException):
-    """A command ran past its ``--timeout`` (raised by :func:`time_limit`).
-
-    A ``BaseException`` like ``KeyboardInterrupt``: library code that handles its own
-    errors (a robot's failed check, say) does not swallow it, and every clean-up on the
-    way out runs (the NuSMV worker is stopped, temporary files are removed).
-    """
 
 
 @contextlib.contextmanager
@@ -113,17 +104,15 @@ def reported_errors() -> Iterator[None]:
         yield
     except NoPlanError as exc:
         raise fail(f"no plan: {exc.reason}", exit_code(exc)) from None
-    except HriFormalError as exc:
+    except (HriFormalError, CommandTimeout) as exc:
         raise fail(str(exc), exit_code(exc)) from None
-    except CommandTimeout as exc:
-        raise fail(str(exc), EXIT_UNKNOWN) from None
     except KeyboardInterrupt as exc:  # Ctrl-C: the NuSMV worker is already stopped
         raise fail("interrupted (Ctrl-C)", exit_code(exc)) from None
     except OSError as exc:
-        if exc.errno in (errno.ENOSPC, errno.EDQUOT):  # a write outside the atomic writer
-            where = f"{exc.filename}: " if exc.filename else ""
-            raise fail(f"{where}no space left on the device", EXIT_OUTPUT) from None
-        raise
+        if exit_code(exc) != EXIT_OUTPUT:  # not a full disk: a bug, shown as such
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""  # a write outside our writers
+        raise fail(f"{where}no space left on the device", EXIT_OUTPUT) from None
 
 
 class Progress:
