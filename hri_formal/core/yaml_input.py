@@ -130,7 +130,8 @@ def parse_yaml(text: str, source: str) -> Any:
         if node is None:
             return None
         try:
-            written, expanded = _expanded_size(node)
+            # Without an anchor ('&name') there is no alias: nothing to expand.
+            written, expanded = _expanded_size(node) if "&" in text else (0, 0)
         except _Recursive as rec:
             line = rec.node.start_mark.line + 1
             raise ScenarioError(

@@ -24,7 +24,7 @@ model generation) stays far from Python's recursion limit.
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 from hri_formal.errors import SpecSyntaxError
@@ -67,8 +67,8 @@ class _Tok:
     pos: int
 
 
-def _tokenize(text: str) -> list[_Tok]:
-    tokens: list[_Tok] = []
+def _tokenize(text: str) -> Iterator[_Tok]:
+    """Yield the tokens of ``text`` one by one (read lazily: an error stops the reading)."""
     pos = 0
     while pos < len(text):
         m = _TOKEN.match(text, pos)
@@ -76,10 +76,10 @@ def _tokenize(text: str) -> list[_Tok]:
             raise SpecSyntaxError(f"unexpected character {text[pos]!r}", text, pos)
         if m.lastgroup != "ws":
             value = _SYNONYM.get(m.group(), m.group())
-            tokens.append(_Tok(m.lastgroup or "", value, pos))
+            yield _Tok(m.lastgroup or "", value, pos)
         pos = m.end()
-    tokens.append(_Tok("end", "", len(text)))
-    return tokens
+    while True:
+        yield _Tok("end", "", len(text))
 
 
 @dataclass
@@ -105,13 +105,13 @@ class _Parser:
     def __init__(self, text: str):
         self.text = text
         self.tokens = _tokenize(text)
-        self.i = 0
+        self.tok = next(self.tokens)
+        self.nesting = 0  # operators on the stack that each add a level (not '&', '|')
         self.operands: list[_Operand] = []
         self.ops: list[_Tok] = []  # unary and binary operators, and '(' markers
 
-    @property
-    def tok(self) -> _Tok:
-        return self.tokens[self.i]
+    def advance(self) -> None:
+        self.tok = next(self.tokens)
 
     def is_op(self, tok: _Tok, table: Mapping[str, object]) -> bool:
         return tok.kind in ("op", "word") and tok.text in table
@@ -133,8 +133,28 @@ class _Parser:
                 op.pos,
             )
 
+    def push_op(self, tok: _Tok) -> None:
+        """Put an operator or '(' on the stack.
+
+        Every operator on the stack other than '&', '|' (which may flatten) and '(' will
+        be one level of the formula around the operand still to come, so more than
+        :data:`MAX_DEPTH` of them is an error at once, without reading further.
+        """
+        self.ops.append(tok)
+        if tok.text not in ("(", "&", "|"):
+            self.nesting += 1
+            if self.nesting > MAX_DEPTH:
+                raise SpecSyntaxError(
+                    f"the formula nests operators more than {MAX_DEPTH} deep (this "
+                    f"{tok.text!r} is operator {self.nesting} around what follows)",
+                    self.text,
+                    tok.pos,
+                )
+
     def reduce(self) -> None:
         op = self.ops.pop()
+        if op.text not in ("&", "|"):
+            self.nesting -= 1
         if op.text in _UNARY:
             arg = self.operands.pop()
             depth = arg.depth + 1
@@ -195,7 +215,7 @@ class _Parser:
             tok = self.tok
             if want_operand:
                 if self.is_op(tok, _UNARY) or (tok.kind == "op" and tok.text == "("):
-                    self.ops.append(tok)
+                    self.push_op(tok)
                 elif tok.kind == "word" and tok.text in ("true", "false"):
                     self.push(TRUE if tok.text == "true" else FALSE)
                     want_operand = False
@@ -206,21 +226,21 @@ class _Parser:
                     want_operand = False
                 else:
                     raise self.fail(_START)
-                self.i += 1
+                self.advance()
                 continue
             if self.is_op(tok, _BINARY):
                 self.reduce_for(tok.text)
-                self.ops.append(tok)
+                self.push_op(tok)
                 want_operand = True
-                self.i += 1
+                self.advance()
                 continue
             if tok.kind == "op" and tok.text == ")":
                 if self.open_paren() is None:
                     raise SpecSyntaxError("unmatched ')'", self.text, tok.pos)
                 while self.ops[-1].text != "(":
                     self.reduce()
-                self.ops.pop()
-                self.i += 1
+                self.ops.pop()  # the '(' (not counted in the nesting)
+                self.advance()
                 continue
             paren = self.open_paren()
             if paren is not None:
