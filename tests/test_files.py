@@ -234,6 +234,11 @@ def test_depth_limit_is_a_syntax_error_with_its_position():
     assert f"more than {MAX_DEPTH} deep" in str(info.value)
     assert info.value.line == 1 and info.value.column >= 1
     assert len(str(info.value)) < 600
+    with pytest.raises(SpecSyntaxError) as info:  # refused at the 101st, not read further
+        parse("!" * 10**6 + "a")
+    assert info.value.column == MAX_DEPTH + 1
+    with pytest.raises(SpecSyntaxError, match="deep"):  # a left-associative chain
+        parse(" <-> ".join(["a"] * (MAX_DEPTH + 2)))
     parse("(" * 5000 + "a" + ")" * 5000)  # parentheses alone nest nothing
     assert len(parse(" & ".join(["a"] * 20000)).args) == 20000
 
