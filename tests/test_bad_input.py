@@ -17,11 +17,10 @@ from pathlib import Path
 
 import pytest
 import yaml
+from _support import ROOT, SCENARIOS
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
-
-from _support import ROOT, SCENARIOS
 
 runner = CliRunner()
 NAN, INF = float("nan"), float("inf")

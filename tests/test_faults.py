@@ -16,13 +16,12 @@ import time
 from pathlib import Path
 
 import pytest
+from _support import ROOT, SCENARIOS
 from typer.testing import CliRunner
 
 from hri_formal.checker import nusmv
 from hri_formal.cli import app
 from hri_formal.errors import CheckTimeout
-
-from _support import ROOT, SCENARIOS
 
 COUNTER = """MODULE main
 VAR

@@ -16,7 +16,7 @@ from hri_formal.contracts.decomposition import (
     team_spec,
     verify_scenario,
 )
-from hri_formal.errors import ScenarioError, CheckTimeout, SpecError
+from hri_formal.errors import CheckTimeout, ScenarioError, SpecError
 from hri_formal.ltl import Implies, holds, parse
 from hri_formal.scenario import load_scenario, scenario_from_dict
 
