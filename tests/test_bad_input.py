@@ -211,6 +211,19 @@ def _cases() -> list[Case]:
         ("verify_out_is_file", ["verify", "{f}", "--out", "{out}/plan.json"], "not a folder"),
     ]:
         cases.append(Case(cid, args, dict(good), [needle]))
+    replay = ["run", "{f}", "--out", "{out}", "--no-figures", "-q", "--replay", "{dir}/r.json"]
+    for cid, data, needles in [
+        ("replay_binary", b"\x00\x01", ["r.json", "byte offset 0"]),
+        ("replay_latin1", b'{"answers": ["caf\xe9"]}', ["r.json", "byte offset 17"]),
+        ("replay_nan", b'{"answers": [NaN]}', ["r.json", "NaN is not a JSON number"]),
+        ("replay_bad_json", b'{"answers": [\n', ["r.json", "line 2"]),
+        ("replay_not_a_log", b"[1, 2]", ["r.json", "operator_log"]),
+        ("replay_missing", None, ["r.json", "No such file"]),
+    ]:
+        files = dict(good)
+        if data is not None:
+            files["r.json"] = data
+        cases.append(Case(cid, list(replay), files, needles))
     return cases
 
 

@@ -41,6 +41,7 @@ from typing import Any
 
 from shapely.geometry.base import BaseGeometry
 
+from hri_formal.core.files import read_text
 from hri_formal.core.workspace import Workspace
 from hri_formal.errors import ScenarioError
 from hri_formal.mission.human import plan_human_path
@@ -208,11 +209,18 @@ class ReplayOperator(Operator):
             When the file cannot be read, is not JSON, or holds neither key.
         """
         source = str(path)
+        text = read_text(path, "operator recording")  # bounded, UTF-8, offsets in errors
+
+        def no_constant(token: str) -> Any:
+            raise ValueError(f"{token} is not a JSON number")
+
         try:
-            data = json.loads(Path(path).read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ScenarioError(f"cannot read the file: {exc.strerror or exc}", source) from None
+            data = json.loads(text, parse_constant=no_constant)
         except json.JSONDecodeError as exc:
+            raise ScenarioError(
+                f"invalid JSON: line {exc.lineno}, column {exc.colno}: {exc.msg}", source
+            ) from None
+        except ValueError as exc:
             raise ScenarioError(f"invalid JSON: {exc}", source) from None
         if isinstance(data, Mapping) and isinstance(data.get("operator_log"), list):
             return cls.from_log(data["operator_log"], source)
