@@ -23,7 +23,11 @@ happens to the caller.
 Two kinds of job:
 
 - :func:`check_ltl`: every ``LTLSPEC`` of a model; a violated one comes with its
-  counterexample as a lasso (states, loop start).
+  counterexample as a lasso (states, loop start). Optionally a quick falsification first:
+  SAT-based bounded model checking with a small, growing bound (``bmc_bound``) within a time
+  budget; a counterexample it finds is a real one (it is a path of the model), but finding
+  none proves nothing, so a specification it cannot falsify goes on to the complete BDD
+  check, the only source of ``holds=True``.
 - :func:`shortest_path_to`: breadth-first BDD reachability from the initial states to the
   states where a ``DEFINE`` holds; the path returned is a shortest one (what an
   ``INVARSPEC`` check computes).
@@ -33,6 +37,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import itertools
 import os
 import signal
 import subprocess
@@ -41,7 +46,8 @@ import tempfile
 import threading
 import time
 import traceback
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -50,10 +56,12 @@ from hri_formal.errors import CheckTimeout, ModelCheckerError
 __all__ = [
     "LtlResult",
     "PathResult",
+    "bmc_lassos",
     "check_ltl",
     "shortest_path_to",
     "shutdown",
     "peak_memory_mb",
+    "job_cpu_seconds",
     "DEFAULT_TIMEOUT",
     "JOB_TIME_LIMIT",
 ]
@@ -84,6 +92,17 @@ class LtlResult:
         Index in ``states`` where the loop begins.
     seconds : float
         Time NuSMV spent on this check.
+    method : {"bdd", "bmc"}
+        ``"bdd"``: the verdict of the complete BDD-based check (a proof when it holds).
+        ``"bmc"``: a counterexample found by bounded model checking (``holds`` is then
+        False). Its ``states`` are the ``bound + 1`` states of the bounded path and
+        ``loop_start`` is None: when ``states[l]`` equals the last state the path may
+        close its loop there, and without such a loop every infinite continuation of the
+        states violates the specification. :func:`bmc_lassos` lists the candidates.
+    bound : int, optional
+        For ``"bmc"``: the bound at which the counterexample was found.
+    bmc_seconds : float
+        Time spent in bounded model checking on this specification (0 without it).
     """
 
     spec: str
@@ -91,6 +110,9 @@ class LtlResult:
     states: tuple[dict[str, str], ...] | None
     loop_start: int | None
     seconds: float
+    method: str = "bdd"
+    bound: int | None = None
+    bmc_seconds: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -107,12 +129,17 @@ class PathResult:
         Time spent in NuSMV (model building and search).
     reachable_layers : int
         Number of breadth-first layers explored.
+    phases : dict of str to float
+        Where the job's time went, seconds: ``"read"`` (parsing, flattening, encoding and
+        building the BDD model), ``"search"`` (the breadth-first layers) and ``"trace"``
+        (picking the path back through the layers and reading its states).
     """
 
     found: bool
     states: tuple[dict[str, str], ...]
     seconds: float
     reachable_layers: int
+    phases: Mapping[str, float] = field(default_factory=dict)
 
 
 # ------------------------------------------------------------------------------------------
@@ -130,14 +157,31 @@ def _load(model: str, reorder: bool) -> Any:
     return glob
 
 
-def _job_ltl(model: str, reorder: bool) -> list[dict[str, Any]]:
-    from pynusmv import prop
+def _job_ltl(
+    model: str, reorder: bool, bmc_bound: int = 0, bmc_budget: float = 0.0
+) -> list[dict[str, Any]]:
+    from pynusmv import dd, glob, prop
 
-    glob = _load(model, reorder)
+    glob.load_from_string(model)
+    glob.flatten_hierarchy()
+    glob.encode_variables()
+    falsified: dict[int, dict[str, Any]] = {}
+    if bmc_bound > 0:
+        falsified = _falsify_all(bmc_bound, bmc_budget)
     out = []
-    for p in glob.prop_database():
-        if p.type != prop.propTypes["LTL"]:
+    built = False
+    specs = [p for p in glob.prop_database() if p.type == prop.propTypes["LTL"]]
+    for i, p in enumerate(specs):
+        found = falsified.get(i)
+        if found is not None and found["states"] is not None:
+            out.append({"spec": str(p.expr), **found})
             continue
+        if not built:  # the BDD model, only when some specification needs it
+            glob.compute_model()
+            if reorder:
+                dd.enable_dynamic_reordering()
+            built = True
+        bmc_seconds = found["bmc_seconds"] if found is not None else 0.0
         t0 = time.perf_counter()
         holds, states, loop = _explain_ltl(p.expr)
         out.append(
@@ -146,10 +190,106 @@ def _job_ltl(model: str, reorder: bool) -> list[dict[str, Any]]:
                 "holds": holds,
                 "states": states,
                 "loop_start": loop,
-                "seconds": time.perf_counter() - t0,
+                "seconds": time.perf_counter() - t0 + bmc_seconds,
+                "method": "bdd",
+                "bound": None,
+                "bmc_seconds": bmc_seconds,
             }
         )
     return out
+
+
+def _falsify_all(max_bound: int, budget: float) -> dict[int, dict[str, Any]]:
+    """Bounded model checking of every LTLSPEC of the loaded, encoded model (worker side).
+
+    For each specification, the bounds 0, 1, 2, ... up to ``max_bound`` are tried in turn
+    (one SAT problem per bound, all loop-backs, NuSMV's bounded LTL semantics) until one
+    is satisfiable or ``budget`` seconds have gone on that specification. Returns, per
+    specification index, its counterexample (``states`` not None) or only the time spent.
+    """
+    from pynusmv import glob
+    from pynusmv.bmc import glob as bmc_glob
+
+    glob.build_boolean_model()
+    bmc_glob.bmc_setup()
+    try:
+        return _falsify_each(bmc_glob.master_be_fsm(), max_bound, budget)
+    finally:
+        bmc_glob.bmc_exit()
+
+
+def _falsify_each(fsm: Any, max_bound: int, budget: float) -> dict[int, dict[str, Any]]:
+    from pynusmv import glob, prop
+    from pynusmv.bmc import ltlspec
+    from pynusmv.bmc import utils as bmc_utils
+    from pynusmv.sat import Polarity, SatSolverFactory, SatSolverResult
+    from pynusmv_lower_interface.nusmv.parser import parser as nsparser
+
+    constants = (nsparser.TRUEEXP, nsparser.FALSEEXP)
+    specs = [p for p in glob.prop_database() if p.type == prop.propTypes["LTL"]]
+    out: dict[int, dict[str, Any]] = {}
+    for i, p in enumerate(specs):
+        t0 = time.perf_counter()
+        found: dict[str, Any] = {"states": None}
+        # NuSMV 2.5.4's bounded semantics aborts the process on a specification that
+        # simplifies to a constant (e.g. "a & FALSE"); those with a constant anywhere are
+        # left to the BDD check.
+        skip = _mentions(p.expr._ptr, constants)
+        for k in range(0 if skip else max_bound + 1):
+            if time.perf_counter() - t0 > budget:
+                break
+            problem = ltlspec.generate_ltl_problem(fsm, p.expr, k, bmc_utils.all_loopbacks())
+            cnf = problem.inline(True).to_cnf()
+            solver = SatSolverFactory.create(incremental=False, proof=False)
+            solver += cnf
+            solver.polarity(cnf, Polarity.POSITIVE)
+            if solver.solve() != SatSolverResult.SATISFIABLE:
+                continue
+            trace = bmc_utils.generate_counter_example(fsm, problem, solver, k)
+            states = [{str(sym): str(val) for sym, val in step} for step in trace]
+            found = {
+                "holds": False,
+                "states": states,
+                "loop_start": None,
+                "method": "bmc",
+                "bound": k,
+            }
+            break
+        seconds = time.perf_counter() - t0
+        found["bmc_seconds"] = seconds
+        found["seconds"] = seconds
+        out[i] = found
+    return out
+
+
+_OPERATORS = (
+    "CONTEXT AND OR NOT IMPLIES IFF XOR XNOR EQUAL NOTEQUAL OP_NEXT OP_GLOBAL OP_FUTURE "
+    "UNTIL RELEASES OP_PREC OP_NOTPRECNOT OP_HISTORICAL OP_ONCE SINCE TRIGGERED"
+).split()
+
+
+def _mentions(root: Any, types: tuple[int, ...]) -> bool:
+    """Return whether a NuSMV expression tree has a node of one of ``types``.
+
+    Only the logical and temporal operators are descended into (the children of a leaf
+    such as an ``ATOM`` are not nodes).
+    """
+    from pynusmv_lower_interface.nusmv.node import node as nsnode
+    from pynusmv_lower_interface.nusmv.parser import parser as nsparser
+
+    inner = {getattr(nsparser, name) for name in _OPERATORS}
+    car, cdr = nsnode.car, nsnode.cdr
+    stack = [root]
+    while stack:
+        n = stack.pop()
+        if n is None:
+            continue
+        if n.type in types:
+            return True
+        if n.type in inner:
+            stack.append(car(n))
+            stack.append(cdr(n))
+    return False
 
 
 def _explain_ltl(spec: Any) -> tuple[bool, list[dict[str, str]] | None, int | None]:
@@ -256,24 +396,86 @@ def _state_values(fsm: Any, state: Any) -> dict[str, str]:
     return values
 
 
-def _job_reach(model: str, target: str, reorder: bool) -> dict[str, Any]:
+def _interleave(groups: list[list[str]]) -> None:
+    """Interleave the BDD bits of each group of variables, most significant bits first.
+
+    Called between encoding the variables and building the model (worker side). By
+    default NuSMV puts all bits of one variable before the next variable's; for the
+    column and row of a grid cell the interleaved order gives smaller BDDs of sets of
+    cells and faster images.
+    """
+    from pynusmv import glob
+    from pynusmv_lower_interface.nusmv.enc.bdd import bdd as nsbddenc
+
+    enc = glob.bdd_encoding()._ptr
+    with tempfile.TemporaryDirectory() as tmp:
+        current = os.path.join(tmp, "current.ord")
+        nsbddenc.BddEnc_write_var_ordering(enc, current, nsbddenc.DUMP_BITS)
+        with open(current) as fh:
+            bits = [line.strip() for line in fh if line.strip()]
+        order = list(bits)
+        for group in groups:
+            by_var = [[b for b in bits if b.rsplit(".", 1)[0] == v] for v in group]
+            if not all(by_var):
+                continue  # a variable NuSMV dropped or did not split into bits
+            mixed = [b for layer in itertools.zip_longest(*by_var) for b in layer if b]
+            first = min(order.index(b) for b in mixed)
+            order = [b for b in order if b not in set(mixed)]
+            order[first:first] = mixed
+        if order == bits:
+            return
+        wanted = os.path.join(tmp, "wanted.ord")
+        with open(wanted, "w") as fh:
+            fh.write("\n".join(order) + "\n")
+        nsbddenc.BddEnc_force_order_from_filename(enc, wanted)
+
+
+def _load_reach(model: str, reorder: bool, interleave: list[list[str]]) -> Any:
+    """Read a model for reachability: interleaved grid bits, IWLS95 partitioning."""
+    from pynusmv import dd, glob
+    from pynusmv_lower_interface.nusmv.opt import opt as nsopt
+
+    glob.load_from_string(model)
+    glob.flatten_hierarchy()
+    glob.encode_variables()
+    if interleave:
+        _interleave(interleave)
+    # IWLS95 conjunctive partitioning with early quantification: about a quarter faster
+    # images than the default threshold clustering on grid models.
+    nsopt.OptsHandler_set_option_value(
+        nsopt.OptsHandler_get_instance(), "partition_method", "Iwls95CP"
+    )
+    glob.compute_model()
+    if reorder:
+        dd.enable_dynamic_reordering()
+    return glob
+
+
+def _job_reach(
+    model: str, target: str, reorder: bool, interleave: list[list[str]] | None = None
+) -> dict[str, Any]:
     from pynusmv import mc
 
-    glob = _load(model, reorder)
+    t0 = time.perf_counter()
+    glob = _load_reach(model, reorder, interleave or [])
     fsm = glob.prop_database().master.bddFsm
     goal = mc.eval_simple_expression(fsm, target)
+    t1 = time.perf_counter()
     frontier = fsm.init & fsm.state_constraints
     reached = frontier
     layers = [frontier]
     while True:
-        hit = frontier & goal
-        if hit.isnot_false():
+        if frontier.intersected(goal):
+            hit = frontier & goal
             break
-        frontier = fsm.post(frontier) & fsm.state_constraints & ~reached
+        # The image is already within the invariants (NuSMV constrains it).
+        frontier = fsm.post(frontier) - reached
         if frontier.is_false():
-            return {"found": False, "states": [], "layers": len(layers)}
+            phases = {"read": t1 - t0, "search": time.perf_counter() - t1, "trace": 0.0}
+            return {"found": False, "states": [], "layers": len(layers), "phases": phases}
         reached = reached | frontier
         layers.append(frontier)
+    t2 = time.perf_counter()
     state = fsm.pick_one_state(hit)
     path = [state]
     for layer in reversed(layers[:-1]):
@@ -281,22 +483,34 @@ def _job_reach(model: str, target: str, reorder: bool) -> dict[str, Any]:
         path.append(state)
     path.reverse()
     states = [_state_values(fsm, s) for s in path]
-    return {"found": True, "states": states, "layers": len(layers)}
+    phases = {"read": t1 - t0, "search": t2 - t1, "trace": time.perf_counter() - t2}
+    return {"found": True, "states": states, "layers": len(layers), "phases": phases}
 
 
-def _run_job(job: dict[str, Any]) -> dict[str, Any]:
+def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
+    """Run one job; ``initialised`` says NuSMV is initialised already (a fresh fork).
+
+    The job's process exits right after it answers, so NuSMV is torn down only before a
+    retry, not after the job.
+    """
     from pynusmv.exception import NuSMVBddPickingError
     from pynusmv.init import deinit_nusmv, init_nusmv
 
     t0 = time.perf_counter()
     reorder = job["reorder"]
     while True:
-        init_nusmv()
+        if not initialised:
+            init_nusmv()
+            initialised = True
         try:
             if job["kind"] == "ltl":
-                payload: Any = _job_ltl(job["model"], reorder)
+                payload: Any = _job_ltl(
+                    job["model"], reorder, job.get("bmc_bound", 0), job.get("bmc_budget", 0.0)
+                )
             elif job["kind"] == "reach":
-                payload = _job_reach(job["model"], job["target"], reorder)
+                payload = _job_reach(
+                    job["model"], job["target"], reorder, job.get("interleave")
+                )
             else:
                 raise ValueError(f"unknown job kind {job['kind']!r}")
             break
@@ -306,8 +520,8 @@ def _run_job(job: dict[str, Any]) -> dict[str, Any]:
             if not reorder:
                 raise
             reorder = False
-        finally:
             deinit_nusmv()
+            initialised = False
     return {"ok": True, "payload": payload, "seconds": time.perf_counter() - t0}
 
 
@@ -317,7 +531,7 @@ def _run_in_thread(job: dict[str, Any]) -> dict[str, Any]:
 
     def target() -> None:
         try:
-            box["result"] = _run_job(job)
+            box["result"] = _run_job(job, initialised=True)
         except Exception as exc:  # reported to the caller, which raises
             box["result"] = {
                 "ok": False,
@@ -376,6 +590,37 @@ def _wait_reply(reply: Connection, inbox: Connection, pid: int, limit: float) ->
             os._exit(0)
 
 
+def _preload() -> None:
+    """Import every pynusmv module a job uses, so that no forked job imports any."""
+    import importlib
+
+    for name in (
+        "pynusmv.dd",
+        "pynusmv.exception",
+        "pynusmv.fsm",
+        "pynusmv.glob",
+        "pynusmv.mc",
+        "pynusmv.prop",
+        "pynusmv.sat",
+        "pynusmv.trace",
+        "pynusmv.bmc.glob",
+        "pynusmv.bmc.ltlspec",
+        "pynusmv.bmc.utils",
+        "pynusmv_lower_interface.nusmv.compile.compile",
+        "pynusmv_lower_interface.nusmv.compile.symb_table.symb_table",
+        "pynusmv_lower_interface.nusmv.dd.dd",
+        "pynusmv_lower_interface.nusmv.enc.bdd.bdd",
+        "pynusmv_lower_interface.nusmv.fsm.bdd.bdd",
+        "pynusmv_lower_interface.nusmv.ltl.ltl",
+        "pynusmv_lower_interface.nusmv.mc.mc",
+        "pynusmv_lower_interface.nusmv.node.node",
+        "pynusmv_lower_interface.nusmv.opt.opt",
+        "pynusmv_lower_interface.nusmv.parser.parser",
+        "pynusmv_lower_interface.nusmv.prop.prop",
+    ):
+        importlib.import_module(name)
+
+
 def _worker_entry(
     read_fd: int, write_fd: int, parent_pid: int = 0, pdeathsig: bool = False
 ) -> None:
@@ -384,7 +629,10 @@ def _worker_entry(
     The worker imports pynusmv once, then forks a fresh child for every job: NuSMV's
     global state never carries over from one job to the next (repeated jobs in one
     process were seen to slow down by two orders of magnitude), and a crash of NuSMV
-    kills only that child, which the worker reports.
+    kills only that child, which the worker reports. Every pynusmv module is imported and
+    NuSMV is initialised here once, before any model is read, so every child starts from
+    the same initialised, empty state without paying for it (nor for tearing it down: the
+    child exits right after answering). That is about a third of a small job's time.
     """
     if pdeathsig:
         _die_with_parent()
@@ -392,7 +640,10 @@ def _worker_entry(
         return  # the caller died before the parent-death signal was armed
     import resource
 
-    import pynusmv  # noqa: F401 - imported once, inherited by every forked child
+    from pynusmv.init import init_nusmv
+
+    _preload()  # imported once, inherited by every forked child
+    init_nusmv()
 
     inbox = Connection(read_fd, writable=False)
     outbox = Connection(write_fd, readable=False)
@@ -436,6 +687,7 @@ def _worker_entry(
             how = f"signal {sig}" if sig is not None else f"exit code {code}"
             result = {"ok": False, "crash": how, "error": f"NuSMV crashed ({how})"}
         result["peak_kb"] = usage.ru_maxrss  # the job process's peak resident memory
+        result["cpu_seconds"] = usage.ru_utime + usage.ru_stime
         outbox.send(result)
 
 
@@ -454,6 +706,7 @@ class _Worker:
         self._log: Any = None
         self._log_offset = 0
         self.peak_kb = 0
+        self.cpu_seconds = 0.0
         self._pid = os.getpid()
         self._lock = threading.Lock()
 
@@ -541,6 +794,7 @@ class _Worker:
         self.peak_kb = max(self.peak_kb, int(result.get("peak_kb", 0)))
         if not result["ok"] and "timeout" in result:
             raise CheckTimeout(result["error"])
+        self.cpu_seconds += float(result.get("cpu_seconds", 0.0))
         if not result["ok"] and "crash" in result:
             tail = self._log_tail()
             detail = f": {tail}" if tail else ""
@@ -592,13 +846,35 @@ def peak_memory_mb(reset: bool = False) -> float:
     return value
 
 
+def job_cpu_seconds(reset: bool = False) -> float:
+    """Return the processor time (user + system) of the NuSMV jobs so far, in seconds.
+
+    Each job runs in a process of its own; this adds up their times since the last reset
+    (the caller's own time is not included). Benchmarks use it to compare work done
+    independently of how loaded the machine is.
+
+    Parameters
+    ----------
+    reset : bool
+        Start a new measurement after reading.
+    """
+    value = _WORKER.cpu_seconds
+    if reset:
+        _WORKER.cpu_seconds = 0.0
+    return value
+
+
 def shutdown() -> None:
     """Stop the NuSMV worker process (a new one starts on the next check)."""
     _WORKER.shutdown()
 
 
 def check_ltl(
-    model: str, timeout: float | None = DEFAULT_TIMEOUT, reorder: bool = True
+    model: str,
+    timeout: float | None = DEFAULT_TIMEOUT,
+    reorder: bool = True,
+    bmc_bound: int = 0,
+    bmc_budget: float = 0.5,
 ) -> list[LtlResult]:
     """Check every ``LTLSPEC`` of an SMV model.
 
@@ -610,6 +886,14 @@ def check_ltl(
         Time limit in seconds for the whole job (None: :data:`JOB_TIME_LIMIT`).
     reorder : bool
         Enable dynamic BDD variable reordering (sifting).
+    bmc_bound : int
+        When positive, each specification is first falsified by bounded model checking
+        with the bounds 0, 1, ..., ``bmc_bound`` in turn; a counterexample found so has
+        ``method="bmc"``. A specification it does not falsify goes to the complete BDD
+        check, so ``holds=True`` always comes from a complete check.
+    bmc_budget : float
+        Seconds of bounded model checking per specification before giving up on it
+        (checked before each bound).
 
     Returns
     -------
@@ -623,7 +907,27 @@ def check_ltl(
     ModelCheckerError
         When NuSMV rejects the model or crashes.
     """
-    res = _WORKER.run({"kind": "ltl", "model": model, "reorder": reorder}, timeout)
+    if bmc_bound < 0:
+        raise ValueError(f"bmc_bound must be >= 0, got {bmc_bound}")
+    job = {
+        "kind": "ltl",
+        "model": model,
+        "reorder": reorder,
+        "bmc_bound": bmc_bound,
+        "bmc_budget": bmc_budget,
+    }
+    t0 = time.perf_counter()
+    try:
+        res = _WORKER.run(job, timeout)
+    except CheckTimeout:
+        raise
+    except ModelCheckerError as exc:
+        # NuSMV's bounded model checker aborts on some inputs its BDD checker takes; the
+        # quick falsification must never cost an answer, so the job runs again without it.
+        if bmc_bound == 0 or "crashed" not in str(exc):
+            raise
+        left = None if timeout is None else max(0.1, timeout - (time.perf_counter() - t0))
+        res = _WORKER.run({**job, "bmc_bound": 0}, left)
     return [
         LtlResult(
             spec=r["spec"],
@@ -631,13 +935,46 @@ def check_ltl(
             states=tuple(r["states"]) if r["states"] is not None else None,
             loop_start=r["loop_start"],
             seconds=r["seconds"],
+            method=r.get("method", "bdd"),
+            bound=r.get("bound"),
+            bmc_seconds=r.get("bmc_seconds", 0.0),
         )
         for r in res["payload"]
     ]
 
 
+def bmc_lassos(result: LtlResult) -> list[tuple[tuple[dict[str, str], ...], int]]:
+    """Return the lassos a bounded counterexample may stand for, earliest loop first.
+
+    A bounded path ``s_0 .. s_k`` from bounded model checking closes a loop at ``l`` when
+    ``s_l`` equals ``s_k``: the lasso is then ``s_0 .. s_(k-1)`` with its loop from ``l``.
+    Several ``l`` may qualify (the SAT model does not say which one its loop condition
+    used), and a path without any such ``l`` is a finite witness (every continuation
+    violates the specification), which only the caller can continue in its model.
+
+    Parameters
+    ----------
+    result : LtlResult
+        With ``method == "bmc"``.
+
+    Returns
+    -------
+    list of (states, loop_start)
+        Possibly empty (a finite witness).
+    """
+    if result.method != "bmc" or result.states is None:
+        raise ValueError("bmc_lassos needs a counterexample from bounded model checking")
+    states = result.states
+    last = states[-1]
+    return [(states[:-1], k) for k in range(len(states) - 1) if states[k] == last]
+
+
 def shortest_path_to(
-    model: str, target: str, timeout: float | None = DEFAULT_TIMEOUT, reorder: bool = False
+    model: str,
+    target: str,
+    timeout: float | None = DEFAULT_TIMEOUT,
+    reorder: bool = False,
+    interleave: Sequence[Sequence[str]] = (),
 ) -> PathResult:
     """Find a shortest path of an SMV model from its initial states to a target.
 
@@ -655,6 +992,10 @@ def shortest_path_to(
         Time limit in seconds (None: :data:`JOB_TIME_LIMIT`).
     reorder : bool
         Enable dynamic BDD variable reordering.
+    interleave : sequence of sequence of str
+        Groups of variables whose BDD bits are interleaved (e.g. ``[("x", "y")]`` for a
+        grid cell); any other variable keeps NuSMV's default place. Only the speed
+        changes, never the answer.
 
     Returns
     -------
@@ -665,8 +1006,13 @@ def shortest_path_to(
     CheckTimeout, ModelCheckerError
         As :func:`check_ltl`.
     """
-    res = _WORKER.run(
-        {"kind": "reach", "model": model, "target": target, "reorder": reorder}, timeout
-    )
+    job = {
+        "kind": "reach",
+        "model": model,
+        "target": target,
+        "reorder": reorder,
+        "interleave": [list(g) for g in interleave],
+    }
+    res = _WORKER.run(job, timeout)
     p = res["payload"]
-    return PathResult(p["found"], tuple(p["states"]), res["seconds"], p["layers"])
+    return PathResult(p["found"], tuple(p["states"]), res["seconds"], p["layers"], p["phases"])

@@ -72,7 +72,8 @@ class SmvModel:
     state_kind : str
         ``"grid"`` (variables ``x``, ``y``) or ``"enum"`` (variable ``state``).
     state_names : dict
-        For ``"enum"``: the SMV value of each state of the system, to map traces back.
+        For ``"enum"``: the SMV value of each state of the system, to map traces back
+        (empty for ``"grid"``).
     target : str, optional
         For ``"shortest"``: the DEFINE to reach.
     fixed : dict of str to str
@@ -86,6 +87,11 @@ class SmvModel:
     state_names: dict[str, Hashable]
     target: str | None = None
     fixed: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def interleave(self) -> tuple[tuple[str, ...], ...]:
+        """Variables whose BDD bits the checker should interleave (the cell's x and y)."""
+        return (("x", "y"),) if self.state_kind == "grid" else ()
 
     def decode(self, values: dict[str, str]) -> Hashable:
         """Return the transition-system state of one trace state."""
@@ -366,6 +372,9 @@ def _labels_context(
 
 
 def _names(ts: TransitionSystem) -> dict[Hashable, str]:
+    """Return the SMV value of each state (none for a full grid: it uses x and y)."""
+    if ts.is_full_grid():
+        return {}
     names = {s: state_name(s) for s in ts.graph.nodes}
     if len(set(names.values())) != len(names):
         names = {s: f"s{i}" for i, s in enumerate(ts.graph.nodes)}

@@ -11,8 +11,11 @@ propositions, and one ``LTLSPEC`` per query:
   lasso satisfying :math:`\\varphi` (the witness); when it holds, :math:`\\varphi` is
   unsatisfiable.
 
-The check is NuSMV's complete BDD-based LTL algorithm (tableau and fair-cycle detection),
-not bounded model checking, so "holds" is a proof. It runs through
+Each query is a portfolio: first a quick falsification by NuSMV's SAT-based bounded model
+checking with a small, growing bound (most refutations are short lassos, found in
+milliseconds); then, when that finds nothing, NuSMV's complete BDD-based LTL algorithm
+(tableau and fair-cycle detection). A bounded search that finds no counterexample proves
+nothing, so "holds" only ever comes from the complete check, and is a proof. It runs through
 :func:`hri_formal.checker.nusmv.check_ltl`, in NuSMV's worker process, with dynamic BDD variable
 reordering on. Every counterexample and witness is re-checked with the independent lasso
 evaluator :func:`hri_formal.ltl.holds`; a disagreement raises
@@ -52,6 +55,8 @@ __all__ = [
     "rename",
     "smv_name",
     "NUSMV_RESERVED",
+    "BMC_BOUND",
+    "BMC_BUDGET",
 ]
 
 #: Words NuSMV reserves; a proposition with one of these names is renamed in the model.
@@ -65,6 +70,11 @@ NUSMV_RESERVED = frozenset(
 )
 
 Kind = Literal["validity", "satisfiability"]
+
+#: Largest bound of the quick falsification by bounded model checking (see :func:`check`).
+BMC_BOUND = 12
+#: Seconds of quick falsification per query at most.
+BMC_BUDGET = 0.3
 
 
 @dataclass(frozen=True)
@@ -194,14 +204,52 @@ def _decode(
     return out
 
 
+def _continuations(
+    result: nusmv.LtlResult, fixed: Lasso | None
+) -> list[tuple[tuple[dict[str, str], ...], int]]:
+    """Return the lassos of the model that a bounded counterexample may stand for.
+
+    The loops the bounded path closes (:func:`hri_formal.checker.nusmv.bmc_lassos`), then,
+    for a finite witness (every continuation violates the specification), one
+    continuation in the model: the free propositions keep their last values, the fixed
+    ones follow their path, until the state repeats.
+    """
+    assert result.states is not None
+    candidates = nusmv.bmc_lassos(result)
+    states = list(result.states)
+    if fixed is None or len(fixed.states) == 1:
+        # Free propositions, or a one-step fixed word (NuSMV drops its step variable):
+        # the last state may repeat for ever.
+        candidates.append((tuple(states), len(states) - 1))
+        return candidates
+    last = states[-1]
+    step = int(last["hri_step"])
+    seen = {step: len(states) - 1}
+    while True:
+        step = step + 1 if step + 1 < len(fixed.states) else fixed.loop_start
+        if step in seen:
+            candidates.append((tuple(states), seen[step]))
+            return candidates
+        seen[step] = len(states)
+        states.append({**last, "hri_step": str(step)})
+
+
 def check(
     queries: Sequence[Query],
     timeout: float | None = nusmv.DEFAULT_TIMEOUT,
     fixed: Lasso | None = None,
     fixed_props: Iterable[str] = (),
     title: str = "contract check",
+    bmc_bound: int = BMC_BOUND,
+    bmc_budget: float = BMC_BUDGET,
 ) -> list[CheckResult]:
     """Decide a batch of validity / satisfiability queries with one NuSMV call.
+
+    A portfolio: each query's specification is first falsified by bounded model checking
+    with a small, growing bound (0, 1, ..., ``bmc_bound``, for at most ``bmc_budget``
+    seconds); a trace found so is a real counterexample (a path of the model, re-checked
+    by the evaluator). Otherwise NuSMV's complete BDD-based check decides it, and only
+    that check can conclude that a specification holds.
 
     Parameters
     ----------
@@ -212,14 +260,19 @@ def check(
         A fixed path for some propositions, see :func:`free_model`.
     title : str
         Shown in the model's header comment.
+    bmc_bound : int
+        Largest bound of the quick falsification (0: none, straight to the BDD check).
+    bmc_budget : float
+        Seconds of quick falsification per query at most.
 
     Returns
     -------
     list of CheckResult
         One per query, in order. A validity query that fails carries a counterexample, a
         satisfiability query that holds carries a witness, both re-checked with the
-        evaluator (over the fixed path too, when there is one). On a time-out every
-        verdict is None.
+        evaluator (over the fixed path too, when there is one). ``method`` says which
+        engine gave the verdict (``"bmc"`` or ``"bdd"``). On a time-out every verdict is
+        None.
 
     Raises
     ------
@@ -232,7 +285,9 @@ def check(
     text, names = free_model(queries, fixed, fixed_set, title)
     t0 = time.perf_counter()
     try:
-        raw = nusmv.check_ltl(text, timeout=timeout, reorder=True)
+        raw = nusmv.check_ltl(
+            text, timeout=timeout, reorder=True, bmc_bound=bmc_bound, bmc_budget=bmc_budget
+        )
     except CheckTimeout as exc:
         wall = time.perf_counter() - t0
         return [
@@ -256,26 +311,63 @@ def check(
         )
         seconds = r.seconds + overhead
         word = None
+        message = ""
         if not r.holds:
-            if r.states is None or r.loop_start is None or not r.states:
-                raise ModelCheckerError(f"NuSMV refuted '{q.text()}' without a trace")
-            keep = frozenset(props)
-            word = Lasso(
-                tuple(s & keep for s in _decode(r.states, names, fixed, fixed_set)), r.loop_start
-            )
-            value = holds(q.formula, word)
-            expected = q.kind == "satisfiability"
-            if value != expected:
-                role = "witness" if expected else "counterexample"
-                raise ModelCheckerError(
-                    f"NuSMV's {role} for '{q.text()}' does not pass the evaluator (a bug): "
-                    f"{[sorted(s) for s in word.states]}, loop from {word.loop_start}"
-                )
+            word = _refutation(q, r, frozenset(props), names, fixed, fixed_set)
+            if r.method == "bmc":
+                message = f"trace found by bounded model checking at bound {r.bound}"
         if q.kind == "validity":
-            out.append(CheckResult(q.text(), r.holds, seconds, props, counterexample=word))
+            out.append(
+                CheckResult(
+                    q.text(), r.holds, seconds, props, counterexample=word, message=message,
+                    method=r.method,
+                )
+            )
         else:
-            out.append(CheckResult(q.text(), not r.holds, seconds, props, witness=word))
+            out.append(
+                CheckResult(
+                    q.text(), not r.holds, seconds, props, witness=word, message=message,
+                    method=r.method,
+                )
+            )
     return out
+
+
+def _refutation(
+    q: Query,
+    r: nusmv.LtlResult,
+    keep: frozenset[str],
+    names: dict[str, str],
+    fixed: Lasso | None,
+    fixed_set: frozenset[str],
+) -> Lasso:
+    """Return the word refuting a query's specification, re-checked by the evaluator.
+
+    Raises
+    ------
+    ModelCheckerError
+        When NuSMV gave no trace, or no lasso of its trace passes the evaluator (a bug).
+    """
+    if r.states is None or not r.states:
+        raise ModelCheckerError(f"NuSMV refuted '{q.text()}' without a trace")
+    if r.method == "bmc":
+        candidates = _continuations(r, fixed)
+    elif r.loop_start is None:
+        raise ModelCheckerError(f"NuSMV refuted '{q.text()}' without a loop")
+    else:
+        candidates = [(r.states, r.loop_start)]
+    expected = q.kind == "satisfiability"
+    word = None
+    for states, loop_start in candidates:
+        word = Lasso(tuple(s & keep for s in _decode(states, names, fixed, fixed_set)), loop_start)
+        if holds(q.formula, word) == expected:
+            return word
+    role = "witness" if expected else "counterexample"
+    shown = f"{[sorted(s) for s in word.states]}, loop from {word.loop_start}" if word else "none"
+    raise ModelCheckerError(
+        f"NuSMV's {role} ({r.method}) for '{q.text()}' does not pass the evaluator (a bug): "
+        f"{shown}"
+    )
 
 
 def is_valid(formula: Formula, timeout: float | None = nusmv.DEFAULT_TIMEOUT) -> CheckResult:

@@ -42,6 +42,10 @@ class CheckResult:
         Why the verdict is unknown, or a note on how it was reached.
     parts : tuple of CheckResult
         Sub-checks of a composite check (e.g. the two implications of a refinement).
+    method : str
+        The engine that decided a single check: ``"bmc"`` (a trace found by bounded model
+        checking; never a proof that something holds for all words) or ``"bdd"`` (the
+        complete check); empty for composite verdicts.
     """
 
     question: str
@@ -52,6 +56,7 @@ class CheckResult:
     witness: Lasso | None = None
     message: str = ""
     parts: tuple[CheckResult, ...] = field(default=())
+    method: str = ""
 
     @property
     def unknown(self) -> bool:

@@ -8,6 +8,7 @@ cell and moves to the 4 (or 8) neighbouring cells plus staying put.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Container, Hashable, Iterable
 from dataclasses import dataclass
 from typing import cast
@@ -71,6 +72,12 @@ class GridInfo:
         return count
 
 
+#: is_full_grid answers per graph, with the graph's size when it was checked.
+_FULL_GRID: weakref.WeakKeyDictionary[nx.DiGraph, tuple[tuple[object, int], bool]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
 @dataclass(frozen=True, eq=False)
 class TransitionSystem:
     """A finite labelled transition system.
@@ -122,7 +129,21 @@ class TransitionSystem:
         )
 
     def is_full_grid(self) -> bool:
-        """Return True when the graph is exactly the grid of :attr:`grid` (checked, not assumed)."""
+        """Return True when the graph is exactly the grid of :attr:`grid` (checked, not assumed).
+
+        The check walks every edge once per graph and grid; the answer is kept while the
+        graph has the same number of nodes (systems share their graph with
+        :meth:`with_initial`; a system's graph is not meant to change once built).
+        """
+        key = (self.grid, self.graph.number_of_nodes())
+        cached = _FULL_GRID.get(self.graph)
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        answer = self._check_full_grid()
+        _FULL_GRID[self.graph] = (key, answer)
+        return answer
+
+    def _check_full_grid(self) -> bool:
         g = self.grid
         if g is None:
             return False

@@ -104,7 +104,8 @@ def choose_engine(ts: TransitionSystem, spec: Formula, engine: str = "auto") -> 
     if engine == "ltl":
         return "ltl"
     fits = reach_avoid_parts(spec) is not None
-    loops = all(ts.graph.has_edge(s, s) for s in ts.graph.nodes)
+    # A full grid lets every cell stay put; any other system is checked state by state.
+    loops = ts.is_full_grid() or all(ts.graph.has_edge(s, s) for s in ts.graph.nodes)
     if engine == "shortest":
         if not fits:
             raise SpecError(
@@ -208,7 +209,9 @@ def plan(
         model = build_model(ts, spec, engine, title, reservations)
     if model.encoding in ("shortest", "timed"):
         assert model.target is not None
-        res = nusmv.shortest_path_to(model.text, model.target, timeout=timeout)
+        res = nusmv.shortest_path_to(
+            model.text, model.target, timeout=timeout, interleave=model.interleave
+        )
         if not res.found:
             raise NoPlanError(explain_no_plan(ts, spec, reservations))
         path = tuple(model.decode(s) for s in res.states)

@@ -1,0 +1,127 @@
+"""The contract portfolio: quick falsification by bounded model checking, then BDDs.
+
+A bounded search that finds no counterexample proves nothing: these tests make sure a
+verdict "holds" only ever comes from the complete BDD check, and that every trace the
+bounded search finds is a real counterexample (the evaluator agrees).
+"""
+
+from __future__ import annotations
+
+import pytest
+from contracts_strategies import formulas
+from hypothesis import given, settings
+
+from hri_formal.checker import nusmv
+from hri_formal.contracts.ltl_backend import Query, check, free_model, is_valid
+from hri_formal.ltl import Finally, Formula, Globally, Implies, Lasso, Prop, conj, holds, parse
+
+
+def chain(n: int, valid: bool) -> Formula:
+    """G(p1 -> F p2) & ... -> G(p1 -> F pn), without its middle link when not valid."""
+    links = [Globally(Implies(Prop(f"p{i}"), Finally(Prop(f"p{i + 1}")))) for i in range(1, n)]
+    if not valid:
+        del links[len(links) // 2]
+    return Implies(conj(links), Globally(Implies(Prop("p1"), Finally(Prop(f"p{n}")))))
+
+
+@pytest.mark.parametrize("n", [4, 12])
+def test_invalid_chain_refuted_by_bounded_model_checking(n: int) -> None:
+    f = chain(n, valid=False)
+    r = is_valid(f)
+    assert r.holds is False
+    assert r.method == "bmc"
+    assert "bounded model checking" in r.message
+    assert r.counterexample is not None
+    assert not holds(f, r.counterexample)  # independent re-check
+
+
+@pytest.mark.parametrize("n", [4, 12])
+def test_valid_chain_proved_by_the_complete_check(n: int) -> None:
+    r = is_valid(chain(n, valid=True))
+    assert r.holds is True
+    assert r.method == "bdd"
+    assert r.counterexample is None
+
+
+def late(k: int) -> Formula:
+    """A formula whose counterexamples have !a at steps 0 .. k-1 and a at step k."""
+    steps = [("X " * i) + "!a" for i in range(k)] + [("X " * k) + "a"]
+    return parse("!(" + " & ".join(steps) + ")")
+
+
+def test_counterexample_beyond_the_bound_is_found_by_the_complete_check() -> None:
+    # Every lasso violating f has at least 7 states: none up to bound 3, yet f is not
+    # valid. A portfolio that took "no bounded counterexample" for "holds" fails here.
+    f = late(6)
+    r = check([Query(f)], bmc_bound=3)[0]
+    assert r.holds is False
+    assert r.method == "bdd"
+    assert r.counterexample is not None and not holds(f, r.counterexample)
+    # With a bound that reaches it, the bounded search finds it itself.
+    r = check([Query(f)], bmc_bound=8)[0]
+    assert r.holds is False and r.method == "bmc"
+    assert not holds(f, r.counterexample)
+
+
+def test_raw_bounded_result_never_holds() -> None:
+    text, _ = free_model([Query(late(5)), Query(parse("G a -> F a"))])
+    short, valid = nusmv.check_ltl(text, bmc_bound=2)
+    assert (short.holds, short.method) == (False, "bdd")  # beyond the bound: BDDs refute
+    assert (valid.holds, valid.method) == (True, "bdd")
+    assert valid.bmc_seconds > 0  # the bounded search ran first and found nothing
+
+
+def test_satisfiability_witness_from_bounded_search() -> None:
+    f = parse("F (a & X b) & G (b -> X !b)")
+    r = check([Query(f, "satisfiability")])[0]
+    assert r.holds is True and r.method == "bmc"
+    assert r.witness is not None and holds(f, r.witness)
+
+
+def test_unsatisfiable_is_only_decided_by_the_complete_check() -> None:
+    r = check([Query(parse("G a & F !a"), "satisfiability")])[0]
+    assert r.holds is False and r.method == "bdd"
+
+
+def test_finite_witness_on_a_fixed_word_is_continued_in_the_model() -> None:
+    # a at step 0 and b at step 2 of a fixed word looping from 1: "F a -> G !b" is refuted
+    # by a finite prefix; its continuation must follow the fixed word's loop.
+    fixed = Lasso((frozenset({"a"}), frozenset(), frozenset({"b"})), 1)
+    f = parse("F a -> G !b")
+    g = parse("G (a -> F b) & F a -> G c")
+    r1, r2 = check([Query(f), Query(g)], fixed=fixed, fixed_props={"a", "b"})
+    for formula, r in ((f, r1), (g, r2)):
+        assert r.holds is False and r.method == "bmc"
+        word = r.counterexample
+        assert word is not None and not holds(formula, word)
+        # The fixed propositions follow the fixed word along the counterexample.
+        for k, step in enumerate(word.states):
+            pos = k if k < len(fixed.states) else 1 + (k - 1) % 2
+            assert step & {"a", "b"} == fixed.states[pos]
+
+
+@pytest.mark.parametrize("text", ["a & false", "b | true -> a", "true", "false"])
+def test_constant_specifications_skip_the_bounded_search(text: str) -> None:
+    # NuSMV's bounded checker aborts on specifications that simplify to a constant.
+    f = parse(text)
+    r = is_valid(f)
+    assert r.method == "bdd"
+    if r.holds is False:
+        assert r.counterexample is not None and not holds(f, r.counterexample)
+
+
+@settings(max_examples=25, deadline=None)
+@given(formulas(max_leaves=5))
+def test_portfolio_agrees_with_the_complete_check(f: Formula) -> None:
+    quick, sat = check([Query(f), Query(f, "satisfiability")], bmc_bound=4)
+    full, sat_full = check([Query(f), Query(f, "satisfiability")], bmc_bound=0)
+    assert quick.holds == full.holds
+    assert sat.holds == sat_full.holds
+    if quick.holds:
+        assert quick.method == "bdd"
+    else:
+        assert not holds(f, quick.counterexample)
+    if sat.holds:
+        assert holds(f, sat.witness)
+    else:
+        assert sat.method == "bdd"
