@@ -7,6 +7,7 @@ Commands::
     hri verify SCENARIO.yaml --out DIR
     hri run SCENARIO.yaml --out DIR
     hri import-movingai MAP SCEN --out FILE
+    hri sweep STUDY.yaml --out DIR [--scheduler ADDRESS]
     hri auv ...
 
 Exit codes are those of :mod:`hri_formal.errors` (:func:`~hri_formal.errors.exit_code`);
@@ -17,7 +18,7 @@ from __future__ import annotations
 
 import typer
 
-from hri_formal.cli import auv, movingai, plan, run, verify
+from hri_formal.cli import auv, movingai, plan, run, sweep, verify
 
 __all__ = ["app", "main"]
 
@@ -34,6 +35,7 @@ app.command("smv")(plan.smv)
 app.command("run")(run.run)
 app.command("verify")(verify.verify)
 app.command("import-movingai")(movingai.import_movingai)
+app.command("sweep")(sweep.sweep)
 app.add_typer(auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
 
 
