@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 from hri_formal.cli import app
 from hri_formal.errors import ScenarioError
 from hri_formal.study import load_study, run_study
+from hri_formal.viz.study import summary_plots
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -156,7 +157,8 @@ def test_study_runs_on_two_workers_and_resumes_after_an_interruption(tmp_path: P
                                                          ("1", "2")]
     assert all(r["status"] == "ok" and r["spec_satisfied"] == "True" for r in rows)
     assert [int(r["robots"]) for r in rows] == [1, 2, 1, 2]
-    assert (out / "summary_agents.png").exists()
+    plots = summary_plots(st, res.rows, out)
+    assert [p.name for p in plots] == ["summary_seed.png", "summary_agents.png"]
 
     # Nothing left to do: a third run runs nothing and starts no cluster.
     again = run_study(st, out, workers=2, progress=False)

@@ -34,6 +34,7 @@ def sweep(
     OUT/results.csv (and results.parquet when pyarrow is installed) and summary plots.
     """
     from hri_formal.study import load_study, run_study
+    from hri_formal.viz.study import summary_plots
 
     progress = Progress(quiet)
     with reported_errors():
@@ -46,5 +47,5 @@ def sweep(
             f"ran {len(res.ran)}, skipped {len(res.skipped)} already finished, "
             f"{failed} with an error; {res.wall_s:.1f} s on {res.workers} worker(s)"
         )
-        for f in res.files:
+        for f in [*res.files, *summary_plots(st, res.rows, out_dir)]:
             progress(f"wrote {f}")

@@ -33,6 +33,7 @@ def obligation_json(o: Obligation) -> dict[str, Any]:
         "holds": r.holds,
         "verdict": r.verdict,
         "seconds": round(r.seconds, 4),
+        "engine": r.method or None,
         "counterexample": lasso_json(r.counterexample, r.propositions),
         "detail": o.detail,
     }

@@ -116,8 +116,9 @@ def lasso_json(word: Lasso | None, propositions: Iterable[str]) -> dict[str, Any
 def combine(question: str, parts: Sequence[CheckResult]) -> CheckResult:
     """Return the conjunction of several verdicts.
 
-    False when one part is False (its counterexample is kept), else None when one part is
-    unknown, else True. The seconds add up.
+    False when one part is False (its counterexample and engine are kept), else None when
+    one part is unknown, else True. The seconds add up; the engine of a verdict that is not
+    False is those of its parts (``"bdd"``, or ``"bdd+bmc"`` when they differ).
     """
     seconds = sum(p.seconds for p in parts)
     props = tuple(sorted({q for p in parts for q in p.propositions}))
@@ -132,9 +133,11 @@ def combine(question: str, parts: Sequence[CheckResult]) -> CheckResult:
                 None,
                 f"fails: {p.question}" + (f" ({p.message})" if p.message else ""),
                 tuple(parts),
+                p.method,
             )
+    method = "+".join(sorted({p.method for p in parts if p.method}))
     unknown = [p for p in parts if p.holds is None]
     if unknown:
         msg = "; ".join(f"{p.question}: {p.message}" for p in unknown)
-        return CheckResult(question, None, seconds, props, None, None, msg, tuple(parts))
-    return CheckResult(question, True, seconds, props, None, None, "", tuple(parts))
+        return CheckResult(question, None, seconds, props, None, None, msg, tuple(parts), method)
+    return CheckResult(question, True, seconds, props, None, None, "", tuple(parts), method)

@@ -98,10 +98,11 @@ def mission_metrics(log: Any, result: dict[str, Any]) -> dict[str, Any]:
 
 
 def _auv(data: dict[str, Any]) -> dict[str, Any]:
-    from hri_formal.auv.scenario import parse_scenario
+    from hri_formal.auv.scenario import CrosscurrentScenario, parse_scenario
     from hri_formal.auv.studies import run_crosscurrent
 
     scn = parse_scenario(data, "<case>", kind="crosscurrent")
+    assert isinstance(scn, CrosscurrentScenario)  # the kind asked for
     design = _design(scn.vehicle_file, json.dumps(scn.control.model_dump(), sort_keys=True),
                      scn.mode == "collaborative")
     res = run_crosscurrent(scn, design=design)

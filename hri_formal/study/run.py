@@ -5,8 +5,8 @@ interrupted study loses only the cases that were running; run again with the sam
 folder, it skips every case whose file is there (a case's id is a digest of its scenario,
 so an edited study or base scenario makes new cases) and runs the rest. At the end the
 table of every case of the study, in the study's order, goes to ``results.csv`` (and
-``results.parquet`` when pyarrow is installed) and the summary plots to
-``summary_<key>.png`` (see :mod:`hri_formal.viz.study`).
+``results.parquet`` when pyarrow is installed). The summary plots are
+:func:`hri_formal.viz.study.summary_plots` (``hri sweep`` draws them).
 """
 
 from __future__ import annotations
@@ -229,7 +229,7 @@ def results_table(study: Study, rows: tuple[dict[str, Any], ...]) -> list[str]:
 
 
 def write_results(study: Study, rows: tuple[dict[str, Any], ...], out: Path) -> list[Path]:
-    """Write ``results.csv``, ``results.parquet`` (with pyarrow) and the summary plots."""
+    """Write ``results.csv`` and, when pyarrow is installed, ``results.parquet``."""
     columns = results_table(study, rows)
     files = []
     csv_path = out / "results.csv"
@@ -252,9 +252,6 @@ def write_results(study: Study, rows: tuple[dict[str, Any], ...], out: Path) -> 
         )
         pq.write_table(table, out / "results.parquet")
         files.append(out / "results.parquet")
-    from hri_formal.viz.study import summary_plots
-
-    files += summary_plots(study, rows, out)
     return files
 
 

@@ -117,7 +117,8 @@ def load_study(path: str | Path) -> Study:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        raise ScenarioError(f"invalid YAML: {where}{getattr(exc, 'problem', exc)}", source) from None
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ScenarioError(f"invalid YAML: {where}{problem}", source) from None
     return study_from_dict(data, source, Path(path).resolve().parent)
 
 

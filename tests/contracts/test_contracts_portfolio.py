@@ -125,3 +125,20 @@ def test_portfolio_agrees_with_the_complete_check(f: Formula) -> None:
         assert holds(f, sat.witness)
     else:
         assert sat.method == "bdd"
+
+
+def test_verify_json_names_the_engine_of_each_obligation(tmp_path) -> None:
+    import json
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from hri_formal.cli import app
+
+    scenario = Path(__file__).resolve().parents[2] / "scenarios" / "fig43_dropped_goal.yaml"
+    res = CliRunner().invoke(app, ["verify", str(scenario), "--out", str(tmp_path)])
+    assert res.exit_code == 1
+    doc = json.loads((tmp_path / "verify.json").read_text())
+    engines = {o["name"]: (o["verdict"], o["engine"]) for o in doc["obligations"]}
+    assert engines["the guarantees imply the team specification"] == ("fails", "bmc")
+    assert all(e == "bdd" for v, e in engines.values() if v == "holds")
