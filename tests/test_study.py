@@ -165,3 +165,28 @@ def test_study_runs_on_two_workers_and_resumes_after_an_interruption(tmp_path: P
     assert again.ran == () and again.workers == 0 and len(again.skipped) == 4
     row = json.loads((out / "cases" / f"{st.cases[3].case_id}.json").read_text())
     assert row["case"] == 3 and row["agents"] == 2
+
+
+def test_auv_case_row_is_the_cross_current_metrics_flattened() -> None:
+    from hri_formal.auv.scenario import parse_scenario
+    from hri_formal.auv.studies import run_crosscurrent
+    from hri_formal.study import run_case
+
+    st = load_study(ROOT / "studies" / "auv_table22.yaml")
+    data = {**st.cases[4].scenario, "mode": "auto", "max_time_s": 40.0}
+    row = run_case("auv", data, 60.0)
+    assert row["status"] == "ok", row["error"]
+    direct = run_crosscurrent(parse_scenario(data, kind="crosscurrent")).metrics()
+    assert row["mission_time_s"] == direct["mission_time_s"]
+    assert [row[f"closest_approach_{i}_m"] for i in range(1, 9)] == direct["closest_approach_m"]
+    assert [row[f"final_position_{i}_m"] for i in range(1, 4)] == direct["final_position_m"]
+
+
+def test_mission_case_error_is_a_row_not_a_failed_study() -> None:
+    from hri_formal.study import run_case
+
+    # A time limit no model-checker call can meet: CheckTimeout, kept in the row.
+    row = run_case("mission", TINY, 1e-4)
+    assert row["status"] == "error"
+    assert row["error"].startswith("CheckTimeout")
+    assert "spec_satisfied" not in row

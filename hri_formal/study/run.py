@@ -106,9 +106,18 @@ def _client(scheduler: str | None, workers: int) -> Iterator[Any]:
     try:
         yield client
     finally:
+        with contextlib.suppress(Exception):  # workers whose NuSMV process stops at once
+            client.run(_stop_checker)
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _stop_checker() -> None:
+    """Stop a Dask worker's NuSMV process (it starts again on the next check)."""
+    from hri_formal.checker import nusmv
+
+    nusmv.shutdown()
 
 
 def run_study(
