@@ -32,7 +32,6 @@ import random
 import statistics
 import sys
 import time
-
 from collections import deque
 
 import networkx as nx
@@ -44,8 +43,8 @@ from hri_formal.core.workspace import Workspace, cell_prop
 from hri_formal.errors import CheckTimeout, ModelCheckerError
 from hri_formal.ltl import mission_spec, reach_avoid_parts
 from hri_formal.planning import build_model, plan, verify_plan
-from hri_formal.planning.single import Plan
 from hri_formal.planning.reference import optimal_moves
+from hri_formal.planning.single import Plan
 
 
 def instance(n: int, seed: int, blocked: float = 0.12, goals: int = 5):

@@ -40,8 +40,11 @@ def write(tmp: Path, study: dict, base: dict | None = TINY) -> Path:
 def test_cases_are_the_product_of_the_varied_values(tmp_path: Path) -> None:
     path = write(
         tmp_path,
-        {"base": "base.yaml", "vary": {"seed": [0, 1, 2], "operator.consent_threshold": [0.5, 0.7]},
-         "set": {"max_steps": 300}},
+        {
+            "base": "base.yaml",
+            "vary": {"seed": [0, 1, 2], "operator.consent_threshold": [0.5, 0.7]},
+            "set": {"max_steps": 300},
+        },
     )
     st = load_study(path)
     assert len(st.cases) == 6
@@ -88,8 +91,11 @@ def test_moving_ai_maps_vary_as_bases(tmp_path: Path) -> None:
         ({"base": "base.yaml", "vary": {"seed": []}}, "vary.seed", "at least one value"),
         ({"base": "base.yaml", "vary": {"seed": 3}}, "vary.seed", "list"),
         ({"base": "missing.yaml"}, "base", "cannot read"),
-        ({"base": "base.yaml", "vary": {"robots.5.start": [[0, 0]]}}, "vary.robots.5.start",
-         "not an index"),
+        (
+            {"base": "base.yaml", "vary": {"robots.5.start": [[0, 0]]}},
+            "vary.robots.5.start",
+            "not an index",
+        ),
         ({"base": "base.yaml", "vary": {"max_steps": [-1]}}, "max_steps", "case (max_steps=-1)"),
     ],
 )
@@ -121,13 +127,16 @@ def test_auv_table22_study_matches_the_sweep_grid() -> None:
     for case, (width, centre, strength) in zip(st.cases, grid, strict=True):
         cur = case.scenario["current"]
         assert (cur["width_m"], cur["center_x_m"], cur["velocity_mps"]) == (
-            width, centre, [0.0, strength, 0.0]
+            width,
+            centre,
+            [0.0, strength, 0.0],
         )
 
 
 def test_study_runs_on_two_workers_and_resumes_after_an_interruption(tmp_path: Path) -> None:
-    path = write(tmp_path, {"name": "tiny", "base": "base.yaml",
-                            "vary": {"seed": [0, 1], "agents": [1, 2]}})
+    path = write(
+        tmp_path, {"name": "tiny", "base": "base.yaml", "vary": {"seed": [0, 1], "agents": [1, 2]}}
+    )
     st = load_study(path)
     out = tmp_path / "out"
     seen: list[str] = []
@@ -153,8 +162,12 @@ def test_study_runs_on_two_workers_and_resumes_after_an_interruption(tmp_path: P
     with (out / "results.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert [int(r["case"]) for r in rows] == [0, 1, 2, 3]
-    assert [(r["seed"], r["agents"]) for r in rows] == [("0", "1"), ("0", "2"), ("1", "1"),
-                                                         ("1", "2")]
+    assert [(r["seed"], r["agents"]) for r in rows] == [
+        ("0", "1"),
+        ("0", "2"),
+        ("1", "1"),
+        ("1", "2"),
+    ]
     assert all(r["status"] == "ok" and r["spec_satisfied"] == "True" for r in rows)
     assert [int(r["robots"]) for r in rows] == [1, 2, 1, 2]
     plots = summary_plots(st, res.rows, out)

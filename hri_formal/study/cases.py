@@ -103,8 +103,11 @@ def _auv(data: dict[str, Any]) -> dict[str, Any]:
 
     scn = parse_scenario(data, "<case>", kind="crosscurrent")
     assert isinstance(scn, CrosscurrentScenario)  # the kind asked for
-    design = _design(scn.vehicle_file, json.dumps(scn.control.model_dump(), sort_keys=True),
-                     scn.mode == "collaborative")
+    design = _design(
+        scn.vehicle_file,
+        json.dumps(scn.control.model_dump(), sort_keys=True),
+        scn.mode == "collaborative",
+    )
     res = run_crosscurrent(scn, design=design)
     return _flat(res.metrics())
 

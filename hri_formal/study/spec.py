@@ -150,8 +150,10 @@ def study_from_dict(data: Any, source: str = "<study>", folder: Path | None = No
         if key == "agents" and raw.kind != "mission":
             raise ScenarioError("agents varies only in mission studies", source, "vary.agents")
     bases = raw.vary.get("base", [raw.base])
-    loaded = [_load_base(b, raw.kind, folder, source, "vary.base" if "base" in raw.vary else "base")
-              for b in bases]
+    loaded = [
+        _load_base(b, raw.kind, folder, source, "vary.base" if "base" in raw.vary else "base")
+        for b in bases
+    ]
     keys = list(raw.vary)
     cases = []
     for index, combo in enumerate(itertools.product(*(raw.vary[k] for k in keys))):

@@ -52,16 +52,16 @@ def summary_plots(study: Any, rows: tuple[dict[str, Any], ...], out: Path) -> li
 
     ok = [r for r in rows if r.get("status") == "ok"]
     failed = len(rows) - len(ok)
-    metrics = [m for m in HEADLINES.get(study.kind, ()) if any(_number(r.get(m)) is not None
-                                                               for r in ok)]
+    metrics = [
+        m for m in HEADLINES.get(study.kind, ()) if any(_number(r.get(m)) is not None for r in ok)
+    ]
     if not metrics:
         return []
     files = []
     keys = [k for k in study.vary_keys if len({repr(r.get(k)) for r in rows}) > 1]
     note = f" ({failed} failed case(s) left out)" if failed else ""
     for key in keys or [None]:
-        fig, axes = plt.subplots(1, len(metrics), figsize=(3.4 * len(metrics), 3.2),
-                                 squeeze=False)
+        fig, axes = plt.subplots(1, len(metrics), figsize=(3.4 * len(metrics), 3.2), squeeze=False)
         if key is None:
             labels = [str(r.get("case")) for r in ok]
             groups = [[r] for r in ok]
