@@ -71,10 +71,13 @@ NUSMV_RESERVED = frozenset(
 
 Kind = Literal["validity", "satisfiability"]
 
-#: Largest bound of the quick falsification by bounded model checking (see :func:`check`).
-BMC_BOUND = 12
+#: Largest bound of the quick falsification by bounded model checking (see :func:`check`):
+#: lassos of up to 4 states. Most refutations are that short; each further bound costs more
+#: (all loop-backs) and, on a valid formula, is wasted (bound 12 doubled the time of
+#: proving the valid chains of ``benchmarks/bench_contracts.py``; bound 4 adds 5-20 %).
+BMC_BOUND = 4
 #: Seconds of quick falsification per query at most.
-BMC_BUDGET = 0.3
+BMC_BUDGET = 0.1
 
 
 @dataclass(frozen=True)
