@@ -203,3 +203,22 @@ def test_mission_case_error_is_a_row_not_a_failed_study() -> None:
     assert row["status"] == "error"
     assert row["error"].startswith("CheckTimeout")
     assert "spec_satisfied" not in row
+
+
+def test_parquet_table_when_pyarrow_is_installed(tmp_path: Path) -> None:
+    pq = pytest.importorskip("pyarrow.parquet")
+    from hri_formal.study import write_results
+
+    st = load_study(write(tmp_path, {"base": "base.yaml", "vary": {"seed": [0, 1]}}))
+    rows = (
+        {"case": 0, "case_id": st.cases[0].case_id, "seed": 0, "status": "ok", "error": "",
+         "wall_s": 1.5, "steps": 12, "spec_satisfied": True, "min_distance_m": None},
+        {"case": 1, "case_id": st.cases[1].case_id, "seed": 1, "status": "error",
+         "error": "CheckTimeout: late", "wall_s": 0.5},
+    )
+    files = write_results(st, rows, tmp_path)
+    assert [f.name for f in files] == ["results.csv", "results.parquet"]
+    table = pq.read_table(tmp_path / "results.parquet").to_pylist()
+    assert [r["case"] for r in table] == [0.0, 1.0]
+    assert table[0]["spec_satisfied"] is True and table[1]["steps"] is None
+    assert table[1]["error"] == "CheckTimeout: late"
