@@ -46,17 +46,19 @@ def bench_offline(params, out: dict) -> None:
     tester = RedundancyTester()
     t0 = time.perf_counter()
     srs = switched_riccati_sets(
-        collaborative_problem(design.model, cfg),
+        collaborative_problem(design),
         epsilon=cfg.epsilon,
         max_steps=cfg.max_riccati_steps,
         hold_steps=cfg.hold_steps,
+        scaling=cfg.scaling,
+        rtol=cfg.fixed_point_rtol,
         tester=tester,
     )
     out["offline_ch2"] = {
         "seconds": round(time.perf_counter() - t0, 3),
         "steps": srs.steps,
         "samples_per_step": cfg.hold_steps,
-        "converged": srs.converged,
+        "stop_reason": srs.stop_reason,
         "final_set_size": len(srs.final),
         "max_set_size": max(srs.sizes),
         "sdp_solves": srs.sdp_solves,
@@ -70,12 +72,13 @@ def bench_offline(params, out: dict) -> None:
         epsilon=ocfg.epsilon,
         max_steps=ocfg.max_riccati_steps,
         hold_steps=ocfg.hold_steps,
+        scaling=ocfg.scaling,
         tester=tester,
     )
     out["offline_ch3"] = {
         "seconds": round(time.perf_counter() - t0, 3),
         "steps": srs3.steps,
-        "converged": srs3.converged,
+        "stop_reason": srs3.stop_reason,
         "last_change": srs3.last_change,
         "final_set_size": len(srs3.final),
         "max_set_size": max(srs3.sizes),
@@ -83,12 +86,31 @@ def bench_offline(params, out: dict) -> None:
     }
 
 
+def bench_cache(params, out: dict) -> None:
+    """Time of a design whose Riccati set comes from the cache (computed once first)."""
+    import tempfile
+    from pathlib import Path
+
+    from hri_formal.auv.missions import riccati_cache
+
+    with tempfile.TemporaryDirectory() as tmp:
+        sup = riccati_cache(Path(tmp))
+        design_controllers(params, ControlConfig(), riccati=sup)
+        t0 = time.perf_counter()
+        d = design_controllers(params, ControlConfig(), riccati=sup)
+        out["offline_cached"] = {
+            "seconds": round(time.perf_counter() - t0, 3),
+            "loaded": d.srs_cached,
+        }
+
+
 def bench_online(design, out: dict) -> None:
-    policy = SwitchedPolicy(design.srs.final, q_xi=200.0, t_xi=10.0, mode=2)
+    cfg = design.config
+    policy = SwitchedPolicy(design.srs.final, q_xi=cfg.q_xi, t_xi=cfg.t_xi_s, mode=2)
     rng = np.random.default_rng(0)
     zs = np.column_stack(
         [
-            rng.standard_normal((20000, 8)) * [1, 0.05, 0.3, 0.3, 0.1, 0.05, 0.02, 0.05],
+            rng.standard_normal((20000, 10)) * [1, 0.05, 0.3, 0.3, 0.1, 0.05, 0.02, 0.05, 3.0, 0.2],
             rng.uniform(0, 1, 20000),
             np.ones(20000),
         ]
@@ -151,6 +173,8 @@ def main() -> None:
         return
     bench_offline(params, out)
     print(json.dumps({k: out[k] for k in ("offline_ch2", "offline_ch3")}), flush=True)
+    bench_cache(params, out)
+    print(json.dumps({"offline_cached": out["offline_cached"]}), flush=True)
     design = design_controllers(params, ControlConfig())
     bench_online(design, out)
     print(json.dumps({"online_decide_us": out["online_decide_us"]}), flush=True)
@@ -162,9 +186,10 @@ def main() -> None:
     print("--- summary ---")
     c2 = out["offline_ch2"]
     print(
-        f"offline Riccati (ch. 2): {c2['seconds']} s, {c2['steps']} steps, converged="
-        f"{c2['converged']}, final set {c2['final_set_size']}, max {c2['max_set_size']}"
+        f"offline Riccati (ch. 2): {c2['seconds']} s, {c2['steps']} steps, stopped at "
+        f"{c2['stop_reason']}, final set {c2['final_set_size']}, max {c2['max_set_size']}"
     )
+    print(f"offline Riccati from the cache: {out['offline_cached']['seconds']} s")
     print(f"online decide: median {out['online_decide_us']['median']} us/step")
     for mode in ("auto", "collaborative"):
         m = out[f"mission_500s_{mode}"]

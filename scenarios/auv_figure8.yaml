@@ -30,11 +30,16 @@ control:
   r_auto: [1000, 500, 1]
   q_manual: [10, 0, 10, 1, 1, 1, 1, 1]
   r_manual: [1250, 100, 10]
+  cross_track_weight: 0.1             # cost of e^2 per sample, both modes (not in the thesis)
+  autopilot_cross_track_weight: 0.005 # what the still-water autopilot was designed with
+  drift_persistence_s: 100.0          # T_d of the drift model
+  observer_time_s: 5.0                # time constant of the drift observer
   tau_s: 500.0            # operator sensitivity tau_gamma
   gamma_weight: 100.0     # manual-mode cost q_gamma * gamma^2 per sample (not in the thesis)
-  engagement_weight: 1.0  # manual-mode cost per sample of engaging the operator (not in the thesis)
-  epsilon: 0.1            # redundancy tolerance of the pruning (scaled coordinates)
-  hold_steps: 100         # mode hold of the offline Riccati recursion, samples
-  q_xi: 200.0             # anti-chattering gain Q_xi (eq. 2.15)
+  engagement_weight: 0.1  # manual-mode cost per sample of engaging the operator (not in the thesis)
+  epsilon: 0.1            # redundancy tolerance of the pruning
+  scaling: diagonal       # none: eps * |z|^2 as in the thesis; diagonal: scaled coordinates
+  hold_steps: 1000        # mode hold of the offline Riccati recursion, samples (10 s)
+  q_xi: 2000.0            # anti-chattering gain Q_xi (eq. 2.15)
   t_xi_s: 10.0            # anti-chattering time T_xi
-  max_riccati_steps: 3000
+  max_riccati_steps: 40   # backward steps (of hold_steps samples): 400 s of look-ahead

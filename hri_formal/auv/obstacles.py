@@ -260,6 +260,8 @@ class ObstacleConfig:
     planning_time_s : float
         Time the operator needs to send a new path.
     epsilon : float
+    scaling : {"none", "diagonal"}
+        Coordinates of the redundancy test (:func:`~hri_formal.auv.slqr.prune`).
     hold_steps : int
     max_riccati_steps : int
     """
@@ -276,6 +278,7 @@ class ObstacleConfig:
     clearance_m: float = 10.0
     planning_time_s: float = 10.0
     epsilon: float = 0.1
+    scaling: str = "diagonal"
     hold_steps: int = 100
     max_riccati_steps: int = 300
 
@@ -332,6 +335,7 @@ def design_obstacle_controller(
         epsilon=cfg.epsilon,
         max_steps=cfg.max_riccati_steps,
         hold_steps=cfg.hold_steps,
+        scaling=cfg.scaling,
         tester=tester,
     )
     return ObstacleDesign(params=params, config=cfg, model=model, auto=auto, srs=srs)

@@ -1,46 +1,45 @@
-"""Models of the controllers in the loop: autonomy, the human operator, and measurement.
+"""Models of the controllers in the loop: the autopilot and the human operator.
 
-Measurement model (a modelling choice, documented because it is what makes the cross
-current "beyond the design" of the autonomy): the autopilot's velocity feedback is the
-velocity **over ground** expressed in the body frame, as a DVL in bottom lock provides.
-In the still water the linear model was designed for, this equals the velocity through
-the water; in a current it does not, and the autopilot reads the drift as sideslip.
+Measurement model: velocities are those **through the water** (what a Doppler log in water
+track, or the vehicle's own model, gives; the state of the nonlinear model), so a current
+does not appear as a jump in the measured sway velocity. The current acts through the
+kinematics only: it moves the vehicle across the path (:mod:`hri_formal.auv.guidance`).
+
+Autopilot (autonomous mode): the still-water LQR on the path-following error
+:math:`X_e = [X'^T, e]^T` (the thesis's 8 states with the heading error taken against the
+segment's direction, plus the cross-track error :math:`e`). It has no integral action and
+no knowledge of the current, so in a cross current it settles at a standing offset from the
+line, :math:`e_\\infty \\approx (K_\\psi / K_e)\\, c_\\perp / u_0` (about 8 m for 0.3 m/s
+with the default weights): it cannot hold the line.
 
 Human model (manual mode, thesis section 2.3.2): an LQR with the manual weights
-:math:`Q_1, R_1` acting on the same 8-state error, except that the operator *sees the
-current* and compensates it:
-
-- velocities are taken relative to the water (the operator perceives the drift separately);
-- the heading goal is the crab angle that makes the velocity over ground point at the
-  waypoint. With line-of-sight unit vector :math:`l`, its normal :math:`n`, cruise speed
-  :math:`U` and current :math:`c = c_\\parallel l + c_\\perp n`, the commanded heading is
-  along :math:`h = -\\tfrac{c_\\perp}{U} n + \\sqrt{1 - (c_\\perp/U)^2}\\, l`
-  (straight against the current if :math:`|c_\\perp| \\ge U`).
-
-The operator is deterministic (no noise, no reaction delay): the comparison between modes
-is then about the control law, not about a particular random draw.
+:math:`Q_1, R_1` on :math:`[X_e^T, \\hat d]^T`, i.e. the operator also sees the drift
+:math:`\\hat d` (the current across the path, from the drift observer) and compensates it
+by crabbing into the current. Human limits, seeded and optional: the operator acts on
+what they perceived ``reaction_time_s`` earlier, and perceives the heading and cross-track
+errors with Gaussian noise (held for ``noise_hold_s`` so it is a slowly varying
+misjudgement rather than white noise at 100 Hz).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections import deque
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from hri_formal.auv.linearize import Trim
+from hri_formal.errors import ScenarioError
 
 __all__ = [
     "wrap_angle",
     "los_heading",
-    "crab_heading",
     "error_state",
     "AutonomousPilot",
     "HumanOperator",
+    "HumanLimits",
 ]
-
-CurrentFn = Callable[[float, float, float], tuple[float, float, float]]
 
 
 def wrap_angle(a: float) -> float:
@@ -53,50 +52,8 @@ def los_heading(state: np.ndarray, target: np.ndarray) -> float:
     return math.atan2(float(target[1] - state[1]), float(target[0] - state[0]))
 
 
-def crab_heading(
-    state: np.ndarray, target: np.ndarray, current: tuple[float, float, float], speed: float
-) -> float:
-    """Heading whose velocity over ground points at ``target`` in a uniform current.
-
-    Parameters
-    ----------
-    state : ndarray, shape (12,)
-    target : ndarray, shape (3,)
-    current : tuple of float
-        Current at the vehicle (NED, m/s).
-    speed : float
-        Speed through the water assumed by the operator (m/s).
-
-    Returns
-    -------
-    float
-        Heading (rad).
-    """
-    dx, dy = float(target[0] - state[0]), float(target[1] - state[1])
-    d = math.hypot(dx, dy)
-    if d < 1e-9:
-        return float(state[5])
-    lx, ly = dx / d, dy / d
-    nx, ny = -ly, lx
-    c_perp = current[0] * nx + current[1] * ny
-    ratio = -c_perp / max(speed, 1e-6)
-    if abs(ratio) >= 1.0:
-        hx, hy = math.copysign(1.0, ratio) * nx, math.copysign(1.0, ratio) * ny
-    else:
-        along = math.sqrt(1.0 - ratio * ratio)
-        hx, hy = ratio * nx + along * lx, ratio * ny + along * ly
-    return math.atan2(hy, hx)
-
-
-def error_state(
-    trim: Trim,
-    state: np.ndarray,
-    z_goal: float,
-    psi_goal: float,
-    current: tuple[float, float, float] = (0.0, 0.0, 0.0),
-    over_ground: bool = True,
-) -> np.ndarray:
-    """Shifted error state :math:`X'` of eqs. 2.4-2.7.
+def error_state(trim: Trim, state: np.ndarray, z_goal: float, psi_goal: float) -> np.ndarray:
+    """Shifted error state :math:`X'` of eqs. 2.4-2.7, velocities through the water.
 
     .. math::
 
@@ -110,110 +67,147 @@ def error_state(
         True state (velocities through the water).
     z_goal, psi_goal : float
         Goal depth (m) and heading (rad).
-    current : tuple of float
-        Current at the vehicle (NED).
-    over_ground : bool
-        Use velocities over ground (DVL bottom lock) instead of through the water.
 
     Returns
     -------
     ndarray, shape (8,)
     """
-    phi, th, psi = float(state[3]), float(state[4]), float(state[5])
-    u, v, w = float(state[6]), float(state[7]), float(state[8])
-    if over_ground and (current[0] or current[1] or current[2]):
-        cph, sph = math.cos(phi), math.sin(phi)
-        cth, sth = math.cos(th), math.sin(th)
-        cps, sps = math.cos(psi), math.sin(psi)
-        cx, cy, cz = current
-        # R^T c with R the ZYX body-to-NED rotation
-        u += cps * cth * cx + sps * cth * cy - sth * cz
-        v += (
-            (cps * sth * sph - sps * cph) * cx + (cps * cph + sph * sth * sps) * cy + cth * sph * cz
-        )
-        w += (
-            (sps * sph + cps * cph * sth) * cx + (sth * sps * cph - cps * sph) * cy + cth * cph * cz
-        )
     return np.array(
         [
             float(state[2]) - z_goal,
-            th - trim.theta0,
-            wrap_angle(psi - psi_goal),
-            u - trim.u0,
-            v,
-            w - trim.w0,
+            float(state[4]) - trim.theta0,
+            wrap_angle(float(state[5]) - psi_goal),
+            float(state[6]) - trim.u0,
+            float(state[7]),
+            float(state[8]) - trim.w0,
             float(state[10]),
             float(state[11]),
         ]
     )
 
 
-def _line_of_sight_error(
-    trim: Trim, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
+def path_error(
+    trim: Trim, state: np.ndarray, z_goal: float, psi_path: float, cross: float
 ) -> np.ndarray:
-    """Return the still-water error: line-of-sight heading, velocities over ground."""
-    return error_state(
-        trim, state, float(target[2]), los_heading(state, target), current, over_ground=True
-    )
+    """Path-following error :math:`X_e = [X'^T, e]^T` (shape (9,))."""
+    out = np.empty(9)
+    out[:8] = error_state(trim, state, z_goal, psi_path)
+    out[8] = cross
+    return out
 
 
 @dataclass(frozen=True)
 class AutonomousPilot:
-    """Still-water LQR autopilot: pure line-of-sight heading, velocities over ground.
+    """Still-water LQR autopilot on the path-following error (module docstring).
 
     Attributes
     ----------
-    K : ndarray, shape (3, 8)
-        LQR gain (:math:`U = -K X'`).
+    K : ndarray, shape (3, 9)
+        LQR gain, :math:`U = U_0 - K X_e`.
     trim : Trim
     """
 
     K: np.ndarray
     trim: Trim
 
-    def error(
-        self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
-    ) -> np.ndarray:
-        """Error state as the autopilot sees it (shape (8,))."""
-        return _line_of_sight_error(self.trim, state, target, current)
-
-    def command(
-        self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
-    ) -> np.ndarray:
+    def command(self, x_e: np.ndarray) -> np.ndarray:
         """Absolute input ``[alpha, beta, rpm]`` (shape (3,), before saturation)."""
-        return self.trim.inputs - self.K @ self.error(state, target, current)
+        return self.trim.inputs - self.K @ x_e
 
 
 @dataclass(frozen=True)
-class HumanOperator:
-    """Manual-mode operator: LQR with manual weights that compensates the current.
+class HumanLimits:
+    """Reaction time and perception noise of the human model (all zero: an ideal operator).
 
     Attributes
     ----------
-    K : ndarray, shape (3, 8)
-        Gain of the manual-weight LQR (:math:`Q_1, R_1`).
+    reaction_time_s : float
+        Delay between perceiving the situation and acting on it (s), >= 0.
+    heading_noise_deg : float
+        Standard deviation of the perceived heading error (deg), >= 0.
+    cross_track_noise_m : float
+        Standard deviation of the perceived cross-track error (m), >= 0.
+    noise_hold_s : float
+        Each noise draw is held this long (s), > 0.
+    seed : int
+        Seed of the noise.
+    """
+
+    reaction_time_s: float = 0.0
+    heading_noise_deg: float = 0.0
+    cross_track_noise_m: float = 0.0
+    noise_hold_s: float = 2.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("reaction_time_s", "heading_noise_deg", "cross_track_noise_m"):
+            if getattr(self, name) < 0:
+                raise ScenarioError(
+                    f"must be >= 0, got {getattr(self, name)}", key=f"operator.{name}"
+                )
+        if not self.noise_hold_s > 0:
+            raise ScenarioError(
+                f"must be > 0, got {self.noise_hold_s}", key="operator.noise_hold_s"
+            )
+
+
+@dataclass
+class HumanOperator:
+    """Manual-mode operator: LQR with manual weights that sees and compensates the drift.
+
+    Parameters
+    ----------
+    K : ndarray, shape (3, 10)
+        Gain of the manual-weight LQR on :math:`[X_e, \\hat d]`.
     trim : Trim
+    dt : float
+        Sampling time (s).
+    limits : HumanLimits
     compensate_current : bool
-        If False the operator behaves like the autopilot with manual weights.
+        If False the operator ignores the drift (its gain on :math:`\\hat d` is dropped).
     """
 
     K: np.ndarray
     trim: Trim
+    dt: float
+    limits: HumanLimits = field(default_factory=HumanLimits)
     compensate_current: bool = True
 
-    def error(
-        self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
-    ) -> np.ndarray:
-        """Error state as the operator sees it (shape (8,))."""
-        if self.compensate_current:
-            psi_g = crab_heading(state, target, current, self.trim.u0)
-            return error_state(
-                self.trim, state, float(target[2]), psi_g, current, over_ground=False
-            )
-        return _line_of_sight_error(self.trim, state, target, current)
+    def __post_init__(self) -> None:
+        self._delay = int(round(self.limits.reaction_time_s / self.dt))
+        self._buffer: deque[np.ndarray] = deque(maxlen=self._delay + 1)
+        self._rng = np.random.default_rng(self.limits.seed)
+        self._hold = max(1, int(round(self.limits.noise_hold_s / self.dt)))
+        self._count = 0
+        self._noise = np.zeros(2)
+        self._gain = self.K.copy()
+        if not self.compensate_current:
+            self._gain[:, 9] = 0.0
 
-    def command(
-        self, state: np.ndarray, target: np.ndarray, current: tuple[float, float, float]
-    ) -> np.ndarray:
-        """Absolute input ``[alpha, beta, rpm]`` (shape (3,), before saturation)."""
-        return self.trim.inputs - self.K @ self.error(state, target, current)
+    def perceive(self, obs: np.ndarray) -> None:
+        """Record this sample's observation :math:`[X_e, \\hat d]` (shape (10,)).
+
+        Call once per sample, whether or not the operator is in control: a person watching
+        the vehicle keeps perceiving it.
+        """
+        lim = self.limits
+        if lim.heading_noise_deg > 0 or lim.cross_track_noise_m > 0:
+            if self._count % self._hold == 0:
+                self._noise = self._rng.standard_normal(2) * (
+                    math.radians(lim.heading_noise_deg),
+                    lim.cross_track_noise_m,
+                )
+            self._count += 1
+            obs = obs.copy()
+            obs[2] += self._noise[0]
+            obs[8] += self._noise[1]
+        self._buffer.append(obs)
+
+    def command(self) -> np.ndarray:
+        """Absolute input ``[alpha, beta, rpm]`` (before saturation) from the delayed percept.
+
+        Until the first ``reaction_time_s`` have been perceived, the oldest percept is used.
+        """
+        if not self._buffer:
+            raise ScenarioError("the operator has perceived nothing yet")
+        return self.trim.inputs - self._gain @ self._buffer[0]

@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from hri_formal.auv.currents import BandCurrent
 from hri_formal.auv.missions import ControlConfig, initial_state
 from hri_formal.auv.obstacles import BoxObstacle, ObstacleConfig
+from hri_formal.auv.operator import HumanLimits
 from hri_formal.core.messages import excerpt
 from hri_formal.core.names import key_path
 from hri_formal.core.yaml_input import load_yaml
@@ -27,6 +28,7 @@ __all__ = [
     "StartSpec",
     "CurrentSpec",
     "ControlSpec",
+    "OperatorSpec",
     "ObstacleSpec",
     "ObstacleControlSpec",
     "SweepSpec",
@@ -74,50 +76,47 @@ class CurrentSpec(_Strict):
     center_x_m: float = 0.0
     width_m: Pos = 200.0
     velocity_mps: Point3 = [0.0, 0.3, 0.0]
+    edge_m: Annotated[float, Field(ge=0)] = 0.0
 
     def field(self) -> BandCurrent:
         """Return the current field."""
         v = self.velocity_mps
         return BandCurrent(
-            center_x=self.center_x_m, width=self.width_m, velocity=(v[0], v[1], v[2])
+            center_x=self.center_x_m,
+            width=self.width_m,
+            velocity=(v[0], v[1], v[2]),
+            edge=self.edge_m,
         )
+
+
+_CC = ControlConfig()
+Q8 = Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=8, max_length=8)]
+R3 = Annotated[list[Pos], Field(min_length=3, max_length=3)]
 
 
 class ControlSpec(_Strict):
     """Weights of chapter 2 (see :class:`~hri_formal.auv.missions.ControlConfig`)."""
 
-    u0: Pos = 2.0
-    dt: Annotated[float, Field(gt=0, le=0.1)] = 0.01
-    q_auto: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=8, max_length=8)] = [
-        10,
-        0,
-        10,
-        1,
-        1,
-        1,
-        1,
-        1,
-    ]
-    r_auto: Annotated[list[Pos], Field(min_length=3, max_length=3)] = [1000, 500, 1]
-    q_manual: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=8, max_length=8)] = [
-        10,
-        0,
-        10,
-        1,
-        1,
-        1,
-        1,
-        1,
-    ]
-    r_manual: Annotated[list[Pos], Field(min_length=3, max_length=3)] = [1250, 100, 10]
-    tau_s: Pos = 500.0
-    gamma_weight: Annotated[float, Field(ge=0)] = 100.0
-    engagement_weight: Annotated[float, Field(ge=0)] = 1.0
-    epsilon: Annotated[float, Field(ge=0)] = 0.1
-    hold_steps: Annotated[int, Field(ge=1)] = 100
-    q_xi: Annotated[float, Field(ge=0)] = 200.0
-    t_xi_s: Annotated[float, Field(ge=0)] = 10.0
-    max_riccati_steps: Annotated[int, Field(ge=1)] = 3000
+    u0: Pos = _CC.u0
+    dt: Annotated[float, Field(gt=0, le=0.1)] = _CC.dt
+    q_auto: Q8 = list(_CC.q_auto)
+    r_auto: R3 = list(_CC.r_auto)
+    q_manual: Q8 = list(_CC.q_manual)
+    r_manual: R3 = list(_CC.r_manual)
+    cross_track_weight: Annotated[float, Field(ge=0)] = _CC.cross_track_weight
+    autopilot_cross_track_weight: Annotated[float, Field(ge=0)] = _CC.autopilot_cross_track_weight
+    drift_persistence_s: Pos = _CC.drift_persistence_s
+    observer_time_s: Pos = _CC.observer_time_s
+    tau_s: Pos = _CC.tau_s
+    gamma_weight: Annotated[float, Field(ge=0)] = _CC.gamma_weight
+    engagement_weight: Annotated[float, Field(ge=0)] = _CC.engagement_weight
+    epsilon: Annotated[float, Field(ge=0)] = _CC.epsilon
+    scaling: Literal["none", "diagonal"] = _CC.scaling  # type: ignore[assignment]
+    hold_steps: Annotated[int, Field(ge=1)] = _CC.hold_steps
+    q_xi: Annotated[float, Field(ge=0)] = _CC.q_xi
+    t_xi_s: Annotated[float, Field(ge=0)] = _CC.t_xi_s
+    max_riccati_steps: Annotated[int, Field(ge=1)] = _CC.max_riccati_steps
+    fixed_point_rtol: Pos = _CC.fixed_point_rtol
 
     def config(self) -> ControlConfig:
         """As a :class:`ControlConfig`."""
@@ -125,6 +124,20 @@ class ControlSpec(_Strict):
         for k in ("q_auto", "r_auto", "q_manual", "r_manual"):
             d[k] = tuple(float(v) for v in d[k])
         return ControlConfig(**d)
+
+
+class OperatorSpec(_Strict):
+    """The human model's limits (see :class:`~hri_formal.auv.operator.HumanLimits`)."""
+
+    reaction_time_s: Annotated[float, Field(ge=0)] = 0.0
+    heading_noise_deg: Annotated[float, Field(ge=0)] = 0.0
+    cross_track_noise_m: Annotated[float, Field(ge=0)] = 0.0
+    noise_hold_s: Pos = 2.0
+    seed: int = 0
+
+    def limits(self) -> HumanLimits:
+        """As :class:`HumanLimits`."""
+        return HumanLimits(**self.model_dump())
 
 
 class ObstacleSpec(_Strict):
@@ -162,6 +175,7 @@ class ObstacleControlSpec(_Strict):
     clearance_m: Pos = 10.0
     planning_time_s: Annotated[float, Field(ge=0)] = 10.0
     epsilon: Annotated[float, Field(ge=0)] = 0.1
+    scaling: Literal["none", "diagonal"] = "diagonal"
     hold_steps: Annotated[int, Field(ge=1)] = 100
     max_riccati_steps: Annotated[int, Field(ge=1)] = 300
 
@@ -193,6 +207,7 @@ class CrosscurrentScenario(_Route):
     mode: Literal["auto", "manual", "collaborative"] = "collaborative"
     current: CurrentSpec | None = CurrentSpec()
     compensate_current: bool = True
+    operator: OperatorSpec = OperatorSpec()
     control: ControlSpec = ControlSpec()
 
 
@@ -212,6 +227,7 @@ class SweepScenario(_Route):
     mode: Literal["auto", "manual", "collaborative"] = "collaborative"
     sweep: SweepSpec = SweepSpec()
     compensate_current: bool = True
+    operator: OperatorSpec = OperatorSpec()
     control: ControlSpec = ControlSpec()
 
 
@@ -333,5 +349,5 @@ def default_scenario_path(kind: str) -> Path:
     """
     p = SCENARIO_DIR / f"auv_{kind}.yaml"
     if not p.exists():
-        raise ScenarioError("default scenario not found; pass --scenario FILE", source=str(p))
+        raise ScenarioError("default scenario not found; pass the scenario file", source=str(p))
     return p

@@ -7,7 +7,9 @@ of the discrete-time switched LQR problem", IEEE TAC 54(11), 2009):
   :math:`\\mathcal H_k = \\{\\rho_\\sigma(P) : \\sigma \\in \\mathbb M, P \\in \\mathcal H_{k+1}\\}`
   with the Riccati map :math:`\\rho_\\sigma` of eq. 2.11 (:func:`hri_formal.auv.lqr.riccati_map`);
 - pruning: :math:`P_i` is :math:`\\varepsilon`-redundant in :math:`\\mathcal H` when some
-  convex combination of the other matrices lies below :math:`P_i + \\varepsilon I`,
+  convex combination of the other matrices lies below :math:`P_i + \\varepsilon I` (the
+  thesis's and Zhang et al.'s test, the default; a per-coordinate scaling is an option of
+  :func:`prune`),
 
   .. math::
 
@@ -27,7 +29,12 @@ of the discrete-time switched LQR problem", IEEE TAC 54(11), 2009):
   input reaches it), subtracting the same :math:`cE` from every matrix changes neither the
   minimizer of eq. 2.13 nor any redundancy verdict (the combination weights sum to one).
   The recursion is therefore run as relative value iteration (the smallest constant entry is
-  subtracted after each step) until the pruned set stops changing; that set is used online;
+  subtracted after each step) until the pruned set is a fixed point (see
+  :func:`switched_riccati_sets`); that set is used online;
+- a mode may have a *fixed* gain (a given controller, not one the recursion optimizes): its
+  map is then the closed-loop Lyapunov map
+  :math:`\\rho_\\sigma(P) = Q_\\sigma + K_\\sigma^T R_\\sigma K_\\sigma
+  + (A_\\sigma - B_\\sigma K_\\sigma)^T P (A_\\sigma - B_\\sigma K_\\sigma)`;
 - the online policy: mode and matrix from eq. 2.13 plus the anti-chattering term of
   eq. 2.15 added to the cost of the mode other than the current one, input from eq. 2.14.
 """
@@ -35,13 +42,14 @@ of the discrete-time switched LQR problem", IEEE TAC 54(11), 2009):
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Literal
 
 import cvxpy as cp
 import numpy as np
 
-from hri_formal.errors import ScenarioError, SimulationError
+from hri_formal.errors import ScenarioError
 
 __all__ = [
     "SwitchedLQRProblem",
@@ -50,6 +58,10 @@ __all__ = [
     "RedundancyTester",
     "prune",
     "prune_scale",
+    "tolerance_weights",
+    "SCALINGS",
+    "FIXED_POINT",
+    "STEP_LIMIT",
     "switched_riccati_sets",
     "anti_chatter_xi",
     "SwitchedPolicy",
@@ -72,6 +84,9 @@ class SwitchedLQRProblem:
         Terminal weight, the single matrix of :math:`\\mathcal H_N`.
     constant_state : bool
         Whether the last state is the constant 1 (enables relative value iteration).
+    fixed_gains : tuple of (ndarray of shape (m, n) or None), optional
+        Per mode, a fixed feedback gain (the mode is a given controller whose cost is
+        evaluated, not optimized) or None (the mode's input is optimized, eq. 2.11).
     """
 
     A: tuple[np.ndarray, ...]
@@ -80,6 +95,7 @@ class SwitchedLQRProblem:
     R: tuple[np.ndarray, ...]
     Qf: np.ndarray
     constant_state: bool = True
+    fixed_gains: tuple[np.ndarray | None, ...] | None = None
 
     def __post_init__(self) -> None:
         k = len(self.A)
@@ -94,6 +110,14 @@ class SwitchedLQRProblem:
                 raise ScenarioError(f"mode {i + 1}: B must be {n}xm and R mxm")
             if np.min(np.linalg.eigvalsh(self.R[i])) <= 0:
                 raise ScenarioError(f"mode {i + 1}: R must be positive definite")
+        if self.fixed_gains is not None:
+            if len(self.fixed_gains) != k:
+                raise ScenarioError("fixed_gains needs one entry (a gain or None) per mode")
+            for i, g in enumerate(self.fixed_gains):
+                if g is not None and g.shape != (self.B[i].shape[1], n):
+                    raise ScenarioError(
+                        f"mode {i + 1}: fixed gain must be {self.B[i].shape[1]}x{n}"
+                    )
 
     @property
     def n(self) -> int:
@@ -105,6 +129,10 @@ class SwitchedLQRProblem:
         """Mode labels 1..M."""
         return tuple(range(1, len(self.A) + 1))
 
+    def gain(self, i: int) -> np.ndarray | None:
+        """Return the fixed gain of the mode with index ``i`` (0-based), or None."""
+        return None if self.fixed_gains is None else self.fixed_gains[i]
+
 
 @dataclass(frozen=True)
 class RiccatiSet:
@@ -115,7 +143,8 @@ class RiccatiSet:
     P : ndarray, shape (K, n, n)
         Matrices of the set.
     K : ndarray, shape (K, m, n)
-        Gain of eq. 2.14 for each matrix (computed from its successor).
+        Gain of eq. 2.14 for each matrix (computed from its successor; the fixed gain for
+        a mode that has one).
     mode : ndarray of int, shape (K,)
         Mode :math:`\\sigma` that produced each matrix.
     """
@@ -131,6 +160,15 @@ class RiccatiSet:
         """:math:`z^T P_i z` for every matrix (shape (K,)); ``z`` has shape (n,)."""
         return np.einsum("i,kij,j->k", z, self.P, z)
 
+    def value(self, zs: np.ndarray) -> np.ndarray:
+        """Value function of eq. 2.13, :math:`\\min_i z^T P_i z`, on states ``zs`` (S, n)."""
+        return np.einsum("si,kij,sj->ks", zs, self.P, zs).min(axis=0)
+
+
+#: Stop reasons of :func:`switched_riccati_sets`.
+FIXED_POINT = "fixed point"
+STEP_LIMIT = "step limit"
+
 
 @dataclass(frozen=True)
 class SRSResult:
@@ -139,25 +177,32 @@ class SRSResult:
     Attributes
     ----------
     final : RiccatiSet
-        Pruned set at convergence (or at ``max_steps``), used online.
+        Pruned set at the fixed point (or at ``max_steps``), used online.
     sizes : tuple of int
         Pruned set size after each backward step.
     steps : int
         Backward steps computed.
     converged : bool
-        Whether the stopping rule was met before ``max_steps``.
+        Whether a fixed point was reached (``stop_reason == "fixed point"``).
+    stop_reason : str
+        ``"fixed point"`` or ``"step limit"``.
     elapsed_s : float
         Wall time (s).
     sdp_solves : int
         Number of semidefinite programs solved.
     epsilon : float
         Redundancy tolerance used.
-    last_change : float
-        Largest change of the value function on the probe states in the last step beyond
-        the epsilon band, relative to its largest magnitude (see
-        :func:`switched_riccati_sets`).
-    changes : tuple of float
-        The same measure after every step.
+    scaling : str
+        Coordinates of the redundancy test (see :func:`prune`).
+    hold_steps : int
+        Samples per backward step.
+    value_changes : tuple of float
+        Per step, the largest change of the value function on the fixed sample of states,
+        relative to its largest magnitude there.
+    pruning_loss : tuple of float
+        Per step, the largest increase of the value function caused by that step's pruning
+        on the fixed sample, divided by :math:`\\lVert z \\rVert^2` (at most epsilon for the
+        unscaled test).
     """
 
     final: RiccatiSet
@@ -167,8 +212,16 @@ class SRSResult:
     elapsed_s: float
     sdp_solves: int
     epsilon: float
-    last_change: float = float("inf")
-    changes: tuple[float, ...] = ()
+    stop_reason: str = STEP_LIMIT
+    scaling: str = "none"
+    hold_steps: int = 1
+    value_changes: tuple[float, ...] = ()
+    pruning_loss: tuple[float, ...] = ()
+
+    @property
+    def last_change(self) -> float:
+        """Value change of the last step (inf if no step was computed)."""
+        return self.value_changes[-1] if self.value_changes else float("inf")
 
 
 @dataclass
@@ -184,7 +237,9 @@ class RedundancyTester:
         \\lambda \\ge 0,\\ \\mathbf 1^T \\lambda = 1,
 
     on matrices scaled to unit norm, and reports redundancy when
-    :math:`t^\\star \\ge -\\text{tol}`.
+    :math:`t^\\star \\ge -\\text{tol}`. When the solver fails or gives no optimal status
+    the matrix counts as not redundant (it is kept, which never changes the value
+    function) and ``failures`` is incremented.
 
     Parameters
     ----------
@@ -194,6 +249,7 @@ class RedundancyTester:
 
     tol: float = 1e-7
     solves: int = 0
+    failures: int = 0
     _cache: dict[
         tuple[int, int], tuple[cp.Problem, cp.Parameter, list[cp.Parameter], cp.Variable]
     ] = field(default_factory=dict, repr=False)
@@ -228,10 +284,13 @@ class RedundancyTester:
         self.solves += 1
         try:
             prob.solve(solver=cp.CLARABEL)
-        except cp.error.SolverError as exc:  # pragma: no cover - solver failure
-            raise SimulationError(f"SDP solver failed: {exc}") from exc
+        except cp.error.SolverError:
+            # no verdict: keeping the matrix is always safe (the value function is exact)
+            self.failures += 1
+            return -np.inf
         if prob.status not in ("optimal", "optimal_inaccurate"):
-            raise SimulationError(f"SDP status {prob.status}")
+            self.failures += 1
+            return -np.inf
         return float(prob.value)
 
     def is_redundant(self, p0: np.ndarray, others: Sequence[np.ndarray], eps: float) -> bool:
@@ -245,8 +304,12 @@ def _sample_bank(n: int, count: int, seed: int) -> np.ndarray:
     return np.vstack([np.eye(n), z / np.linalg.norm(z, axis=1, keepdims=True)])
 
 
+Scaling = Literal["none", "diagonal"]
+SCALINGS: tuple[str, ...] = ("none", "diagonal")
+
+
 def prune_scale(mats: np.ndarray) -> np.ndarray:
-    """Per-coordinate scale :math:`d` (shape (n,)) used by :func:`prune`.
+    """Per-coordinate scale :math:`d` (shape (n,)) of the ``"diagonal"`` scaling of :func:`prune`.
 
     :math:`d_i` is the largest diagonal entry :math:`|P_{ii}|` over the set, floored at
     ``1e-9`` times the overall largest one so that unweighted coordinates stay finite.
@@ -255,32 +318,52 @@ def prune_scale(mats: np.ndarray) -> np.ndarray:
     return np.maximum(diag, 1e-9 * max(float(diag.max()), 1e-300))
 
 
+def tolerance_weights(mats: np.ndarray, scaling: str, unit_last: bool = False) -> np.ndarray:
+    """Diagonal :math:`d` of the tolerance :math:`\\varepsilon z^T D z` (shape (n,)).
+
+    All ones for ``"none"`` (the tolerance is :math:`\\varepsilon \\lVert z \\rVert^2`),
+    :func:`prune_scale` for ``"diagonal"``; with ``unit_last`` the last coordinate (the
+    constant state) keeps scale 1: its diagonal entry is the accumulated cost of the
+    matrix's switching sequence, which grows with the horizon, and a tolerance relative to
+    it would merge the matrices that differ exactly by that cost.
+    """
+    if scaling == "none":
+        return np.ones(mats.shape[1])
+    if scaling == "diagonal":
+        d = prune_scale(mats)
+        if unit_last:
+            d[-1] = 1.0
+        return d
+    raise ScenarioError(f"unknown scaling {scaling!r}; expected one of {list(SCALINGS)}")
+
+
 def prune(
     mats: np.ndarray,
     eps: float,
     tester: RedundancyTester,
     samples: np.ndarray | None = None,
     order: np.ndarray | None = None,
-    scaled: bool = True,
+    scaling: str = "none",
+    unit_last: bool = False,
 ) -> np.ndarray:
     """Return the indices of the matrices kept after removing eps-redundant ones.
 
     Matrices are examined one at a time (largest trace first unless ``order`` is given);
     each is removed if it is eps-redundant with respect to the matrices still kept.
 
-    Epsilon is applied in scaled coordinates when ``scaled`` (default): with
-    :math:`D = \\operatorname{diag}(d)` from :func:`prune_scale`, matrices are tested as
-    :math:`D^{-1/2} P D^{-1/2}`. Redundancy is coordinate dependent; an absolute
-    :math:`\\varepsilon I` is meaningless when entries span 1e-2..1e5 as here (the cost
-    is summed over 100 samples per second). The guarantee then reads, for every z,
+    ``scaling="none"`` (default) is the test as the thesis states it:
+    :math:`P_i + \\varepsilon I \\succeq \\sum_j \\lambda_j P_j`, which guarantees, for
+    every z,
 
     .. math::
 
-        \\min_{kept} z^T P z \\le \\min_{all} z^T P z + \\varepsilon\\, z^T D z ,
+        \\min_{kept} z^T P z \\le \\min_{all} z^T P z + \\varepsilon \\lVert z \\rVert^2 .
 
-    i.e. a relative error of at most epsilon on the largest diagonal cost of each
-    coordinate (Zhang, Hu and Abate's bound in the scaled coordinates). ``scaled=False``
-    gives the literal :math:`P + \\varepsilon I` test.
+    ``scaling="diagonal"`` (an option) applies epsilon in scaled coordinates: with
+    :math:`D = \\operatorname{diag}(d)` from :func:`prune_scale` the matrices are tested as
+    :math:`D^{-1/2} P D^{-1/2}` and the bound reads
+    :math:`\\varepsilon z^T D z`, a tolerance relative to the largest diagonal cost of each
+    coordinate (so it depends on the units only through the weights).
 
     Parameters
     ----------
@@ -289,12 +372,14 @@ def prune(
         Redundancy tolerance (0 for algebraic redundancy).
     tester : RedundancyTester
     samples : ndarray, shape (S, n), optional
-        Directions (in scaled coordinates) for the non-redundancy certificate; unit vectors
-        plus random directions by default.
+        Directions (in the tested coordinates) for the non-redundancy certificate; unit
+        vectors plus random directions by default.
     order : ndarray of int, optional
         Examination order.
-    scaled : bool
-        Apply epsilon in scaled coordinates (see above).
+    scaling : {"none", "diagonal"}
+        Coordinates of the test (see above).
+    unit_last : bool
+        Keep scale 1 on the last coordinate (:func:`tolerance_weights`).
 
     Returns
     -------
@@ -302,10 +387,11 @@ def prune(
         Sorted indices of the kept matrices.
     """
     k, n = mats.shape[0], mats.shape[1]
+    w_tol = tolerance_weights(mats, scaling, unit_last)
     if k <= 1:
         return np.arange(k)
-    if scaled:
-        w = 1.0 / np.sqrt(prune_scale(mats))
+    if scaling == "diagonal":
+        w = 1.0 / np.sqrt(w_tol)
         mats = mats * w[None, :, None] * w[None, None, :]
     if samples is None:
         samples = _sample_bank(n, 64, 0)
@@ -338,13 +424,27 @@ def prune(
 
 
 def _riccati_hold(
-    ps: np.ndarray, a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray, steps: int
+    ps: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    q: np.ndarray,
+    r: np.ndarray,
+    steps: int,
+    gain: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Apply the Riccati map ``steps`` times to a stack ``ps`` (K, n, n) at once.
+    """Apply the mode's map ``steps`` times to a stack ``ps`` (K, n, n) at once.
 
+    The Riccati map of eq. 2.11, or with a fixed ``gain`` the closed-loop Lyapunov map.
     Returns the stack after the last application and the gains of eq. 2.14 of the last
     application (computed from the matrices before it), shapes (K, n, n) and (K, m, n).
     """
+    if gain is not None:
+        acl = a - b @ gain
+        qcl = q + gain.T @ r @ gain
+        for _ in range(steps):
+            nxt = qcl[None] + acl.T[None] @ ps @ acl[None]
+            ps = 0.5 * (nxt + np.swapaxes(nxt, 1, 2))
+        return ps, np.broadcast_to(gain, (ps.shape[0], *gain.shape)).copy()
     at = a.T
     gains = np.zeros((ps.shape[0], b.shape[1], a.shape[0]))
     for _ in range(steps):
@@ -357,44 +457,67 @@ def _riccati_hold(
     return ps, gains
 
 
+def _same_set(
+    new_p: np.ndarray, new_m: np.ndarray, old_p: np.ndarray, old_m: np.ndarray, rtol: float
+) -> bool:
+    """Whether two sets hold the same matrices (same modes, each within ``rtol``)."""
+    if new_p.shape != old_p.shape or sorted(new_m.tolist()) != sorted(old_m.tolist()):
+        return False
+    used = np.zeros(len(old_p), dtype=bool)
+    for p, m in zip(new_p, new_m, strict=True):
+        cand = np.flatnonzero((old_m == m) & ~used)
+        if cand.size == 0:
+            return False
+        dist = np.array([np.linalg.norm(p - old_p[j]) for j in cand])
+        j = int(np.argmin(dist))
+        if dist[j] > rtol * max(float(np.linalg.norm(p)), 1e-300):
+            return False
+        used[cand[j]] = True
+    return True
+
+
 def switched_riccati_sets(
     problem: SwitchedLQRProblem,
     epsilon: float = 0.1,
     max_steps: int = 5000,
-    min_steps: int = 50,
+    min_steps: int = 10,
     rtol: float = 1e-6,
-    patience: int = 20,
+    patience: int = 3,
     tester: RedundancyTester | None = None,
     hold_steps: int = 100,
+    scaling: str = "none",
+    progress: Callable[[int, int], None] | None = None,
 ) -> SRSResult:
-    """Backward switched-Riccati recursion with pruning until the set stops changing.
+    """Backward switched-Riccati recursion with pruning until the set is a fixed point.
 
-    Modelling choice (a deviation from a per-sample recursion): the mode is held for
-    ``hold_steps`` samples in the offline recursion, i.e. each backward step of eq. 2.12
-    applies :math:`\\rho_\\sigma^{h}` (``h = hold_steps``) instead of :math:`\\rho_\\sigma`.
-    With dt = 0.01 s and a per-sample recursion every possible switching instant within the
-    closed-loop time constants (seconds, i.e. hundreds of samples) yields a distinct matrix
-    that differs from its neighbours by one sample's cost, far more than epsilon = 0.1,
-    so the pruned set grows with the horizon instead of settling. A hold of 1 s (a human
-    cannot take over or hand back faster) keeps the set small; the online policy still
-    evaluates eq. 2.13 every sample. ``hold_steps=1`` gives the literal recursion.
+    Each backward step applies every mode's map to every matrix of the current set
+    (eq. 2.12), then prunes eps-redundant matrices (:func:`prune`).
 
-    Each step applies every mode's Riccati map to every matrix of the current set
-    (eq. 2.12), then prunes eps-redundant matrices. The set is declared converged when,
-    for ``patience`` consecutive steps, the value function it represents (eq. 2.13, after
-    the relative-value shift, see module docstring) changes, beyond the pruning tolerance,
-    by less than ``rtol`` relative to its largest magnitude on a fixed bank of 256 random
-    and n unit states z:
+    Mode hold (what ``hold_steps = h`` does): each backward step applies
+    :math:`\\rho_\\sigma^{h}` (the mode's map ``h`` times) instead of :math:`\\rho_\\sigma`,
+    so the set is the value function of the problem in which the mode may change only
+    every ``h`` samples (switching sequences constant over blocks of ``h`` samples),
+    evaluated every sample online. ``hold_steps = 1`` is the literal per-sample
+    recursion of eq. 2.12. Why a hold: with dt = 0.01 s every possible switching instant
+    within the closed-loop time constants (seconds) yields its own matrix, differing from
+    its neighbours by one sample's cost, and the set grows with the horizon; with
+    :math:`h` = 100 (1 s, no faster than a person can take over or hand back) it stays
+    small. The test suite checks this statement against an enumeration of the
+    block-constant sequences on a small problem.
+
+    Convergence: the set is declared a **fixed point** when, for ``patience``
+    consecutive steps, (a) no matrix was added or removed (the same number of matrices of
+    each mode, each within ``rtol`` in Frobenius norm, relative, of one of the previous
+    set) and (b) the value function of eq. 2.13 (after the relative-value shift, see the
+    module docstring) changed by at most ``rtol`` relative to its largest magnitude on a
+    fixed sample of states (the n unit vectors and 256 seeded random unit vectors):
 
     .. math::
 
-        \\max_z \\big(|V_k(z) - V_{k+1}(z)| - \\varepsilon z^T D z\\big)_+
-        \\le \\text{rtol} \\max_z |V_k(z)| .
+        \\max_z |V_k(z) - V_{k+1}(z)| \\le \\text{rtol}\\, \\max_z |V_k(z)| .
 
-    The value function, not the list of matrices, is the criterion, and changes within
-    the epsilon band are not counted: the pruned set is only determined up to that band
-    (which of two nearly equivalent matrices survives depends on the examination order),
-    and in practice it can cycle between such alternatives.
+    A run that stops at ``max_steps`` reports ``stop_reason = "step limit"`` and
+    ``converged = False``.
 
     Parameters
     ----------
@@ -404,19 +527,27 @@ def switched_riccati_sets(
     max_steps, min_steps : int
         Bounds on the number of backward steps.
     rtol : float
-        Per-step relative change of the value function below which the set counts as
-        unchanged.
+        Tolerance of the fixed-point test (see above).
     patience : int
         Consecutive unchanged steps required.
     tester : RedundancyTester, optional
         Re-use compiled SDPs across calls.
     hold_steps : int
-        Samples per backward step during which the mode is held (see above).
+        Samples per backward step during which the mode is held (see above), >= 1.
+    scaling : {"none", "diagonal"}
+        Coordinates of the redundancy test (:func:`prune`).
+    progress : callable, optional
+        Called as ``progress(step, set_size)`` after every step.
 
     Returns
     -------
     SRSResult
     """
+    if hold_steps < 1:
+        raise ScenarioError(f"hold_steps must be >= 1, got {hold_steps}", key="control.hold_steps")
+    if epsilon < 0:
+        raise ScenarioError(f"epsilon must be >= 0, got {epsilon}", key="control.epsilon")
+    tolerance_weights(problem.Qf[None], scaling)  # validates the name
     t0 = time.perf_counter()
     tester = tester or RedundancyTester()
     n = problem.n
@@ -429,17 +560,18 @@ def switched_riccati_sets(
     converged = False
     solves0 = tester.solves
     step = 0
-    last_change = float("inf")
     probe = _sample_bank(n, 256, 2)
+    pnorm2 = np.einsum("si,si->s", probe, probe)
     v_old = np.full(probe.shape[0], np.inf)
     changes: list[float] = []
+    losses: list[float] = []
     for step in range(1, max_steps + 1):
         new_p: list[np.ndarray] = []
         new_kl: list[np.ndarray] = []
         new_ml: list[np.ndarray] = []
         mode_data = zip(problem.A, problem.B, problem.Q, problem.R, strict=True)
         for s, (a, b, q, r) in enumerate(mode_data):
-            ps, ks = _riccati_hold(mats, a, b, q, r, hold_steps)
+            ps, ks = _riccati_hold(mats, a, b, q, r, hold_steps, problem.gain(s))
             new_p.append(ps)
             new_kl.append(ks)
             new_ml.append(np.full(len(mats), s + 1))
@@ -448,20 +580,35 @@ def switched_riccati_sets(
         new_m = np.concatenate(new_ml)
         if problem.constant_state:
             cand[:, -1, -1] -= cand[:, -1, -1].min()
-        keep = prune(cand, epsilon, tester, samples)
+        # examination order: switches (a mode other than the parent's) first, so that of
+        # two nearly equivalent matrices the continuation of a kept one survives
+        parent_mode = np.tile(modes, len(problem.A))
+        newborn = new_m != parent_mode
+        trace = np.trace(cand, axis1=1, axis2=2)
+        order = np.lexsort((-trace, ~newborn))
+        keep = prune(
+            cand,
+            epsilon,
+            tester,
+            samples,
+            order=order,
+            scaling=scaling,
+            unit_last=problem.constant_state,
+        )
         next_p = cand[keep]
         next_k = new_k[keep]
         next_m = new_m[keep]
-        # value function (eq. 2.13) on the probe states, change beyond the epsilon band
+        v_cand = np.einsum("si,kij,sj->ks", probe, cand, probe).min(axis=0)
         v_new = np.einsum("si,kij,sj->ks", probe, next_p, probe).min(axis=0)
-        band = epsilon * np.einsum("si,i,si->s", probe, prune_scale(cand), probe)
-        excess = np.maximum(np.abs(v_new - v_old) - band, 0.0)
-        last_change = float(np.max(excess) / max(float(np.max(np.abs(v_new))), 1e-300))
-        same = last_change < rtol
-        changes.append(last_change)
+        losses.append(float(np.max((v_new - v_cand) / pnorm2)))
+        change = float(np.max(np.abs(v_new - v_old)) / max(float(np.max(np.abs(v_new))), 1e-300))
+        changes.append(change)
+        same = change <= rtol and _same_set(next_p, next_m, mats, modes, rtol)
         v_old = v_new
         mats, gains, modes = next_p, next_k, next_m
         sizes.append(len(keep))
+        if progress is not None:
+            progress(step, len(keep))
         quiet = quiet + 1 if same else 0
         if step >= min_steps and quiet >= patience:
             converged = True
@@ -474,8 +621,11 @@ def switched_riccati_sets(
         elapsed_s=time.perf_counter() - t0,
         sdp_solves=tester.solves - solves0,
         epsilon=epsilon,
-        last_change=last_change,
-        changes=tuple(changes),
+        stop_reason=FIXED_POINT if converged else STEP_LIMIT,
+        scaling=scaling,
+        hold_steps=hold_steps,
+        value_changes=tuple(changes),
+        pruning_loss=tuple(losses),
     )
 
 

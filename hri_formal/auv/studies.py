@@ -13,6 +13,7 @@ import csv
 import io
 import itertools
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,7 @@ from hri_formal.auv.missions import (
     ControlDesign,
     MissionResult,
     Mode,
+    SRSResult,
     design_controllers,
     simulate_mission,
 )
@@ -42,7 +44,17 @@ from hri_formal.auv.vehicle import VehicleParams, load_vehicle
 from hri_formal.core.files import write_json_atomic, write_text_atomic
 from hri_formal.errors import ScenarioError
 
+RiccatiSupplier = Callable[[ControlDesign], tuple[SRSResult, bool]]
+
 __all__ = [
+    "MODES",
+    "design_for",
+    "EpsilonRun",
+    "run_epsilon_study",
+    "write_epsilon_study",
+    "run_comparison",
+    "comparison_json",
+    "write_comparison",
     "SweepRun",
     "SweepResult",
     "run_crosscurrent",
@@ -62,8 +74,22 @@ def _vehicle(path: str | None) -> VehicleParams:
     return load_vehicle(path)
 
 
+def design_for(
+    scn: CrosscurrentScenario | SweepScenario | Figure8Scenario,
+    with_slqr: bool,
+    riccati: RiccatiSupplier | None = None,
+) -> ControlDesign:
+    """Design the controllers of a scenario (the switched Riccati set if ``with_slqr``)."""
+    return design_controllers(
+        _vehicle(scn.vehicle_file), scn.control.config(), with_slqr=with_slqr, riccati=riccati
+    )
+
+
 def run_crosscurrent(
-    scn: CrosscurrentScenario, mode: Mode | None = None, design: ControlDesign | None = None
+    scn: CrosscurrentScenario,
+    mode: Mode | None = None,
+    design: ControlDesign | None = None,
+    riccati: RiccatiSupplier | None = None,
 ) -> MissionResult:
     """Run the cross-current study in one mode (``mode`` overrides the scenario's).
 
@@ -73,6 +99,8 @@ def run_crosscurrent(
     mode : {"auto", "manual", "collaborative"}, optional
     design : ControlDesign, optional
         Re-use a design (its switched Riccati set is needed for ``collaborative``).
+    riccati : callable, optional
+        Supplier of the switched Riccati set (e.g. :func:`~hri_formal.auv.missions.riccati_cache`).
 
     Returns
     -------
@@ -80,9 +108,7 @@ def run_crosscurrent(
     """
     mode = mode or scn.mode
     if design is None:
-        design = design_controllers(
-            _vehicle(scn.vehicle_file), scn.control.config(), with_slqr=(mode == "collaborative")
-        )
+        design = design_for(scn, mode == "collaborative", riccati)
     return simulate_mission(
         design,
         scn.waypoint_array(),
@@ -92,12 +118,35 @@ def run_crosscurrent(
         max_time_s=scn.max_time_s,
         radius_m=scn.radius_m,
         compensate_current=scn.compensate_current,
+        human=scn.operator.limits(),
     )
+
+
+MODES: tuple[Mode, ...] = ("auto", "manual", "collaborative")
+
+
+def run_comparison(
+    scn: CrosscurrentScenario,
+    design: ControlDesign | None = None,
+    riccati: RiccatiSupplier | None = None,
+) -> dict[str, MissionResult]:
+    """Run the three modes on the same scenario with one design (Table 2.1)."""
+    if design is None:
+        design = design_for(scn, True, riccati)
+    return {m: run_crosscurrent(scn, m, design) for m in MODES}
+
+
+def comparison_json(results: dict[str, MissionResult]) -> dict[str, Any]:
+    """``{"modes": {mode: metrics}}``: each mode's ``metrics.json`` fields (Table 2.1).
+
+    Every entry carries ``switches`` (the number of mode switches) and ``switch_log``.
+    """
+    return {"modes": {m: r.metrics() for m, r in results.items()}}
 
 
 def run_figure8(scn: Figure8Scenario) -> MissionResult:
     """Autonomous (or manual-weight) LQR through the figure eight in still water."""
-    design = design_controllers(_vehicle(scn.vehicle_file), scn.control.config(), with_slqr=False)
+    design = design_for(scn, False)
     return simulate_mission(
         design,
         scn.waypoint_array(),
@@ -188,6 +237,7 @@ def _sweep_task(
         max_time_s=scn.max_time_s,
         radius_m=scn.radius_m,
         compensate_current=scn.compensate_current,
+        human=scn.operator.limits(),
     )
     return SweepRun(index, width, center, strength, res.metrics())
 
@@ -231,6 +281,7 @@ def run_sweep(
     progress: bool = True,
     design: ControlDesign | None = None,
     cases: list[tuple[float, float, float]] | None = None,
+    riccati: RiccatiSupplier | None = None,
 ) -> SweepResult:
     """Run the sweep on Dask: a local cluster, or the cluster at ``scheduler``.
 
@@ -261,11 +312,7 @@ def run_sweep(
         raise ScenarioError(f"workers must be >= 1, got {workers}", key="workers")
     t0 = time.perf_counter()
     if design is None:
-        design = design_controllers(
-            _vehicle(scn.vehicle_file),
-            scn.control.config(),
-            with_slqr=(scn.mode == "collaborative"),
-        )
+        design = design_for(scn, scn.mode == "collaborative", riccati)
     grid = cases if cases is not None else sweep_cases(scn)
     cluster = None
     try:
@@ -308,34 +355,33 @@ def _write_json(path: Path, data: Any) -> None:
     write_json_atomic(path, data)  # standard JSON (no NaN), written atomically
 
 
-def write_crosscurrent(
-    res: MissionResult, out: Path, current: BandCurrent | None = None
-) -> list[Path]:
-    """Write ``metrics.json`` and the figures; returns the files written."""
-    from hri_formal.viz.auv import mission_figures
-
+def write_crosscurrent(res: MissionResult, out: Path) -> list[Path]:
+    """Write ``metrics.json``; returns the files written (figures: :mod:`hri_formal.viz.auv`)."""
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "metrics.json", res.metrics())
-    return [out / "metrics.json", *mission_figures(res, out, current)]
+    return [out / "metrics.json"]
+
+
+def write_comparison(results: dict[str, MissionResult], out: Path) -> list[Path]:
+    """Write ``comparison.json`` (:func:`comparison_json`) and each mode's ``MODE/metrics.json``."""
+    out.mkdir(parents=True, exist_ok=True)
+    _write_json(out / "comparison.json", comparison_json(results))
+    files = [out / "comparison.json"]
+    for m, r in results.items():
+        files += write_crosscurrent(r, out / m)
+    return files
 
 
 def write_figure8(res: MissionResult, out: Path) -> list[Path]:
-    """Write ``metrics.json`` and the figures of Figs. 2.2-2.3."""
-    return write_crosscurrent(res, out, None)
+    """Write ``metrics.json`` of Figs. 2.2-2.3."""
+    return write_crosscurrent(res, out)
 
 
-def write_obstacles(res: ObstacleResult, scn: ObstaclesScenario, out: Path) -> list[Path]:
-    """Write ``metrics.json``, the route figure and the inputs."""
-    from hri_formal.viz.auv import plot_inputs, plot_obstacle_route
-
+def write_obstacles(res: ObstacleResult, out: Path) -> list[Path]:
+    """Write ``metrics.json`` of the obstacle study."""
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "metrics.json", res.metrics())
-    boxes = [o.box() for o in scn.obstacles]
-    return [
-        out / "metrics.json",
-        plot_obstacle_route(res, boxes, out / "route.png"),
-        plot_inputs(res, out / "inputs.png"),
-    ]
+    return [out / "metrics.json"]
 
 
 def write_sweep(res: SweepResult, out: Path) -> list[Path]:
@@ -398,3 +444,161 @@ def write_sweep(res: SweepResult, out: Path) -> list[Path]:
         },
     )
     return [out / "runs.csv", out / "metrics.json"]
+
+
+@dataclass(frozen=True)
+class EpsilonRun:
+    """The switched Riccati set computed at one epsilon.
+
+    Attributes
+    ----------
+    epsilon : float
+    scaling : str
+    sizes : tuple of int
+        Set size after each backward step.
+    sdp_solves : int
+    seconds : float
+    stop_reason : str
+    final_size : int
+    suboptimality : float
+        Worst relative excess of this set's value function over the reference set's
+        (the smallest epsilon of the study) on the random states,
+        :math:`\\max_z (V_\\varepsilon(z) - V_{ref}(z)) / V_{ref}(z)`.
+    median_suboptimality : float
+        The median of the same ratio.
+    max_pruning_loss : float
+        Largest per-step pruning loss divided by :math:`\\lVert z \\rVert^2`.
+    """
+
+    epsilon: float
+    scaling: str
+    sizes: tuple[int, ...]
+    sdp_solves: int
+    seconds: float
+    stop_reason: str
+    final_size: int
+    suboptimality: float
+    median_suboptimality: float
+    max_pruning_loss: float
+
+    def row(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "epsilon": self.epsilon,
+            "scaling": self.scaling,
+            "final_size": self.final_size,
+            "max_size": max(self.sizes) if self.sizes else 0,
+            "steps": len(self.sizes),
+            "stop_reason": self.stop_reason,
+            "sdp_solves": self.sdp_solves,
+            "seconds": round(self.seconds, 2),
+            "worst_suboptimality": self.suboptimality,
+            "median_suboptimality": self.median_suboptimality,
+            "max_pruning_loss": self.max_pruning_loss,
+            "sizes": list(self.sizes),
+        }
+
+
+def run_epsilon_study(
+    design: ControlDesign,
+    epsilons: list[float],
+    scaling: str | None = None,
+    max_steps: int | None = None,
+    samples: int = 2000,
+    seed: int = 0,
+    progress: Callable[[str], None] | None = None,
+) -> list[EpsilonRun]:
+    """Compute the collaborative problem's switched Riccati set for each epsilon.
+
+    The reference for the suboptimality is the set at the smallest epsilon; the random
+    states are physical ones (depth, heading, cross-track errors, drift and utilization
+    drawn over their working ranges, the constant state 1), seeded by ``seed``.
+
+    Parameters
+    ----------
+    design : ControlDesign
+    epsilons : list of float
+        At least one value, all >= 0.
+    scaling : {"none", "diagonal"}, optional
+        Default the design's.
+    max_steps : int, optional
+        Default the design's ``max_riccati_steps``.
+    samples : int
+        Random states for the suboptimality.
+    seed : int
+    progress : callable, optional
+        Called with a message after each epsilon.
+
+    Returns
+    -------
+    list of EpsilonRun
+        In the order of ``epsilons``.
+    """
+    from hri_formal.auv.missions import collaborative_problem
+    from hri_formal.auv.slqr import RedundancyTester, switched_riccati_sets
+
+    if not epsilons or min(epsilons) < 0:
+        raise ScenarioError("need at least one epsilon, all >= 0", key="epsilons")
+    cfg = design.config
+    scaling = scaling or cfg.scaling
+    steps = max_steps or cfg.max_riccati_steps
+    prob = collaborative_problem(design)
+    rng = np.random.default_rng(seed)
+    scale = np.array([2.0, 0.05, 0.3, 0.3, 0.1, 0.05, 0.02, 0.05, 5.0, 0.3])
+    zs = np.column_stack(
+        [
+            rng.standard_normal((samples, 10)) * scale,
+            rng.uniform(0.0, 1.0, samples),
+            np.ones(samples),
+        ]
+    )
+    tester = RedundancyTester()
+    results = []
+    for eps in epsilons:
+        srs = switched_riccati_sets(
+            prob,
+            epsilon=eps,
+            max_steps=steps,
+            hold_steps=cfg.hold_steps,
+            scaling=scaling,
+            rtol=cfg.fixed_point_rtol,
+            tester=tester,
+        )
+        results.append(srs)
+        if progress:
+            progress(f"epsilon {eps}: {len(srs.final)} matrices, {srs.elapsed_s:.1f} s")
+    ref = results[int(np.argmin(epsilons))].final.value(zs)
+    out = []
+    for eps, srs in zip(epsilons, results, strict=True):
+        v = srs.final.value(zs)
+        excess = (v - ref) / np.maximum(np.abs(ref), 1e-300)
+        out.append(
+            EpsilonRun(
+                epsilon=float(eps),
+                scaling=scaling,
+                sizes=srs.sizes,
+                sdp_solves=srs.sdp_solves,
+                seconds=srs.elapsed_s,
+                stop_reason=srs.stop_reason,
+                final_size=len(srs.final),
+                suboptimality=float(np.max(excess)),
+                median_suboptimality=float(np.median(excess)),
+                max_pruning_loss=max(srs.pruning_loss) if srs.pruning_loss else 0.0,
+            )
+        )
+    return out
+
+
+def write_epsilon_study(runs: list[EpsilonRun], out: Path) -> list[Path]:
+    """Write ``epsilon_study.json`` and ``epsilon_study.csv`` (one row per epsilon)."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [r.row() for r in runs]
+    _write_json(out / "epsilon_study.json", {"runs": rows})
+    cols = [k for k in rows[0] if k != "sizes"] if rows else []
+    buffer = io.StringIO(newline="")
+    w = csv.writer(buffer)
+    w.writerow(cols)
+    for r in rows:
+        w.writerow([r[c] for c in cols])
+    write_text_atomic(out / "epsilon_study.csv", buffer.getvalue())
+    return [out / "epsilon_study.json", out / "epsilon_study.csv"]

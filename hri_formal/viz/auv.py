@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -28,6 +29,11 @@ __all__ = [
     "plot_utilization",
     "plot_obstacle_route",
     "plot_plan_view",
+    "plot_cross_track",
+    "plot_comparison",
+    "plot_epsilon_study",
+    "preferred_mode_map",
+    "plot_mode_preference",
     "mission_figures",
 ]
 
@@ -171,10 +177,170 @@ def plot_obstacle_route(res: ObstacleResult, obstacles: Sequence[BoxObstacle], p
     return _save(fig, path)
 
 
+def plot_cross_track(res: MissionResult, path: Path, current: BandCurrent | None = None) -> Path:
+    """Cross-track error against x, manual samples marked, with the current band."""
+    fig, ax = plt.subplots(figsize=(7, 2.8))
+    x = res.states[:, 0]
+    ax.plot(x, res.cross_track, color="0.4", lw=0.8, label="cross-track error")
+    man = res.mode == 1
+    if man.any():
+        ax.plot(x[man], res.cross_track[man], ".", ms=2, color="C3", label="manual")
+    band = _band_x(current)
+    if band:
+        ax.axvspan(*band, color="C1", alpha=0.15, label="current")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("e (m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    return _save(fig, path)
+
+
+_MODE_STYLE = {"auto": ("C0", "-"), "manual": ("C2", "--"), "collaborative": ("C3", "-")}
+
+
+def plot_comparison(
+    results: dict[str, MissionResult], path: Path, current: BandCurrent | None = None
+) -> Path:
+    """Draw the three modes on the same axes (Table 2.1's situation, Figs. 2.4-2.6).
+
+    Top: the paths in plan view with the waypoints (missed ones circled) and the current
+    band. Middle: cross-track error against x. Bottom: operator engagement against time
+    (collaborative and manual) with the utilization ratio; a mode that never engages the
+    operator is said so in the legend instead of a flat line.
+    """
+    fig, (a1, a2, a3) = plt.subplots(
+        3, 1, figsize=(8, 10), gridspec_kw={"height_ratios": [2.2, 1, 1]}
+    )
+    band = _band_x(current)
+    if band:
+        for ax in (a1, a2):
+            ax.axvspan(*band, color="C1", alpha=0.12, label="current band" if ax is a1 else None)
+    first = next(iter(results.values()))
+    w = first.waypoints
+    a1.plot(w[:, 0], w[:, 1], "kx", ms=7, label="waypoints")
+    for i, (wx, wy, _) in enumerate(w):
+        a1.annotate(str(i + 1), (wx, wy), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    for name, r in results.items():
+        color, ls = _MODE_STYLE.get(name, ("C4", "-"))
+        missed = [i for i, o in enumerate(r.outcomes) if o != "reached"]
+        label = f"{name}: {r.waypoints_reached}/{len(r.outcomes)} reached"
+        a1.plot(r.states[:, 0], r.states[:, 1], ls, color=color, lw=1.1, label=label)
+        if missed:
+            a1.plot(w[missed, 0], w[missed, 1], "o", mfc="none", mec=color, ms=11)
+        a2.plot(r.states[:, 0], r.cross_track, ls, color=color, lw=1.0, label=name)
+        if r.operator_time_s > 0:
+            a3.step(
+                r.t,
+                (r.mode == 1).astype(float),
+                where="post",
+                color=color,
+                lw=0.9,
+                label=f"{name}: operator engaged ({r.operator_time_s:.0f} s)",
+            )
+            a3.plot(r.t, r.gamma, ":", color=color, lw=1.2, label=f"{name}: utilization")
+        else:
+            a3.plot([], [], " ", label=f"{name}: operator never engaged")
+    a1.set_aspect("equal")
+    a1.set_xlabel("x (m)")
+    a1.set_ylabel("y (m)")
+    a1.legend(fontsize=7, loc="lower center")
+    a1.set_title("autonomous, manual and collaborative runs")
+    a2.set_xlabel("x (m)")
+    a2.set_ylabel("cross-track error (m)")
+    a2.grid(alpha=0.3)
+    a2.legend(fontsize=7)
+    a3.set_xlabel("t (s)")
+    a3.set_ylabel("engaged / utilization")
+    a3.set_ylim(-0.05, 1.1)
+    a3.grid(alpha=0.3)
+    a3.legend(fontsize=7, loc="center right")
+    return _save(fig, path)
+
+
+def preferred_mode_map(
+    riccati: Any, cross_m: np.ndarray, drift_mps: np.ndarray, gamma: float = 0.1
+) -> np.ndarray:
+    """Mode of eq. 2.13 at states with cross-track error ``e`` and drift ``d`` (others nominal).
+
+    Returns
+    -------
+    ndarray of int, shape (len(drift_mps), len(cross_m))
+    """
+    n = riccati.P.shape[1]
+    out = np.empty((len(drift_mps), len(cross_m)), dtype=int)
+    z = np.zeros(n)
+    z[-1], z[-2] = 1.0, gamma
+    for i, d in enumerate(drift_mps):
+        for j, e in enumerate(cross_m):
+            z[8], z[9] = e, d
+            out[i, j] = int(riccati.mode[int(np.argmin(riccati.values(z)))])
+    return out
+
+
+def plot_mode_preference(res: MissionResult, path: Path) -> Path:
+    """Draw the mode the switched LQR prefers against cross-track error and drift, and the run.
+
+    Background: eq. 2.13's choice at states that are nominal except for the cross-track
+    error and the drift estimate (utilization 0.1). Points: the run's samples, red where
+    the operator was engaged.
+    """
+    if res.srs is None:
+        raise ValueError("a collaborative run is needed (it carries the Riccati set)")
+    es = np.linspace(-12.0, 12.0, 121)
+    ds = np.linspace(-0.4, 0.4, 81)
+    grid = preferred_mode_map(res.srs.final, es, ds)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.contourf(
+        es, ds, (grid == 1).astype(float), levels=[-0.5, 0.5, 1.5], colors=["#dce9f5", "#f6d5d0"]
+    )
+    man = res.mode == 1
+    ax.plot(res.cross_track[~man], res.drift[~man], ".", ms=1.5, color="C0", label="auto")
+    ax.plot(res.cross_track[man], res.drift[man], ".", ms=1.5, color="C3", label="manual")
+    ax.set_xlabel("cross-track error e (m)")
+    ax.set_ylabel("drift estimate d (m/s)")
+    ax.set_title("shaded: mode preferred by eq. 2.13 (red manual, blue auto)", fontsize=9)
+    ax.legend(fontsize=8, loc="upper right")
+    return _save(fig, path)
+
+
+def plot_epsilon_study(runs: Sequence[Any], path: Path) -> Path:
+    """Set size per backward step for each epsilon, and size/time/suboptimality vs epsilon.
+
+    ``runs`` are :class:`hri_formal.auv.studies.EpsilonRun` records.
+    """
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    for r in runs:
+        a1.plot(range(1, len(r.sizes) + 1), r.sizes, label=f"eps = {r.epsilon:g}")
+    a1.set_xlabel("backward step")
+    a1.set_ylabel("matrices in the set")
+    a1.grid(alpha=0.3)
+    a1.legend(fontsize=7)
+    eps = [r.epsilon for r in runs]
+    a2.plot(eps, [r.final_size for r in runs], "o-", label="final set size")
+    a2.plot(eps, [r.seconds for r in runs], "s--", label="time (s)")
+    if min(eps) > 0:
+        a2.set_xscale("log")
+    else:
+        a2.set_xscale("symlog", linthresh=1e-3)
+    a2.set_xlabel("epsilon")
+    a2.grid(alpha=0.3)
+    a3 = a2.twinx()
+    a3.plot(eps, [100 * r.suboptimality for r in runs], "^:", color="C3", label="worst excess (%)")
+    a3.set_ylabel("worst value excess over the smallest epsilon (%)")
+    h1, l1 = a2.get_legend_handles_labels()
+    h3, l3 = a3.get_legend_handles_labels()
+    a2.legend(h1 + h3, l1 + l3, fontsize=7, loc="upper left")
+    a2.set_title(f"scaling: {runs[0].scaling}" if runs else "")
+    return _save(fig, path)
+
+
 def mission_figures(
     res: MissionResult, out: Path, current: BandCurrent | None = None, prefix: str = ""
 ) -> list[Path]:
-    """All the figures of one mission into ``out``; returns their paths."""
+    """All the figures of one mission into ``out``; returns their paths.
+
+    The utilization figure is drawn only for a run that engages the operator.
+    """
     out.mkdir(parents=True, exist_ok=True)
     p = prefix
     files = [
@@ -182,9 +348,13 @@ def mission_figures(
         plot_plan_view(res, out / f"{p}plan.png", current),
         plot_depth(res, out / f"{p}depth.png"),
         plot_inputs(res, out / f"{p}inputs.png"),
-        plot_utilization(res, out / f"{p}utilization.png"),
+        plot_cross_track(res, out / f"{p}cross_track.png", current),
     ]
+    if res.operator_time_s > 0:
+        files.append(plot_utilization(res, out / f"{p}utilization.png"))
     if res.mode_name == "collaborative":
         files.append(plot_mode_time(res, out / f"{p}mode_time.png"))
         files.append(plot_mode_position(res, out / f"{p}mode_position.png", current))
+        if res.srs is not None:
+            files.append(plot_mode_preference(res, out / f"{p}mode_preference.png"))
     return files

@@ -1,11 +1,11 @@
-"""Fixtures of the AUV tests: the vehicle and its linear model, computed once."""
+"""Fixtures of the AUV tests: the vehicle, its linear model and the chapter-2 design, once."""
 
 from __future__ import annotations
 
 import pytest
 
 from hri_formal.auv.linearize import linearize
-from hri_formal.auv.missions import ControlConfig, design_controllers
+from hri_formal.auv.missions import ControlConfig, design_controllers, riccati_cache
 from hri_formal.auv.vehicle import load_vehicle
 
 
@@ -20,6 +20,12 @@ def model(vehicle):
 
 
 @pytest.fixture(scope="session")
-def design(vehicle):
-    """Chapter-2 design with the switched Riccati set (a few seconds)."""
-    return design_controllers(vehicle, ControlConfig())
+def riccati_dir(tmp_path_factory):
+    """A Riccati-set cache shared by the session (the CLI tests load the design's set)."""
+    return tmp_path_factory.mktemp("riccati-cache")
+
+
+@pytest.fixture(scope="session")
+def design(vehicle, riccati_dir):
+    """Chapter-2 design with the switched Riccati set (tens of seconds), cached."""
+    return design_controllers(vehicle, ControlConfig(), riccati=riccati_cache(riccati_dir))

@@ -87,9 +87,7 @@ def test_cli_bad_scenario_exits_2_without_traceback(tmp_path, name, cli, prefix)
     d["control"]["q_xi"] = "lots"
     p = tmp_path / "bad.yaml"
     p.write_text(yaml.safe_dump(d))
-    res = CliRunner().invoke(
-        cli, [*prefix, "crosscurrent", "--scenario", str(p), "--out", str(tmp_path / "o")]
-    )
+    res = CliRunner().invoke(cli, [*prefix, "crosscurrent", str(p), "--out", str(tmp_path / "o")])
     assert res.exit_code == 2
     text = res.output + (res.stderr if res.stderr_bytes is not None else "")
     assert "control.q_xi" in text and "Traceback" not in text
@@ -103,7 +101,6 @@ def test_cli_wrong_kind_and_help(tmp_path, name, cli, prefix):
         [
             *prefix,
             "sweep",
-            "--scenario",
             str(SCENARIO_DIR / "auv_figure8.yaml"),
             "--out",
             str(tmp_path),
@@ -123,17 +120,39 @@ def test_cli_figure8_short_run(tmp_path):
     p = tmp_path / "f8.yaml"
     p.write_text(yaml.safe_dump(d))
     out = tmp_path / "out"
-    res = CliRunner().invoke(app, ["figure8", "--scenario", str(p), "--out", str(out)])
+    res = CliRunner().invoke(app, ["figure8", str(p), "-o", str(out)])
     assert res.exit_code == 0, res.output
     m = json.loads((out / "metrics.json").read_text())
     assert m["waypoints_total"] == 2 and m["waypoints_reached"] == 2
-    for f in ("path3d.png", "depth.png", "inputs.png", "utilization.png", "plan.png"):
+    for f in ("path3d.png", "depth.png", "inputs.png", "cross_track.png", "plan.png"):
         assert (out / f).stat().st_size > 1000
+    assert not (out / "utilization.png").exists()  # the operator is never engaged
 
 
 def test_mode_option_is_validated(tmp_path):
-    res = CliRunner().invoke(app, ["crosscurrent", "--mode", "psychic", "--out", str(tmp_path)])
+    scn = str(SCENARIO_DIR / "auv_crosscurrent.yaml")
+    res = CliRunner().invoke(app, ["crosscurrent", scn, "--mode", "psychic", "-o", str(tmp_path)])
     assert res.exit_code == 2
+    res = CliRunner().invoke(app, ["crosscurrent", "--mode", "auto", "-o", str(tmp_path)])
+    assert res.exit_code == 2  # the scenario is a required positional argument
+
+
+def test_cli_mode_all_writes_the_comparison(tmp_path, design, riccati_dir):
+    d = _base()
+    d["max_time_s"] = 30.0
+    p = tmp_path / "cc.yaml"
+    p.write_text(yaml.safe_dump(d))
+    out = tmp_path / "out"
+    res = CliRunner().invoke(
+        app,
+        ["crosscurrent", str(p), "--mode", "all", "-o", str(out), "--cache-dir", str(riccati_dir)],
+    )
+    assert res.exit_code == 0, res.output
+    data = json.loads((out / "comparison.json").read_text())
+    assert set(data["modes"]) == {"auto", "manual", "collaborative"}
+    assert (out / "comparison.png").stat().st_size > 10000
+    for m in ("auto", "manual", "collaborative"):
+        assert (out / m / "metrics.json").exists()
 
 
 def test_scenario_dir_exists():

@@ -81,12 +81,12 @@ def matrix_sets(draw):
 
 
 @settings(max_examples=40, deadline=None)
-@given(matrix_sets(), st.sampled_from([0.0, 0.1, 0.5]))
-def test_pruning_keeps_value_within_epsilon(data, eps):
+@given(matrix_sets(), st.sampled_from([0.0, 0.1, 0.5]), st.sampled_from(["none", "diagonal"]))
+def test_pruning_keeps_value_within_epsilon(data, eps, scaling):
     mats, seed = data
-    keep = prune(mats, eps, TESTER)
+    keep = prune(mats, eps, TESTER, scaling=scaling)
     assert len(keep) >= 1
-    d = prune_scale(mats)
+    d = prune_scale(mats) if scaling == "diagonal" else np.ones(mats.shape[1])
     rng = np.random.default_rng(seed + 1)
     z = rng.standard_normal((500, mats.shape[1]))
     v_all = np.einsum("si,kij,sj->ks", z, mats, z).min(axis=0)
@@ -113,25 +113,43 @@ def test_pruning_never_drops_a_unique_minimizer(data):
 def test_exact_duplicates_and_dominated_are_removed():
     p = np.diag([1.0, 2.0])
     mats = np.array([p, p.copy(), p + np.eye(2), np.diag([2.0, 1.0])])
-    keep = prune(mats, 0.0, TESTER, scaled=False)
+    keep = prune(mats, 0.0, TESTER)
     assert len(keep) == 2 and 2 not in keep
 
 
 # --- the recursion ---------------------------------------------------------------------
 
 
-def test_constant_shift_commutes_with_riccati_map(model):
-    """rho(P + cE) = rho(P) + cE for the constant state: the basis of relative value iteration."""
+def test_constant_shift_commutes_with_each_mode_map(model):
+    """rho(P + cE) = rho(P) + cE for the constant state: the basis of relative value iteration.
+
+    Both for the optimized manual mode (Riccati map) and the fixed-gain autonomous mode
+    (closed-loop Lyapunov map).
+    """
     from hri_formal.auv.missions import ControlConfig, collaborative_problem
+    from hri_formal.auv.slqr import _riccati_hold
 
     prob = collaborative_problem(model, ControlConfig())
+    n = prob.n
     rng = np.random.default_rng(0)
-    p = _pd(rng, 10)
-    e = np.zeros((10, 10))
+    p = _pd(rng, n)[None]
+    e = np.zeros((n, n))
     e[-1, -1] = 1.0
-    for a, b, q, r in zip(prob.A, prob.B, prob.Q, prob.R, strict=True):
-        lhs = riccati_map(p + 7.5 * e, a, b, q, r)
-        assert np.allclose(lhs, riccati_map(p, a, b, q, r) + 7.5 * e, rtol=1e-10, atol=1e-8)
+    for i, (a, b, q, r) in enumerate(zip(prob.A, prob.B, prob.Q, prob.R, strict=True)):
+        g = prob.gain(i)
+        lhs, _ = _riccati_hold(p + 7.5 * e, a, b, q, r, 1, g)
+        rhs, _ = _riccati_hold(p, a, b, q, r, 1, g)
+        assert np.allclose(lhs[0], rhs[0] + 7.5 * e, rtol=1e-10, atol=1e-8)
+    # the fixed-gain map with steps=1 is one Riccati-free closed-loop step
+    k = prob.gain(1)
+    acl = prob.A[1] - prob.B[1] @ k
+    want = prob.Q[1] + k.T @ prob.R[1] @ k + acl.T @ p[0] @ acl
+    got, _ = _riccati_hold(p, prob.A[1], prob.B[1], prob.Q[1], prob.R[1], 1, k)
+    assert np.allclose(got[0], want)
+    assert np.allclose(
+        riccati_map(p[0], *[prob.A[0], prob.B[0], prob.Q[0], prob.R[0]]),
+        _riccati_hold(p, prob.A[0], prob.B[0], prob.Q[0], prob.R[0], 1)[0][0],
+    )
 
 
 def test_single_mode_set_converges_to_lqr():
@@ -146,12 +164,84 @@ def test_single_mode_set_converges_to_lqr():
     assert np.allclose(res.final.P[0], solve_discrete_are(a, b, q, r), rtol=1e-6)
 
 
-def test_collaborative_set_is_small_and_converged(design):
+def test_collaborative_set_reports_its_stop_reason(design):
     srs = design.srs
-    assert srs.converged
+    # the utilization has a 500 s time constant: 40 steps of 10 s are no fixed point, and
+    # the result says so instead of claiming convergence
+    assert srs.stop_reason == "step limit" and not srs.converged
+    assert srs.steps == design.config.max_riccati_steps == len(srs.sizes)
     assert 2 <= len(srs.final) <= 30
     assert set(srs.final.mode.tolist()) == {1, 2}
-    assert max(srs.sizes) <= 30
+    # mode 2 is the autopilot as built: its gains in the set are the autopilot's
+    auto = srs.final.mode == 2
+    assert np.allclose(srs.final.K[auto][:, :, :9], design.auto.K)
+    assert np.allclose(srs.final.K[auto][:, :, 9:], 0.0)
+
+
+def test_fixed_point_is_reported_only_when_reached():
+    a = np.array([[1.0, 0.1], [0.0, 1.0]])
+    b = np.array([[0.0], [0.1]])
+    q, r = np.eye(2), np.eye(1)
+    prob = SwitchedLQRProblem(A=(a,), B=(b,), Q=(q,), R=(r,), Qf=q, constant_state=False)
+    done = switched_riccati_sets(prob, epsilon=0.0, hold_steps=10, max_steps=500, rtol=1e-10)
+    assert done.converged and done.stop_reason == "fixed point" and done.steps < 500
+    assert done.value_changes[-1] <= 1e-10
+    capped = switched_riccati_sets(prob, epsilon=0.0, hold_steps=10, max_steps=5, rtol=1e-10)
+    assert not capped.converged and capped.stop_reason == "step limit" and capped.steps == 5
+
+
+def test_fixed_gain_mode_evaluates_the_given_controller():
+    """A mode with a fixed gain converges to the closed-loop Lyapunov solution."""
+    from scipy.linalg import solve_discrete_lyapunov
+
+    a = np.array([[1.0, 0.1], [0.0, 1.0]])
+    b = np.array([[0.0], [0.1]])
+    q, r = np.eye(2), np.eye(1)
+    k = np.array([[1.0, 1.5]])
+    prob = SwitchedLQRProblem(
+        A=(a,), B=(b,), Q=(q,), R=(r,), Qf=q, constant_state=False, fixed_gains=(k,)
+    )
+    res = switched_riccati_sets(prob, epsilon=0.0, hold_steps=20, max_steps=2000, rtol=1e-12)
+    acl = a - b @ k
+    want = solve_discrete_lyapunov(acl.T, q + k.T @ r @ k)
+    assert res.converged
+    assert np.allclose(res.final.P[0], want, rtol=1e-8)
+    assert np.allclose(res.final.K[0], k)
+
+
+def test_mode_hold_is_the_value_of_block_constant_switching():
+    """hold_steps = h: the set's value is the best cost over mode sequences held h samples."""
+    import itertools
+
+    from hri_formal.auv.lqr import riccati_map
+
+    rng = np.random.default_rng(3)
+    n = 2
+    a = [np.eye(n) + 0.1 * rng.standard_normal((n, n)) for _ in range(2)]
+    b = [rng.standard_normal((n, 1)) for _ in range(2)]
+    q = [_pd(rng, n, 0.1) for _ in range(2)]
+    r = [np.eye(1) * 2.0, np.eye(1) * 0.5]
+    qf = _pd(rng, n, 0.5)
+    h, blocks = 3, 3
+    prob = SwitchedLQRProblem(
+        A=tuple(a), B=tuple(b), Q=tuple(q), R=tuple(r), Qf=qf, constant_state=False
+    )
+    res = switched_riccati_sets(prob, epsilon=0.0, hold_steps=h, max_steps=blocks, min_steps=1)
+    assert res.steps == blocks
+    zs = rng.standard_normal((200, n))
+    best = np.full(len(zs), np.inf)
+    for seq in itertools.product(range(2), repeat=blocks):
+        p = qf
+        for s in reversed(seq):  # backward in time
+            for _ in range(h):
+                p = riccati_map(p, a[s], b[s], q[s], r[s])
+        best = np.minimum(best, np.einsum("si,ij,sj->s", zs, p, zs))
+    assert np.allclose(res.final.value(zs), best, rtol=1e-9)
+    # and differs from the per-sample recursion over the same horizon (h = 1, h*blocks steps)
+    per_sample = switched_riccati_sets(
+        prob, epsilon=0.0, hold_steps=1, max_steps=h * blocks, min_steps=1
+    )
+    assert np.all(per_sample.final.value(zs) <= best + 1e-9)
 
 
 # --- online policy -----------------------------------------------------------------------

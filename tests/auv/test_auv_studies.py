@@ -13,61 +13,118 @@ from hri_formal.auv.obstacles import (
     simulate_obstacle_mission,
 )
 from hri_formal.auv.scenario import SCENARIO_DIR, load_scenario
-from hri_formal.auv.studies import run_crosscurrent, run_sweep, summarize_sweep
+from hri_formal.auv.studies import run_comparison, run_crosscurrent, run_sweep, summarize_sweep
+
+SCN = SCENARIO_DIR / "auv_crosscurrent.yaml"
+IN_BAND = (3, 4)  # waypoints 4 and 5 (0-based) lie well inside the band (x = 0 and 75 m)
 
 
 @pytest.fixture(scope="module")
 def cross(design):
-    scn = load_scenario(SCENARIO_DIR / "auv_crosscurrent.yaml")
-    return {m: run_crosscurrent(scn, m, design) for m in ("auto", "manual", "collaborative")}
+    return run_comparison(load_scenario(SCN), design)
 
 
-def test_autonomy_alone_gets_stuck(cross):
+@pytest.fixture(scope="module")
+def smooth(design):
+    """The same study with the band's edge ramped in over 50 m (auto and collaborative)."""
+    scn = load_scenario(SCN)
+    scn = scn.model_copy(update={"current": scn.current.model_copy(update={"edge_m": 50.0})})
+    return {m: run_crosscurrent(scn, m, design) for m in ("auto", "collaborative")}
+
+
+def _manual_share(r, inside):
+    x = r.states[:, 0]
+    sel = (np.abs(x) <= 100.0) if inside else (np.abs(x) > 130.0) & (r.t > 60.0)
+    return float(np.mean(r.mode[sel] == 1))
+
+
+def test_autonomy_cannot_hold_the_line_in_the_current(cross):
     r = cross["auto"]
-    assert not r.finished and r.waypoints_reached < 8
-    assert r.mission_time_s == pytest.approx(1000.0, abs=0.02)  # stopped at the time limit
-    assert r.operator_time_s == 0.0
-    assert r.deviation_m[r.waypoints_reached :] == [None] * (8 - r.waypoints_reached)
+    assert not r.finished and r.route_completed  # it gets round, but misses waypoints
+    missed = [i for i, o in enumerate(r.outcomes) if o == "missed"]
+    assert missed and set(missed) <= {2, 3, 4}  # only inside the band
+    assert set(IN_BAND) <= set(missed)
+    assert all(r.closest_m[i] > 5.0 for i in missed)
+    # the standing offset is in the band, not outside
+    x = r.states[:, 0]
+    assert np.max(np.abs(r.cross_track[np.abs(x) < 100])) > 6.0
+    assert np.max(np.abs(r.cross_track[(np.abs(x) > 150) & (r.t > 60)])) < 4.0
+    assert r.operator_time_s == 0.0 and r.switches == ()
 
 
-def test_manual_finishes_with_operator_engaged_throughout(cross):
+def test_manual_reaches_all_with_the_operator_throughout(cross):
     r = cross["manual"]
     assert r.finished and r.waypoints_reached == 8
     assert r.operator_time_s == pytest.approx(r.mission_time_s, abs=0.02)
     assert r.final_utilization == pytest.approx(1 - np.exp(-r.mission_time_s / 500), abs=2e-3)
 
 
-def test_collaborative_finishes_with_less_operator_time(cross):
+def test_collaborative_reaches_all_with_a_fraction_of_the_operator_time(cross):
     c, m = cross["collaborative"], cross["manual"]
     assert c.finished and c.waypoints_reached == 8
-    assert c.operator_time_s < 0.8 * m.operator_time_s
-    assert c.max_utilization < m.max_utilization
-    assert c.mission_time_s < 1.1 * m.mission_time_s
-    assert {1, 2} <= set(np.unique(c.mode).tolist())  # it really switched
+    assert 0.0 < c.operator_time_s < 0.5 * m.operator_time_s
+    assert c.max_utilization < 0.5 * m.max_utilization
+    assert c.mission_time_s < 1.05 * m.mission_time_s
     assert all(0.0 <= g <= 1.0 for g in c.gamma)
-    metrics = c.metrics()
-    for key in (
-        "mode",
-        "waypoints_total",
-        "waypoints_reached",
-        "deviation_m",
-        "mission_time_s",
-        "operator_time_s",
-        "max_utilization",
-        "final_utilization",
-        "riccati_set_sizes",
-    ):
-        assert key in metrics
-    assert all(d is not None and d <= 5.0 for d in metrics["deviation_m"])
+    assert all(d is not None and d <= 5.0 for d in c.deviation_m)
 
 
-def test_operator_is_engaged_in_the_current_band(cross):
+def test_operator_is_used_where_tracking_degrades(cross):
     c = cross["collaborative"]
-    x = c.states[:, 0]
-    inside = (np.abs(x) < 80) & (c.t > 100)
-    outside = (np.abs(x) > 150) & (c.t > 100)
-    assert np.mean(c.mode[inside] == 1) > 0.5
-    assert np.mean(c.mode[outside] == 1) < 0.2
+    # engaged mostly inside the band, where the autopilot alone loses the line
+    assert _manual_share(c, inside=True) > 0.5
+    assert _manual_share(c, inside=False) < 0.2
+    # the switches to manual inside the band come with a drift estimate, not at the edge
+    # (which the physics makes smooth: no jump of the measured velocities there)
+    to_manual = [s for s in c.switches if s.to_mode == 1 and abs(s.position[0]) <= 100]
+    assert to_manual
+    assert all(abs(s.drift_mps) > 0.05 for s in to_manual)
+
+
+def test_switch_log_matches_the_mode_record(cross):
+    c = cross["collaborative"]
+    assert len(c.switches) >= 2
+    modes = [s.to_mode for s in c.switches]
+    assert all(a != b for a, b in zip(modes, modes[1:], strict=False))  # alternating
+    times = [s.time_s for s in c.switches]
+    assert times == sorted(times)
+    m = c.metrics()
+    assert m["switches"] == len(c.switches) == len(m["switch_log"])
+    assert set(m["switch_log"][0]) == {
+        "time_s",
+        "position_m",
+        "cross_track_m",
+        "drift_mps",
+        "mode",
+        "waypoint",
+    }
+    assert m["cross_track"]["max_abs_m"] >= m["cross_track"]["rms_m"] >= 0
+
+
+def test_smoothed_band_edge_changes_nothing_that_matters(cross, smooth):
+    a, c = smooth["auto"], smooth["collaborative"]
+    assert not a.finished and set(IN_BAND) <= {i for i, o in enumerate(a.outcomes) if o == "missed"}
+    assert c.finished
+    assert c.operator_time_s < 0.5 * cross["manual"].operator_time_s
+    sharp = cross["collaborative"]
+    assert c.operator_time_s == pytest.approx(sharp.operator_time_s, rel=0.35)
+    assert _manual_share(c, inside=True) > 0.5 and _manual_share(c, inside=False) < 0.2
+
+
+def test_comparison_json(cross, tmp_path):
+    import json
+
+    from hri_formal.auv.studies import write_comparison
+
+    files = write_comparison(cross, tmp_path)
+    data = json.loads((tmp_path / "comparison.json").read_text())
+    assert set(data["modes"]) == {"auto", "manual", "collaborative"}
+    for mode, m in data["modes"].items():
+        assert m["mode"] == mode
+        assert m == json.loads((tmp_path / mode / "metrics.json").read_text())
+        assert "switches" in m and "switch_log" in m and "cross_track" in m
+    assert data["modes"]["collaborative"]["riccati"]["stop_reason"] == "step limit"
+    assert tmp_path / "comparison.json" in files
 
 
 def test_sweep_on_local_dask_two_cases(design):
@@ -126,31 +183,23 @@ def test_obstacle_request_stop_and_detour(vehicle):
     assert res.min_clearance_m > 2.0
 
 
-def test_crosscurrent_outputs(cross, tmp_path):
-    import json
-
+def test_figures_from_the_results(cross, tmp_path):
     from hri_formal.auv.currents import BandCurrent
-    from hri_formal.auv.studies import write_crosscurrent
+    from hri_formal.viz.auv import mission_figures, plot_comparison
 
-    files = write_crosscurrent(cross["collaborative"], tmp_path, BandCurrent())
-    names = {f.name for f in files}
-    assert {
-        "metrics.json",
-        "path3d.png",
-        "mode_time.png",
-        "mode_position.png",
-        "utilization.png",
-        "inputs.png",
-        "depth.png",
-    } <= names
-    m = json.loads((tmp_path / "metrics.json").read_text())
-    assert m["mode"] == "collaborative" and m["waypoints_total"] == 8
-    assert len(m["riccati_set_sizes"]) > 0
+    names = {f.name for f in mission_figures(cross["collaborative"], tmp_path, BandCurrent())}
+    assert {"path3d.png", "mode_time.png", "utilization.png", "cross_track.png"} <= names
+    auto = {f.name for f in mission_figures(cross["auto"], tmp_path / "a", BandCurrent())}
+    assert "utilization.png" not in auto  # no flat utilization plot without the operator
+    f = plot_comparison(cross, tmp_path / "comparison.png", BandCurrent())
+    assert f.stat().st_size > 10000
 
 
-def test_unfinished_run_reports_progress(cross):
-    m = cross["auto"].metrics()
-    assert m["finished"] is False
+def test_unfinished_run_reports_progress(design):
+    scn = load_scenario(SCN).model_copy(update={"max_time_s": 50.0})
+    m = run_crosscurrent(scn, "auto", design).metrics()
+    assert m["finished"] is False and m["route_completed"] is False
+    assert m["waypoint_outcomes"][0] == "pending"
     assert m["next_waypoint_distance_m"] > 5.0
     assert len(m["final_position_m"]) == 3
 
@@ -183,11 +232,46 @@ def test_cli_sweep_small_grid(tmp_path):
     p = tmp_path / "sweep.yaml"
     p.write_text(yaml.safe_dump(d))
     out = tmp_path / "out"
-    res = CliRunner().invoke(
-        app, ["sweep", "--scenario", str(p), "--out", str(out), "--workers", "1"]
-    )
+    res = CliRunner().invoke(app, ["sweep", str(p), "-o", str(out), "--workers", "1"])
     assert res.exit_code == 0, res.output
     rows = (out / "runs.csv").read_text().strip().splitlines()
     assert len(rows) == 3  # header + 2 runs
     m = json.loads((out / "metrics.json").read_text())
     assert m["summary"]["runs"] == 2 and len(m["runs"]) == 2
+
+
+def test_epsilon_study_table_and_plot(design, tmp_path):
+    from hri_formal.auv.studies import run_epsilon_study, write_epsilon_study
+    from hri_formal.viz.auv import plot_epsilon_study
+
+    runs = run_epsilon_study(design, [0.3, 0.0], max_steps=2, samples=200)
+    assert [r.epsilon for r in runs] == [0.3, 0.0]
+    ref = runs[1]
+    assert ref.suboptimality == 0.0 and ref.max_pruning_loss <= 1e-9  # eps = 0 is exact
+    assert runs[0].final_size <= ref.final_size
+    assert runs[0].suboptimality >= 0.0 and all(r.stop_reason == "step limit" for r in runs)
+    files = write_epsilon_study(runs, tmp_path)
+    rows = (tmp_path / "epsilon_study.csv").read_text().strip().splitlines()
+    assert len(rows) == 3 and rows[0].startswith("epsilon,scaling,final_size")
+    assert plot_epsilon_study(runs, tmp_path / "eps.png").stat().st_size > 5000
+    assert len(files) == 2
+
+
+def test_anti_chattering_matches_the_operators_reaction_time(design):
+    """Without eq. 2.15's term the policy hands over faster than the operator can react."""
+    import dataclasses
+
+    scn = load_scenario(SCN).model_copy(update={"max_time_s": 260.0})  # into the band
+    reaction = scn.operator.reaction_time_s
+    assert reaction > 0
+
+    def stints(d):
+        r = run_crosscurrent(scn, "collaborative", d)
+        sw = r.switches
+        return [b.time_s - a.time_s for a, b in zip(sw, sw[1:], strict=False) if a.to_mode == 1]
+
+    free = dataclasses.replace(design, config=dataclasses.replace(design.config, t_xi_s=0.0))
+    short_free = [s for s in stints(free) if s < reaction]
+    assert len(short_free) > 20  # manual stints the operator cannot even respond to
+    damped = stints(design)
+    assert damped and min(damped) > reaction
