@@ -295,7 +295,7 @@ def _auv_cases() -> list[Case]:
         data.update(extra)
         return dump(data)
 
-    args = ["auv", "crosscurrent", "--out", "{out}", "--scenario", "{f}"]
+    args = ["auv", "crosscurrent", "{f}", "--out", "{out}"]
     rows = [
         ("cruise_rpm_zero", scn(vehicle_file="v.yaml"),
          vehicle.replace("cruise_rpm: 1500.0", "cruise_rpm: 0"), ["v.yaml", "cruise_rpm"]),
@@ -328,11 +328,11 @@ def _auv_cases() -> list[Case]:
         if v is not None:
             files["v.yaml"] = v.encode("utf-8", "surrogateescape")
         cases.append(Case(cid, list(args), files, needles))
-    cases.append(Case("auv_out_is_file", ["auv", "crosscurrent", "--out", "{out}/plan.json",
-                                          "--scenario", "{f}"], {"s.yaml": scn()},
+    cases.append(Case("auv_out_is_file", ["auv", "crosscurrent", "{f}", "--out",
+                                          "{out}/plan.json"], {"s.yaml": scn()},
                       ["plan.json", "not a folder"]))
-    cases.append(Case("auv_mode", ["auv", "crosscurrent", "--out", "{out}", "--mode", "fly"],
-                      {}, ["'fly'"]))
+    cases.append(Case("auv_mode", ["auv", "crosscurrent", "{f}", "--out", "{out}", "--mode",
+                                   "fly"], {"s.yaml": scn()}, ["'fly'"]))
     return cases
 
 
