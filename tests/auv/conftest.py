@@ -19,6 +19,15 @@ def model(vehicle):
     return linearize(vehicle, u0=2.0, dt=0.01)
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _private_cache(tmp_path_factory):
+    """Commands run by the tests cache their Riccati sets in a temporary folder, not in ~."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("HRI_FORMAL_CACHE", str(tmp_path_factory.mktemp("hri-cache")))
+    yield
+    mp.undo()
+
+
 @pytest.fixture(scope="session")
 def riccati_dir(tmp_path_factory):
     """A Riccati-set cache shared by the session (the CLI tests load the design's set)."""

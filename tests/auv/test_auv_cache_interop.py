@@ -64,3 +64,12 @@ def test_statespace_of_the_path_model(design):
         np.diag(design.config.r_auto),
     )
     assert np.max(np.abs(k - design.auto.K)) <= 1e-8 * np.max(np.abs(design.auto.K))
+
+
+def test_default_cache_dir_follows_the_environment(monkeypatch, tmp_path):
+    from hri_formal.auv.cache import default_cache_dir
+
+    monkeypatch.setenv("HRI_FORMAL_CACHE", str(tmp_path))
+    assert default_cache_dir() == tmp_path / "auv"
+    monkeypatch.delenv("HRI_FORMAL_CACHE")
+    assert default_cache_dir().parts[-2:] == ("hri-formal", "auv")
