@@ -37,6 +37,7 @@ __all__ = [
     "SimulationError",
     "OutputError",
     "CommandTimeout",
+    "SessionLogError",
     "EXIT_OK",
     "EXIT_NEGATIVE",
     "EXIT_INPUT",
@@ -188,6 +189,37 @@ class CommandTimeout(BaseException):
     """
 
 
+class SessionLogError(HriFormalError, ValueError):
+    """A session log (JSON Lines) cannot be read or a record in it is malformed.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    path : str or path-like, optional
+        The file.
+    line : int, optional
+        The line number (from 1).
+    key : str, optional
+        The field of the record at fault, e.g. ``robots.r1.p_human``.
+    """
+
+    def __init__(
+        self, message: str, path: object = None, line: int | None = None, key: str | None = None
+    ):
+        self.message = message
+        self.path = None if path is None else str(path)
+        self.line = line
+        self.key = key
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        where = self.path or "session log"
+        if self.line is not None:
+            where += f", line {self.line}"
+        return f"{where}: {self.message}"
+
+
 def exit_code(exc: BaseException) -> int:
     """Return the exit code of a command that stopped on ``exc`` (table above).
 
@@ -200,7 +232,7 @@ def exit_code(exc: BaseException) -> int:
     -------
     int
     """
-    if isinstance(exc, (ScenarioError, SpecError)):
+    if isinstance(exc, (ScenarioError, SpecError, SessionLogError)):
         return EXIT_INPUT
     if isinstance(exc, NoPlanError):
         return EXIT_NEGATIVE

@@ -12,6 +12,9 @@ PYV=$("$PY" -c 'import sys; print("%d.%d" % sys.version_info[:2])')
 CACHE=${HRI_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/hri-formal}/pynusmv-py$PYV
 
 APT_PKGS="gcc g++ make flex bison swig patchelf unzip libreadline-dev libexpat1-dev"
+# Debian's Chromium, driven by Playwright in the browser tests (Playwright's own browser
+# download is not used).
+APT_PKGS="$APT_PKGS chromium"
 missing=""
 for p in $APT_PKGS; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
 if [ -n "$missing" ]; then

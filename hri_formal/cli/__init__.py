@@ -8,6 +8,7 @@ Commands::
     hri run SCENARIO.yaml --out DIR
     hri import-movingai MAP SCEN --out FILE
     hri sweep STUDY.yaml --out DIR [--scheduler ADDRESS]
+    hri fit-trust SESSION.jsonl... --out trust.yaml
     hri auv ...
 
 Exit codes are those of :mod:`hri_formal.errors` (:func:`~hri_formal.errors.exit_code`);
@@ -19,6 +20,7 @@ from __future__ import annotations
 import typer
 
 from hri_formal.cli import auv, movingai, plan, run, sweep, verify
+from hri_formal.cli import auv, fit_trust, movingai, plan, run, verify
 
 __all__ = ["app", "main"]
 
@@ -36,6 +38,7 @@ app.command("run")(run.run)
 app.command("verify")(verify.verify)
 app.command("import-movingai")(movingai.import_movingai)
 app.command("sweep")(sweep.sweep)
+app.command("fit-trust")(fit_trust.fit_trust)
 app.add_typer(auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
 
 
