@@ -8,6 +8,7 @@ Commands::
     hri run SCENARIO.yaml --out DIR
     hri import-movingai MAP SCEN --out FILE
     hri sweep STUDY.yaml --out DIR [--scheduler ADDRESS]
+    hri console SCENARIO.yaml --out DIR [--port P] [--host H] [--session-log F] [--speed S]
     hri fit-trust SESSION.jsonl... --out trust.yaml
     hri auv ...
 
@@ -21,6 +22,7 @@ import typer
 
 from hri_formal.cli import auv, movingai, plan, run, sweep, verify
 from hri_formal.cli import auv, fit_trust, movingai, plan, run, verify
+from hri_formal.cli import auv, console, fit_trust, movingai, plan, run, verify
 
 __all__ = ["app", "main"]
 
@@ -38,6 +40,7 @@ app.command("run")(run.run)
 app.command("verify")(verify.verify)
 app.command("import-movingai")(movingai.import_movingai)
 app.command("sweep")(sweep.sweep)
+app.command("console")(console.console)
 app.command("fit-trust")(fit_trust.fit_trust)
 app.add_typer(auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -22,7 +22,24 @@ from hri_formal.cli.common import (
 from hri_formal.core.files import staged_folder
 from hri_formal.scenario import load_scenario
 
-__all__ = ["run"]
+__all__ = ["run", "write_run_outputs"]
+
+
+def write_run_outputs(log: Any, out_dir: Path, figures: bool) -> list[Path]:
+    """Write run.json (with the independent check's result) and, if asked, the figures.
+
+    The one writer of a mission's outputs, for ``hri run`` and ``hri console`` alike.
+    """
+    from hri_formal.mission import check_log, run_json
+
+    result = check_log(log)
+    write_json_atomic(out_dir / "run.json", run_json(log, result))
+    written = [out_dir / "run.json"]
+    if figures:
+        from hri_formal.viz.mission import save_figures
+
+        written.extend(save_figures(log, out_dir))
+    return written
 
 
 def run(

@@ -21,9 +21,11 @@ Record types (fields besides the four time stamps):
 ``answer``
     ``answer``: an operator answer as JSON (``request``, ``accept``, ``path``, ``paths``,
     ``step``: the simulation step at which the mission applies it); ``by``: ``"person"``,
-    ``"timeout"`` (declined because the deadline passed) or ``"simulated"``.
+    or ``"simulated"``; ``submitted``: ``{"wall", "step"}`` when the person sent it.
 ``refused``
     A drawn path the console refused: ``request``, ``path``, ``reason``.
+``expired``
+    ``request``, ``deadline``: a request left unanswered past its deadline (declined).
 ``trust_report``
     ``robot``, ``trust`` (0..1): the person's own report of their trust in a robot.
 ``control``
@@ -79,6 +81,7 @@ RECORD_TYPES: dict[str, dict[str, tuple[type, ...]]] = {
     "request": {"request": (dict,)},
     "answer": {"answer": (dict,), "by": (str,)},
     "refused": {"request": (int,), "reason": (str,)},
+    "expired": {"request": (int,), "deadline": (int,)},
     "trust_report": {"robot": (str,), "trust": (int, float)},
     "control": {"action": (str,)},
     "event": {"event": (dict,)},
@@ -189,7 +192,7 @@ def _check_fields(
 ) -> None:
     for key, types in fields.items():
         if key not in record:
-            raise SessionLogError(f"missing {prefix}{key!r}", *where, key=prefix + key)
+            raise SessionLogError(f"missing '{prefix}{key}'", *where, key=prefix + key)
         value = record[key]
         ok = isinstance(value, types) and not (isinstance(value, bool) and bool not in types)
         if not ok:

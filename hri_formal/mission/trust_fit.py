@@ -88,6 +88,7 @@ _DRIVERS = {
     "C_H": "no fault happened",
 }
 _NULL_RTOL = 1e-7  # singular values below this fraction of the largest: not identifiable
+_AT_BOUND = 1e-6  # closer than this fraction of the bound interval: on the bound
 _POOR_SE = 0.5  # standard error above this fraction of max(|value|, 0.01): poorly determined
 
 
@@ -384,7 +385,10 @@ def fit_trust(
                 "(more reports, or sessions with more of what drives it, would help)"
             )
     at_bound = tuple(
-        n for n in free if min(abs(coef[n] - BOUNDS[n][0]), abs(coef[n] - BOUNDS[n][1])) < 1e-9
+        n
+        for n in free
+        if min(abs(coef[n] - BOUNDS[n][0]), abs(coef[n] - BOUNDS[n][1]))
+        < _AT_BOUND * (BOUNDS[n][1] - BOUNDS[n][0])
     )
     fitted = {
         (s.session, s.robot): simulate_trust(coef, s, t0)
