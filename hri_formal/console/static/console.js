@@ -6,6 +6,8 @@
   const params = new URLSearchParams(location.search);
   const token = params.get("token");
   const $ = (id) => document.getElementById(id);
+  const esc = (v) => String(v).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;",
+    '"': "&quot;", "'": "&#39;" })[c]);
   const app = { scenario: null, state: null, role: null, key: null, drawing: [], request: null,
                 lastEvent: -1, messages: 0, rate: 0, reportsSent: {} };
   window.hri = app;
@@ -167,15 +169,15 @@
   function describe(req) {
     const d = req.details;
     if (req.kind === "consent")
-      return `Robot <b>${req.robot}</b> (trust <b>${Number(d.trust).toFixed(2)}</b>) asks you to plan ` +
-        `its path to goal <b>${d.goal_cell ? "[" + d.goal_cell + "]" : ""}</b> through the gap ` +
-        `(risky cells ${(d.risky_cells || []).map((c) => "[" + c + "]").join(" ")}): ` +
-        `${d.robot_moves} moves on its own plan, about ${d.human_moves} through the gap.`;
+      return `Robot <b>${esc(req.robot)}</b> (trust <b>${Number(d.trust).toFixed(2)}</b>) asks you to plan ` +
+        `its path to goal <b>${d.goal_cell ? "[" + esc(d.goal_cell) + "]" : ""}</b> through the gap ` +
+        `(risky cells ${(d.risky_cells || []).map((c) => "[" + esc(c) + "]").join(" ")}): ` +
+        `${esc(d.robot_moves)} moves on its own plan, about ${esc(d.human_moves)} through the gap.`;
     if (req.kind === "path")
-      return `Draw the path of robot <b>${req.robot}</b> from its position to goal cell ` +
-        `<b>[${d.goal_cell}]</b>, keeping <b>${Number(d.clearance).toFixed(2)} m</b> from the obstacles ` +
+      return `Draw the path of robot <b>${esc(req.robot)}</b> from its position to goal cell ` +
+        `<b>[${esc(d.goal_cell)}]</b>, keeping <b>${Number(d.clearance).toFixed(2)} m</b> from the obstacles ` +
         `the team knows; it may cross risky cells but no other obstacle cell.`;
-    return `Robots <b>${req.robots.join(", ")}</b> are in a conflict the protocol could not clear. ` +
+    return `Robots <b>${esc(req.robots.join(", "))}</b> are in a conflict the protocol could not clear. ` +
       (d.joint_plan ? "The supervisor has a joint plan for them." : "The supervisor found no joint plan.");
   }
   function showRequest() {
@@ -233,11 +235,14 @@
     for (const r of app.scenario.robots) {
       const row = document.createElement("div");
       row.className = "trust-row"; row.dataset.robot = r.id;
-      row.innerHTML = `<span class="name" style="color:${r.color}">${r.id}</span>` +
-        `<span class="bar model"><i style="background:${r.color}"></i></span><span class="value"></span>` +
+      row.innerHTML = `<span class="name"></span>` +
+        `<span class="bar model"><i></i></span><span class="value"></span>` +
         `<span class="yours">yours</span><input type="range" min="0" max="1" step="0.01" class="act" ` +
-        `id="trust-${r.id}" aria-label="your trust in ${r.id}"><span class="reported"></span>`;
+        `id="trust-${esc(r.id)}" aria-label="your trust in ${esc(r.id)}"><span class="reported"></span>`;
       box.appendChild(row);
+      const name = row.querySelector(".name");
+      name.textContent = r.id; name.style.color = r.color;
+      row.querySelector(".bar.model i").style.background = r.color;
       const input = row.querySelector("input");
       input.addEventListener("change", async () => {
         const v = Number(input.value);
