@@ -90,7 +90,9 @@ def console(
             sock.bind((host, port))
             sock.listen(64)
         except OSError as exc:
-            raise fail(f"--host/--port: cannot listen on {host}:{port}: {exc.strerror or exc}")
+            raise fail(
+                f"--host/--port: cannot listen on {host}:{port}: {exc.strerror or exc}"
+            ) from None
 
         def outputs(log: Any, where: Path) -> list[Path]:
             return write_run_outputs(log, where, figures)

@@ -9,11 +9,19 @@ below (pydantic, strict types, no unknown keys). A body that does not fit raises
 from __future__ import annotations
 
 import json
-import math
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, StrictStr
-from pydantic import ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictBool,
+    StrictFloat,
+    StrictInt,
+    StrictStr,
+    ValidationError,
+    model_validator,
+)
 
 __all__ = [
     "MAX_BODY",
@@ -37,6 +45,7 @@ Number = StrictFloat | StrictInt
 Coordinate = Annotated[Number, Field(allow_inf_nan=False)]
 Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
 Path = Annotated[list[Point], Field(min_length=2, max_length=MAX_POINTS)]
+Paths = Annotated[dict[Annotated[str, Field(max_length=64)], Path], Field(max_length=16)]
 
 
 class BadRequest(ValueError):
@@ -72,7 +81,7 @@ class AnswerBody(_Body):
     request: Annotated[StrictInt, Field(ge=0)]
     accept: StrictBool | None = None
     path: Path | None = None
-    paths: Annotated[dict[Annotated[str, Field(max_length=64)], Path], Field(max_length=16)] | None = None
+    paths: Paths | None = None
 
     @model_validator(mode="after")
     def _one_answer(self) -> AnswerBody:
@@ -157,7 +166,3 @@ def parse_body(raw: bytes, model: type[_Body]) -> Any:
 def _no_constant(name: str) -> float:
     raise ValueError(f"{name} is not a number JSON allows")
 
-
-def finite(*values: float) -> bool:
-    """Return True when every value is a finite float."""
-    return all(math.isfinite(v) for v in values)

@@ -50,6 +50,7 @@ class _Submitted:
     paths: Mapping[str, tuple[tuple[float, float], ...]]
     step: int
     wall: str
+    deadline: int
 
 
 class ConsoleOperator(Operator):
@@ -84,6 +85,10 @@ class ConsoleOperator(Operator):
             ready, self._released = self._released, []
         out: list[OperatorAnswer] = []
         for s in ready:
+            if step > s.deadline:  # sent in time but reached the mission too late: declined
+                if self.session is not None:
+                    self.session.write("expired", step, request=s.request, deadline=s.deadline)
+                continue
             answer = OperatorAnswer(s.request, s.accept, step, s.path, dict(s.paths))
             out.append(answer)
             if self.session is not None:
@@ -111,7 +116,9 @@ class ConsoleOperator(Operator):
     def expire(self, step: int) -> list[int]:
         """Close the open requests whose deadline is before ``step``; return their ids."""
         with self._lock:
-            gone = {rid: req.deadline for rid, (req, _) in self._open.items() if step > req.deadline}
+            gone = {
+                rid: req.deadline for rid, (req, _) in self._open.items() if step > req.deadline
+            }
             for rid in gone:
                 del self._open[rid]
                 self._closed[rid] = "expired"
@@ -200,7 +207,7 @@ class ConsoleOperator(Operator):
             del self._open[body.request]
             self._closed[body.request] = "answered"
             self._queued.append(
-                _Submitted(request.id, body.accepted, path, paths, step, _now())
+                _Submitted(request.id, body.accepted, path, paths, step, _now(), request.deadline)
             )
         return request
 

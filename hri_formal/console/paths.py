@@ -71,7 +71,10 @@ def check_drawn_path(
     goal = (int(details["goal_cell"][0]), int(details["goal_cell"][1]))
     end = ws.cell_at(points[-1])
     if end != goal:
-        return f"the path must end in the goal cell [{goal[0]}, {goal[1]}]; it ends in [{end[0]}, {end[1]}]"
+        return (
+            f"the path must end in the goal cell [{goal[0]}, {goal[1]}]; "
+            f"it ends in [{end[0]}, {end[1]}]"
+        )
     clearance = float(details["clearance"])
     for i in range(len(points) - 1):
         a, b = points[i], points[i + 1]

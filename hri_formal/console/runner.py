@@ -33,7 +33,9 @@ __all__ = ["MissionRunner", "session_header"]
 _FRAME_SECONDS = 0.05  # publish intermediate positions at most this often
 
 
-def session_header(sc: Scenario, scenario_file: Path | None, seed: int, source: str) -> dict[str, Any]:
+def session_header(
+    sc: Scenario, scenario_file: Path | None, seed: int, source: str
+) -> dict[str, Any]:
     """Return the ``session`` record's fields for a scenario."""
     import dataclasses
 
@@ -134,7 +136,9 @@ class MissionRunner:
         """The mission's simulation step now."""
         return int(self.mission.state.step)
 
-    def _publish(self, positions: dict[str, list[float]] | None = None, step: int | None = None) -> None:
+    def _publish(
+        self, positions: dict[str, list[float]] | None = None, step: int | None = None
+    ) -> None:
         view = mission_view(self.mission.state, self.hide_unsensed, self._cache)
         if positions is not None and step is not None:
             view["step"] = step

@@ -14,6 +14,7 @@ from shapely.geometry.base import BaseGeometry
 
 from hri_formal.core.workspace import Workspace
 from hri_formal.mission.human_planning import p_human
+from hri_formal.mission.knowledge import team_known
 from hri_formal.mission.state import MissionState
 from hri_formal.scenario.model import Scenario
 
@@ -24,7 +25,6 @@ __all__ = [
     "mission_view",
     "decision_inputs",
     "event_text",
-    "team_known",
 ]
 
 #: Robot colours (matplotlib's tab10, as in the figures).
@@ -75,14 +75,6 @@ def scenario_view(sc: Scenario, hide_unsensed: bool = False) -> dict[str, Any]:
     }
 
 
-def team_known(m: MissionState) -> frozenset[int]:
-    """Return the indices of the true obstacles some robot knows."""
-    out: set[int] = set()
-    for rb in m.robots.values():
-        out |= rb.knowledge.known
-    return frozenset(out)
-
-
 def event_text(ev: dict[str, Any]) -> str:
     """Return one line describing a mission event for the feed."""
     who = ev.get("robot") or "team"
@@ -127,7 +119,8 @@ def mission_view(m: MissionState, hide_unsensed: bool = False,
     for rid in m.order:
         rb = m.robots[rid]
         log = m.log.robots[rid]
-        trail = [[_r(p[1]), _r(p[2])] for p in log.trajectory[:: max(1, len(log.trajectory) // 400)]]
+        every = max(1, len(log.trajectory) // 400)
+        trail = [[_r(p[1]), _r(p[2])] for p in log.trajectory[::every]]
         if log.trajectory:
             last = log.trajectory[-1]
             trail.append([_r(last[1]), _r(last[2])])

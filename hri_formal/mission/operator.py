@@ -43,9 +43,10 @@ from shapely.geometry.base import BaseGeometry
 
 from hri_formal.core.files import read_text
 from hri_formal.core.workspace import Workspace
-from hri_formal.errors import ScenarioError
+from hri_formal.errors import ScenarioError, SessionLogError
 from hri_formal.mission.human import plan_human_path
 from hri_formal.mission.messages import REQUEST_KINDS, OperatorAnswer, OperatorRequest, RequestKind
+from hri_formal.mission.session import Session, is_session_log, read_session
 
 __all__ = [
     "REQUEST_KINDS",
@@ -198,18 +199,48 @@ class ReplayOperator(Operator):
         return cls(answers, requests, source)
 
     @classmethod
-    def from_file(cls, path: str | Path) -> ReplayOperator:
-        """Read a ``run.json`` (its ``operator_log``) or a session log (its ``answers``).
+    def from_session(cls, session: Session) -> ReplayOperator:
+        """Build from a console session log's ``request`` and ``answer`` records.
 
-        A session log is ``{"answers": [answer, ...]}`` with optional ``"requests"``.
+        Requests that expired unanswered have no ``answer`` record and replay as
+        unanswered (declined at their deadline), as they were.
+
+        Raises
+        ------
+        SessionLogError
+            When a request or answer record is malformed (the message names its line).
+        """
+        answers, requests = [], []
+        for i, record in enumerate(session.records):
+            try:
+                if record["type"] == "request":
+                    requests.append(OperatorRequest.from_json(record["request"]))
+                elif record["type"] == "answer":
+                    answers.append(OperatorAnswer.from_json(record["answer"]))
+            except (ValueError, KeyError, TypeError) as exc:
+                line = session.lines[i] if i < len(session.lines) else None
+                raise SessionLogError(str(exc), session.path, line, key=record["type"]) from None
+        return cls(answers, requests, str(session.path))
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> ReplayOperator:
+        """Read a ``run.json``, a console session log or an ``{"answers": [...]}`` file.
+
+        A ``run.json`` gives its ``operator_log``; a session log (JSON Lines,
+        :mod:`hri_formal.mission.session`) its ``request`` and ``answer`` records; the
+        third a list of answers (with optional ``"requests"``).
 
         Raises
         ------
         ScenarioError
-            When the file cannot be read, is not JSON, or holds neither key.
+            When the file cannot be read, is not JSON, or holds none of these.
+        SessionLogError
+            When it is a session log with a malformed record.
         """
         source = str(path)
         text = read_text(path, "operator recording")  # bounded, UTF-8, offsets in errors
+        if is_session_log(text):
+            return cls.from_session(read_session(path))
 
         def no_constant(token: str) -> Any:
             raise ValueError(f"{token} is not a JSON number")
@@ -232,8 +263,8 @@ class ReplayOperator(Operator):
                 raise ScenarioError(str(exc), source, "answers") from None
             return cls(answers, requests, source)
         raise ScenarioError(
-            "not an operator recording: expected a run.json with 'operator_log' or a "
-            "session log with 'answers'",
+            "not an operator recording: expected a run.json with 'operator_log', a console "
+            "session log (JSON Lines) or {\"answers\": [...]}",
             source,
         )
 

@@ -61,6 +61,7 @@ __all__ = [
     "SessionWriter",
     "Session",
     "read_session",
+    "is_session_log",
     "file_sha256",
 ]
 
@@ -168,11 +169,14 @@ class Session:
         The ``session`` record.
     records : tuple of dict
         Every record after the header, in file order.
+    lines : tuple of int
+        The line number of each record (from 1).
     """
 
     path: Path
     header: dict[str, Any]
     records: tuple[dict[str, Any], ...]
+    lines: tuple[int, ...] = ()
 
     def of_type(self, kind: str) -> list[dict[str, Any]]:
         """Return the records of one type, in order."""
@@ -225,6 +229,16 @@ def _check_record(record: dict[str, Any], where: tuple[Path, int], robots: list[
             _check_fields(values, fields, where, prefix=f"robots.{rid}.")
 
 
+def is_session_log(text: str) -> bool:
+    """Return True when ``text`` starts with a session log's ``session`` header line."""
+    first = text.lstrip().split("\n", 1)[0]
+    try:
+        record = json.loads(first)
+    except json.JSONDecodeError:
+        return False
+    return isinstance(record, dict) and record.get("type") == "session"
+
+
 def read_session(path: str | Path) -> Session:
     """Read and check a session log.
 
@@ -250,6 +264,7 @@ def read_session(path: str | Path) -> Session:
         raise SessionLogError(f"cannot read the session log: {exc}", p, None) from None
     header: dict[str, Any] | None = None
     records: list[dict[str, Any]] = []
+    lines: list[int] = []
     robots: list[str] = []
     for number, line in enumerate(text.splitlines(), start=1):
         where = (p, number)
@@ -281,6 +296,7 @@ def read_session(path: str | Path) -> Session:
             raise SessionLogError("a second 'session' header", *where, key="type")
         _check_record(record, where, robots)
         records.append(record)
+        lines.append(number)
     if header is None:
         raise SessionLogError("empty session log (no 'session' header)", p, None)
-    return Session(p, header, tuple(records))
+    return Session(p, header, tuple(records), tuple(lines))
