@@ -121,7 +121,9 @@ def console(
     address = f"http://{shown}:{bound}/" + (f"?token={access.token}" if access.token else "")
     typer.echo(f"console: open {address}", err=False)
     progress(f"session log: {log_path}; the mission starts when you press Start")
-    config = uvicorn.Config(app, log_level="warning", lifespan="off", access_log=False)
+    config = uvicorn.Config(
+        app, log_level="warning", lifespan="off", access_log=False, timeout_graceful_shutdown=2
+    )
     server = uvicorn.Server(config)
     runner.start()
     try:

@@ -9,6 +9,7 @@ below (pydantic, strict types, no unknown keys). A body that does not fit raises
 from __future__ import annotations
 
 import json
+import re
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -119,8 +120,12 @@ class ControlBody(_Body):
         return self
 
 
+_TAG = re.compile(r"(float|int|bool|str|list|dict|tuple|function-.*|constrained-.*)")
+
+
 def _field(loc: tuple[Any, ...]) -> str | None:
-    parts = [str(p) for p in loc if not (isinstance(p, str) and p.startswith("function-"))]
+    """Return the dotted field path of a pydantic error (without union member tags)."""
+    parts = [str(p) for p in loc if not (isinstance(p, str) and _TAG.fullmatch(p))]
     return ".".join(parts) or None
 
 

@@ -97,11 +97,10 @@ def _key(request: Request) -> str | None:
 async def _read_body(request: Request) -> bytes:
     length = request.headers.get("content-length")
     if length is not None:
-        try:
-            if int(length) > MAX_BODY:
-                raise BadRequest(f"the body is larger than {MAX_BODY} bytes", None, 413)
-        except ValueError:
-            raise BadRequest("bad Content-Length", None) from None
+        if not length.isdigit():
+            raise BadRequest("bad Content-Length", "Content-Length")
+        if int(length) > MAX_BODY:
+            raise BadRequest(f"the body is larger than {MAX_BODY} bytes", None, 413)
     chunks: list[bytes] = []
     size = 0
     async for chunk in request.stream():

@@ -94,7 +94,7 @@
       for (const c of g.cells) {
         const [x, y] = center(c), r = 0.3 * sc.cell_size;
         el("polygon", { points: pts([[x, y - r], [x + r, y], [x, y + r], [x - r, y]]),
-                        fill: done ? "none" : (who ? color(who) : "#bbb"),
+                        fill: done ? (who ? color(who) : "#bbb") : "#fff",
                         stroke: who ? color(who) : "#888", "stroke-width": 0.05,
                         class: "goal" + (done ? " reached" : ""), "data-goal": g.prop }, layers.goals);
       }
@@ -302,6 +302,7 @@
     const op = app.role === "operator";
     document.querySelectorAll(".act").forEach((b) => { b.disabled = !op || st.done; });
     $("btn-start").hidden = st.started;
+    $("btn-pause").hidden = !st.started;
     $("btn-pause").disabled = !op || st.done || !st.started;
     $("btn-pause").textContent = st.paused ? "Resume" : "Pause";
     $("btn-step").disabled = !op || st.done || !st.paused;
