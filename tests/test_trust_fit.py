@@ -212,3 +212,40 @@ def test_cli_bad_inputs_exit_2_and_write_nothing(tmp_path):
     res = cli.invoke(app, ["fit-trust", str(tmp_path / "ok.jsonl"), "--free", "A,Z9"])
     assert res.exit_code == 2 and "--free" in res.output and "Z9" in res.output
     assert "Traceback" not in res.output
+
+
+def test_known_answer_from_missions_with_the_simulated_operator(tmp_path):
+    """Sessions of real missions (simulated operator, seeded report noise 0.01) fit back.
+
+    Stated tolerance: A within 0.015; B1, B2, D1, D2 within 0.01; C1 - C2 within 0.01. C1
+    and C2 apart are weakly identified by such short missions (P_H hardly moves): the fit
+    must say so rather than claim them.
+    """
+    from _console import scenario_copy
+    from _support import SCENARIOS
+
+    from hri_formal.mission.simulated_session import simulate_session
+    from hri_formal.scenario import load_scenario
+
+    truth = {n: getattr(TRUTH, n) for n in THESIS_COEFFICIENTS}
+    sessions = []
+    for i, name in enumerate(("gap_fault", "isr", "fig44_low")):
+        sc = load_scenario(scenario_copy(SCENARIOS / f"{name}.yaml", tmp_path, trust=truth))
+        path = tmp_path / f"{name}.jsonl"
+        simulate_session(sc, path, seed=i, noise=0.01)
+        sessions.append(read_session(path))
+        # the recorded inputs are the ones the mission's trust model used
+        for s in trust_series(sessions[-1]):
+            np.testing.assert_allclose(simulate_trust(dataclasses.asdict(sc.trust), s)[1:],
+                                       s.model_trust, rtol=0, atol=1e-12)
+    assert any(r["event"]["type"] == "fault" for r in sessions[0].of_type("event"))
+    fit = fit_sessions(sessions)
+    got = fit.coefficients()
+    assert abs(got["A"] - TRUTH.A) <= 0.015
+    for name in ("B1", "B2", "D1", "D2"):
+        assert abs(got[name] - getattr(TRUTH, name)) <= 0.01, (name, got[name])
+    assert abs((got["C1"] - got["C2"]) - (TRUTH.C1 - TRUTH.C2)) <= 0.01
+    assert fit.overall.rmse < 0.012 and fit.overall.r2 > 0.99
+    assert set(fit.per_robot) == {"r1", "r2", "r3"}
+    poorly = {w.split()[0] for w in fit.warnings if "poorly determined" in w}
+    assert poorly <= {"C1", "C2"} and poorly

@@ -23,34 +23,15 @@ from typing import Any
 
 from hri_formal.console.api import MAX_SPEED, BadRequest
 from hri_formal.console.operator import ConsoleOperator
-from hri_formal.console.view import decision_inputs, mission_view, scenario_view
+from hri_formal.console.view import mission_view, scenario_view
 from hri_formal.core.workspace import Workspace
-from hri_formal.mission.session import SessionWriter, file_sha256
+from hri_formal.mission.session import SessionWriter
+from hri_formal.mission.simulated_session import decision_record, session_header
 from hri_formal.scenario.model import Scenario
 
-__all__ = ["MissionRunner", "session_header"]
+__all__ = ["MissionRunner"]
 
 _FRAME_SECONDS = 0.05  # publish intermediate positions at most this often
-
-
-def session_header(
-    sc: Scenario, scenario_file: Path | None, seed: int, source: str
-) -> dict[str, Any]:
-    """Return the ``session`` record's fields for a scenario."""
-    import dataclasses
-
-    return {
-        "source": source,
-        "scenario": sc.name,
-        "scenario_file": None if scenario_file is None else str(scenario_file),
-        "scenario_sha256": None if scenario_file is None else file_sha256(scenario_file),
-        "seed": int(seed),
-        "dt": sc.dt,
-        "robots": [r.id for r in sc.robots],
-        "initial_trust": {r.id: r.initial_trust for r in sc.robots},
-        "trust": dataclasses.asdict(sc.trust),
-        "operator": dataclasses.asdict(sc.operator),
-    }
 
 
 class MissionRunner:
@@ -312,7 +293,7 @@ class MissionRunner:
         for ev in events[self._events_logged:]:
             self.session.write("event", int(ev.get("step", m.step)), event=ev)
         self._events_logged = len(events)
-        self.session.write("decision", m.step, **decision_inputs(m))
+        self.session.write("decision", m.step, **decision_record(m))
 
     def _finish(self) -> None:
         m = self.mission

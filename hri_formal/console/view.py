@@ -2,8 +2,7 @@
 
 :func:`scenario_view` is sent once (the grid, the robots' ranges and colours, the goals);
 :func:`mission_view` on every change (robots, plans, trails, trust, workload, pairing,
-obstacles known to the team and not yet sensed, events). :func:`decision_inputs` is the
-trust model's inputs after a decision step, for the session log's ``decision`` records.
+obstacles known to the team and not yet sensed, events).
 """
 
 from __future__ import annotations
@@ -13,7 +12,6 @@ from typing import Any
 from shapely.geometry.base import BaseGeometry
 
 from hri_formal.core.workspace import Workspace
-from hri_formal.mission.human_planning import p_human
 from hri_formal.mission.knowledge import team_known
 from hri_formal.mission.state import MissionState
 from hri_formal.scenario.model import Scenario
@@ -23,7 +21,6 @@ __all__ = [
     "EVENTS_SHOWN",
     "scenario_view",
     "mission_view",
-    "decision_inputs",
     "event_text",
 ]
 
@@ -133,7 +130,7 @@ def mission_view(m: MissionState, hide_unsensed: bool = False,
             "plan": [list(c) for c in rb.plan.cells],
             "human_path": (
                 [[_r(x), _r(y)] for x, y in human.points]
-                if human is not None and rb.motion.mode == "human"
+                if human is not None and rb.motion.mode in ("human", "returning")
                 else None
             ),
             "trail": trail,
@@ -165,22 +162,4 @@ def mission_view(m: MissionState, hide_unsensed: bool = False,
              "robot": ev.get("robot"), "text": event_text(ev)}
             for i, ev in enumerate(events)
         ],
-    }
-
-
-def decision_inputs(m: MissionState) -> dict[str, Any]:
-    """Return the trust model's inputs and trust of every robot now (a ``decision`` record)."""
-    return {
-        "gamma": round(m.gamma, 9),
-        "pairing": m.operator_with,
-        "robots": {
-            rid: {
-                "obstacles": m.robots[rid].counters.obstacles_detected,
-                "goals": m.robots[rid].counters.goals_reached,
-                "faults": m.robots[rid].counters.faults,
-                "p_human": p_human(m, rid),
-                "trust": m.trust.trust(rid),
-            }
-            for rid in m.order
-        },
     }

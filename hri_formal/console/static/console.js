@@ -109,11 +109,18 @@
       if (r.trail.length > 1)
         el("polyline", { points: pts(r.trail), fill: "none", stroke: col, "stroke-width": 0.05,
                          opacity: 0.45 }, layers.trails);
-      const plan = r.human_path && r.human_path.length ? r.human_path : r.plan.map(center);
-      if (plan.length > 0)
-        el("polyline", { points: pts([r.position].concat(plan)), fill: "none", stroke: col,
-                         "stroke-width": 0.04, "stroke-dasharray": r.human_path ? "none" : "0.12 0.08",
-                         class: "plan" }, layers.plans);
+      // the robot's own plan (dashed; from the robot only when it follows it now)
+      const cells = r.plan.map(center);
+      const own = r.mode === "robot" ? [r.position].concat(cells) : cells;
+      if (own.length > 1)
+        el("polyline", { points: pts(own), fill: "none", stroke: col, "stroke-width": 0.04,
+                         "stroke-dasharray": "0.12 0.08", class: "plan" }, layers.plans);
+      // the operator's path: solid while followed, dotted while the robot goes back along it
+      if (r.human_path && r.human_path.length > 1)
+        el("polyline", { points: pts(r.human_path), fill: "none", stroke: col,
+                         "stroke-width": r.mode === "human" ? 0.07 : 0.04,
+                         "stroke-dasharray": r.mode === "human" ? "none" : "0.03 0.06",
+                         class: "human-path " + r.mode }, layers.plans);
       const g = el("g", { class: "robot", "data-robot": rid }, layers.robots);
       el("circle", { cx: r.position[0], cy: r.position[1], r: 0.22 * sc.cell_size, fill: col,
                      stroke: r.mode === "human" ? "#000" : "#fff", "stroke-width": 0.05 }, g);
