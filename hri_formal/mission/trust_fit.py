@@ -367,8 +367,14 @@ def fit_trust(
         residuals, np.array(x0), bounds=(np.array(lo), np.array(hi)), method="trf",
         x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000,
     )
-    coef, inits = unpack(result.x)
-    res = result.fun
+    x = np.asarray(result.x, dtype=float).copy()
+    for j, name in enumerate(free):  # a coefficient on its bound is reported as the bound
+        lo_j, hi_j = BOUNDS[name]
+        for bound in (lo_j, hi_j):
+            if abs(x[j] - bound) < _AT_BOUND * (hi_j - lo_j):
+                x[j] = bound
+    coef, inits = unpack(x)
+    res = residuals(x)
     jac = np.asarray(result.jac, dtype=float)[:, : len(free)]
     warnings, unidentified = _identifiability(series, free, jac)
     dof = max(1, res.size - len(result.x))
@@ -384,12 +390,12 @@ def fit_trust(
                 f"{name} is poorly determined: {value:.4g} +/- {se[name]:.2g} "
                 "(more reports, or sessions with more of what drives it, would help)"
             )
-    at_bound = tuple(
-        n
-        for n in free
-        if min(abs(coef[n] - BOUNDS[n][0]), abs(coef[n] - BOUNDS[n][1]))
-        < _AT_BOUND * (BOUNDS[n][1] - BOUNDS[n][0])
-    )
+    at_bound = tuple(n for n in free if coef[n] in BOUNDS[n])
+    for name in at_bound:
+        warnings.append(
+            f"{name} ended on its bound {coef[name]:g}: the reports would take it further, "
+            "out of the range that keeps the model meaningful"
+        )
     fitted = {
         (s.session, s.robot): simulate_trust(coef, s, t0)
         for s, t0 in zip(series, inits, strict=True)
