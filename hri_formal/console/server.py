@@ -8,7 +8,8 @@ Routes (every one behind the token check of :class:`~hri_formal.console.access.A
 ``GET /api/state``          the live view: robots, trust, workload, pairing, events, open
                             requests, ``paused``, ``speed``, ``done`` and ``done_reason``
 ``GET /api/requests``       the open operator requests
-``GET /api/stream``         server-sent events: ``state`` on every change, ``tick`` at 10 Hz
+``GET /api/stream``         server-sent events every 80 ms: ``state`` when the view changed,
+                            else a small ``tick``
 ``POST /api/claim``         become the operator (200 with a key) or learn you are a viewer (409)
 ``POST /api/release``       give the operator role up
 ``POST /api/answer``        answer a request (operator only)
@@ -54,8 +55,8 @@ STATIC_FILES = {
     "/static/console.js": ("console.js", "text/javascript; charset=utf-8"),
     "/static/console.css": ("console.css", "text/css; charset=utf-8"),
 }
-#: Interval of the event stream's ticks (10 Hz).
-TICK_SECONDS = 0.1
+#: Interval of the event stream's messages (12.5 Hz, so at least 10 Hz with some slack).
+TICK_SECONDS = 0.08
 _COOKIE = "hri_operator"
 _SECURITY_HEADERS = {
     "X-Content-Type-Options": "nosniff",
@@ -189,6 +190,8 @@ def create_app(runner: MissionRunner, access: Access) -> Starlette:
 
         async def events() -> AsyncIterator[dict[str, str]]:
             seen = -1
+            loop = asyncio.get_running_loop()
+            due = loop.time()
             try:
                 while True:
                     version = runner.version
@@ -197,7 +200,8 @@ def create_app(runner: MissionRunner, access: Access) -> Starlette:
                         yield {"event": "state", "data": json.dumps(runner.state_json())}
                     else:
                         yield {"event": "tick", "data": json.dumps(runner.tick_json())}
-                    await asyncio.sleep(TICK_SECONDS)
+                    due = max(due + TICK_SECONDS, loop.time())  # a fixed rate, no drift
+                    await asyncio.sleep(due - loop.time())
             finally:
                 if operator:
                     access.stream_closed()
