@@ -43,12 +43,13 @@ def scenario_copy(src: Path, tmp: Path, **changes) -> Path:
 
 @contextlib.contextmanager
 def served(scenario: Path, out: Path, speed: float = 10.0, token: str | None = None,
-           figures: bool = False) -> Iterator[Served]:
+           figures: bool = False, hide_unsensed: bool = False) -> Iterator[Served]:
     sc = load_scenario(scenario)
     out.mkdir(parents=True, exist_ok=True)
     runner = MissionRunner(
         sc, out, out / "session.jsonl", scenario_file=scenario, speed=speed, timeout=60.0,
         write_outputs=lambda log, where: write_run_outputs(log, where, figures),
+        hide_unsensed=hide_unsensed,
     )
     access = Access(token)
     app = create_app(runner, access)

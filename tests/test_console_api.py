@@ -217,3 +217,150 @@ def test_drawn_path_may_cross_only_risky_obstacle_cells():
     gap = [ws.obstacle_polygons[0], ws.obstacle_polygons[1]]
     details = {"start": [4.5, 5.5], "goal_cell": [4, 7], "clearance": 0.3}
     assert check_drawn_path(ws, gap, details, [(4.5, 5.5), (4.5, 7.5)]) is None
+
+
+def test_arbitration_by_drawn_paths_and_replay(tmp_path):
+    """The deadlock: a refused drawing (into a wall), then paths that pass; replay agrees."""
+    from typer.testing import CliRunner
+
+    from hri_formal.cli import app
+
+    scenario = SCENARIOS / "deadlock.yaml"
+    with served(scenario, tmp_path / "out", speed=20) as s:
+        c = httpx.Client(base_url=s.url, timeout=10)
+        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        c.post("/api/control", json={"action": "resume"}, headers=h)
+        req = open_request(c, "arbitrate")
+        assert req["details"]["cells"] == {"r2": [4, 1], "r1": [3, 1]}
+        assert req["details"]["joint_plan"] is not None
+
+        def centres(cells):
+            return [[x + 0.5, y + 0.5] for x, y in cells]
+
+        wall = {"r1": centres([[3, 1], [3, 2]]), "r2": centres([[4, 1], [5, 1]])}
+        r = c.post("/api/answer", json={"request": req["id"], "paths": wall}, headers=h)
+        assert r.status_code == 422 and "obstacle cell [3, 2]" in r.json()["error"]
+        clash = {"r1": centres([[3, 1], [5, 1]]), "r2": centres([[4, 1], [4, 1]])}
+        r = c.post("/api/answer", json={"request": req["id"], "paths": clash}, headers=h)
+        assert r.status_code == 422 and "two robots in one cell" in r.json()["error"]
+        r = c.post("/api/answer", json={"request": req["id"], "paths": {"r9": wall["r1"]}},
+                   headers=h)
+        assert r.status_code == 400 and r.json()["field"] == "paths.r9"
+        good = {
+            "r1": centres([[3, 1], [3, 0], [3, 0], [3, 1], [4, 1], [5, 1], [6, 1]]),
+            "r2": centres([[4, 1], [4, 1], [3, 1], [2, 1], [1, 1], [0, 1]]),
+        }
+        r = c.post("/api/answer", json={"request": req["id"], "paths": good}, headers=h)
+        assert r.status_code == 200, r.text
+        assert s.runner.wait_done(60) and s.runner.error is None
+    run = json.loads((s.out / "run.json").read_text())
+    sup = [e for e in run["events"] if e["type"] == "supervisor"]
+    assert sup and sup[0]["outcome"] == "operator_paths"
+    assert run["result"]["spec_satisfied"]
+    res = CliRunner().invoke(app, ["run", str(scenario), "--replay", str(s.out / "session.jsonl"),
+                                   "--out", str(tmp_path / "replay"), "--no-figures", "--quiet"])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "replay" / "run.json").read_bytes() == (s.out / "run.json").read_bytes()
+
+
+def test_pause_step_resume_and_speed(tmp_path):
+    with served(GAP, tmp_path / "out", speed=20) as s:
+        c = httpx.Client(base_url=s.url, timeout=10)
+        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        state = c.get("/api/state").json()
+        assert state["paused"] and not state["started"] and state["step"] == 0
+        time.sleep(0.3)
+        assert c.get("/api/state").json()["step"] == 0  # starts paused
+        r = c.post("/api/control", json={"action": "step"}, headers=h)
+        assert r.status_code == 200
+        wait_for(lambda: c.get("/api/state").json()["mission_step"] == 10)
+        time.sleep(0.3)
+        assert s.runner.step == 10  # exactly one decision step
+        assert c.post("/api/control", json={"action": "speed", "speed": 50},
+                      headers=h).json()["speed"] == 50
+        c.post("/api/control", json={"action": "resume"}, headers=h)
+        r = c.post("/api/control", json={"action": "step"}, headers=h)
+        assert r.status_code == 409 and "paused" in r.json()["error"]
+        c.post("/api/control", json={"action": "pause"}, headers=h)
+        time.sleep(0.3)
+        held = s.runner.step
+        time.sleep(0.5)
+        assert s.runner.step == held
+    actions = [(r["action"], r.get("speed")) for r in read_session(s.out / "session.jsonl")
+               .of_type("control")]
+    assert actions == [("step", None), ("speed", 50), ("resume", None), ("pause", None)]
+
+
+def test_path_point_limit_and_hidden_obstacles(tmp_path):
+    with served(GAP, tmp_path / "out", hide_unsensed=True) as s:
+        c = httpx.Client(base_url=s.url, timeout=10)
+        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        r = c.post("/api/answer", json={"request": 0, "path": [[0.5, 0.5]] * 201}, headers=h)
+        assert r.status_code == 400 and r.json()["field"] == "path"
+        state = c.get("/api/state").json()
+        assert state["obstacles"] and all(o["known"] for o in state["obstacles"])
+        assert len(state["obstacles"]) < len(load_scenario(GAP).workspace.obstacle_polygons)
+        assert c.get("/api/scenario").json()["hide_unsensed"] is True
+
+
+def test_interrupted_console_keeps_its_log_and_writes_no_run(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hri_formal", "console", str(GAP), "--out", str(out),
+         "--port", "0"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        line = proc.stdout.readline()
+        url = line.split("open ", 1)[1].strip()
+        c = httpx.Client(base_url=url, timeout=10)
+        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        c.post("/api/trust", json={"robot": "r1", "trust": 0.7}, headers=h)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=20) == 130  # as an interrupted program does
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    session = read_session(out / "session.jsonl")
+    assert [r["trust"] for r in session.of_type("trust_report")] == [0.7]
+    assert session.records[-1]["type"] == "end"
+    assert session.records[-1]["done_reason"] == "interrupted"
+    assert not (out / "run.json").exists()
+
+
+def test_replay_checks_the_recording(tmp_path):
+    from typer.testing import CliRunner
+
+    from hri_formal.cli import app
+    from hri_formal.mission.simulated_session import simulate_session
+
+    log = tmp_path / "s.jsonl"
+    simulate_session(load_scenario(GAP), log, scenario_file=GAP)
+    cli = CliRunner()
+    res = cli.invoke(app, ["run", str(GAP), "--replay", str(log), "--out", str(tmp_path / "a"),
+                           "--no-figures", "--quiet"])
+    assert res.exit_code == 0, res.output
+    # another scenario file (same content but a comment): a warning, the same run
+    other = tmp_path / "copy.yaml"
+    other.write_text(GAP.read_text() + "\n# a comment\n")
+    res = cli.invoke(app, ["run", str(other), "--replay", str(log), "--out", str(tmp_path / "b"),
+                           "--no-figures", "--quiet"])
+    assert res.exit_code == 0 and "is not the scenario file" in res.output
+    assert (tmp_path / "a" / "run.json").read_bytes() == (tmp_path / "b" / "run.json").read_bytes()
+    # a recording the mission does not follow is an error, not another run
+    lines = log.read_text().splitlines()
+    for i, line in enumerate(lines):
+        rec = json.loads(line)
+        if rec["type"] == "request":
+            rec["request"]["step"] += 10
+            lines[i] = json.dumps(rec)
+            break
+    log.write_text("\n".join(lines) + "\n")
+    res = cli.invoke(app, ["run", str(GAP), "--replay", str(log), "--out", str(tmp_path / "c"),
+                           "--no-figures", "--quiet"])
+    assert res.exit_code == 2 and "the recording has" in res.output
+    assert not (tmp_path / "c" / "run.json").exists()

@@ -42,10 +42,12 @@ def synthetic_inputs(rng, k, faults=True):
     return obstacles, goals, fault, p_human
 
 
-def write_session(path, coef, robots, rng, k=60, noise=0.01, faults=True, every=1):
+def write_session(path, coef, robots, rng, k=60, noise=0.01, faults=True, every=1,
+                  true_initial=0.5):
     """Write a session log whose trust reports are ``coef``'s model trust plus noise.
 
-    The model trust comes from the mission's own TrustModel (not from the fit's code).
+    The model trust comes from the mission's own TrustModel (not from the fit's code); the
+    header says the initial trust is 0.5, the participant starts from ``true_initial``.
     """
     initial = {r: 0.5 for r in robots}
     writer = SessionWriter(
@@ -54,7 +56,7 @@ def write_session(path, coef, robots, rng, k=60, noise=0.01, faults=True, every=
          "robots": list(robots), "initial_trust": initial, "trust": dataclasses.asdict(coef)},
         0.1,
     )
-    model = TrustModel(coef, initial)
+    model = TrustModel(coef, {r: true_initial for r in robots})
     inputs = {r: synthetic_inputs(rng, k, faults) for r in robots}
     truth = {r: [] for r in robots}
     for j in range(k):
@@ -249,3 +251,41 @@ def test_known_answer_from_missions_with_the_simulated_operator(tmp_path):
     assert set(fit.per_robot) == {"r1", "r2", "r3"}
     poorly = {w.split()[0] for w in fit.warnings if "poorly determined" in w}
     assert poorly <= {"C1", "C2"} and poorly
+
+
+def test_cli_simulate_session_then_fit(tmp_path):
+    from _support import SCENARIOS
+
+    log = tmp_path / "sim" / "s.jsonl"
+    res = cli.invoke(app, ["simulate-session", str(SCENARIOS / "gap_fault.yaml"), "--out",
+                           str(log), "--noise", "0", "--report-every", "2", "--quiet"])
+    assert res.exit_code == 0, res.output
+    session = read_session(log)
+    decisions, reports = session.of_type("decision"), session.of_type("trust_report")
+    assert len(reports) == len(decisions) // 2 > 5
+    by_step = {d["step"]: d["robots"]["r1"]["trust"] for d in decisions}
+    assert all(r["trust"] == pytest.approx(by_step[r["step"]]) for r in reports)  # no noise
+    assert session.of_type("request") and session.of_type("answer")
+    assert session.header["source"] == "simulated" and session.header["scenario_sha256"]
+    res = cli.invoke(app, ["fit-trust", str(log), "--out", str(tmp_path / "t.yaml"),
+                           "--free", "A,B1,D1", "--no-figure", "--quiet"])
+    assert res.exit_code == 0, res.output
+    doc = yaml.safe_load((tmp_path / "t.yaml").read_text())
+    assert doc["fit"]["fitted"] == ["A", "B1", "D1"] and doc["fit"]["overall"]["rmse"] < 0.05
+    res = cli.invoke(app, ["simulate-session", str(tmp_path / "none.yaml"), "--out", str(log)])
+    assert res.exit_code == 2 and "none.yaml" in res.output
+
+
+def test_fit_initial_trust(tmp_path):
+    rng = np.random.default_rng(9)
+    write_session(tmp_path / "s.jsonl", TRUTH, ["r1", "r2"], rng, true_initial=0.75)
+    session = read_session(tmp_path / "s.jsonl")
+    held = fit_sessions([session])
+    fitted = fit_sessions([session], fit_initial=True)
+    assert fitted.overall.rmse < 0.015 < held.overall.rmse
+    for value in fitted.initial.values():
+        assert value == pytest.approx(0.75, abs=0.03)
+    from hri_formal.mission.trust_fit import fit_report
+
+    assert set(fit_report(fitted)["fit"]["initial_trust"]) == {"s.jsonl/r1", "s.jsonl/r2"}
+    assert "initial_trust" not in fit_report(held)["fit"]

@@ -10,6 +10,7 @@ Commands::
     hri sweep STUDY.yaml --out DIR [--scheduler ADDRESS]
     hri console SCENARIO.yaml --out DIR [--port P] [--host H] [--session-log F] [--speed S]
     hri fit-trust SESSION.jsonl... --out trust.yaml
+    hri simulate-session SCENARIO.yaml --out session.jsonl
     hri auv ...
 
 Exit codes are those of :mod:`hri_formal.errors` (:func:`~hri_formal.errors.exit_code`);
@@ -42,6 +43,7 @@ app.command("import-movingai")(movingai.import_movingai)
 app.command("sweep")(sweep.sweep)
 app.command("console")(console.console)
 app.command("fit-trust")(fit_trust.fit_trust)
+app.command("simulate-session")(fit_trust.simulate_session)
 app.add_typer(auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
 
 

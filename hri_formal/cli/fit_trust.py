@@ -1,4 +1,4 @@
-"""``hri fit-trust``: fit the trust model to the trust people reported in console sessions."""
+"""``hri fit-trust`` (fit the trust model to reported trust) and ``hri simulate-session``."""
 
 from __future__ import annotations
 
@@ -8,11 +8,20 @@ from typing import Annotated
 import typer
 import yaml
 
-from hri_formal.cli.common import Progress, QuietOpt, fail, prepare_out_dir, reported_errors
+from hri_formal.cli.common import (
+    Progress,
+    QuietOpt,
+    ScenarioArg,
+    TimeoutOpt,
+    fail,
+    prepare_out_dir,
+    reported_errors,
+)
 from hri_formal.cli.common import write_text_atomic as _write
 from hri_formal.errors import HriFormalError
+from hri_formal.scenario import load_scenario
 
-__all__ = ["fit_trust"]
+__all__ = ["fit_trust", "simulate_session"]
 
 
 def fit_trust(
@@ -88,3 +97,34 @@ def fit_trust(
     for w in fit.warnings:
         typer.echo(f"warning: {w}", err=True)
     progress(f"wrote {out}" + (f" and {out_dir / 'trust_fit.png'}" if figure else ""))
+
+
+def simulate_session(
+    scenario: ScenarioArg,
+    out: Annotated[Path, typer.Option("--out", "-o", help="The session log to write.")],
+    noise: Annotated[
+        float, typer.Option("--noise", min=0.0, max=1.0, help="Std. dev. of the reports.")
+    ] = 0.02,
+    report_every: Annotated[
+        int, typer.Option("--report-every", min=1, help="Report after every N-th decision step.")
+    ] = 1,
+    seed: Annotated[int, typer.Option("--seed", help="Seeds the report noise.")] = 0,
+    timeout: TimeoutOpt = 60.0,
+    quiet: QuietOpt = False,
+) -> None:
+    """Write the session log of a simulated participant (no person, no browser).
+
+    Runs the mission with the simulated operator; the participant reports every robot's
+    trust as the model computes it with the scenario's trust block, plus Gaussian noise.
+    hri fit-trust on such logs gives the scenario's coefficients back: a check of an
+    experiment's pipeline before people take part.
+    """
+    from hri_formal.mission.simulated_session import simulate_session as simulate
+
+    progress = Progress(quiet)
+    with reported_errors():
+        sc = load_scenario(scenario)
+        prepare_out_dir(out.parent if str(out.parent) else Path("."))
+        log = simulate(sc, out, seed=seed, noise=noise, report_every=report_every,
+                       timeout=timeout, scenario_file=scenario)
+    progress(f"{sc.name}: {log.steps} steps; wrote {out}")

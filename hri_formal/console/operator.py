@@ -21,8 +21,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from shapely.geometry import LineString
-
 from hri_formal.console.api import AnswerBody, BadRequest
 from hri_formal.console.paths import check_drawn_path
 from hri_formal.mission.operator import (
@@ -32,6 +30,7 @@ from hri_formal.mission.operator import (
     OperatorRequest,
 )
 from hri_formal.mission.session import SessionWriter
+from hri_formal.mission.supervisor import joint_plan_of_paths
 
 __all__ = ["ConsoleOperator"]
 
@@ -218,26 +217,26 @@ class ConsoleOperator(Operator):
         drawn: Mapping[str, Any],
         step: int,
     ) -> dict[str, tuple[tuple[float, float], ...]]:
-        out: dict[str, tuple[tuple[float, float], ...]] = {}
-        bounds = context.workspace.bounds.buffer(1e-9)
-        for rid, pts in drawn.items():
+        """Check paths drawn for an arbitration as the mission will (a joint plan)."""
+        for rid in drawn:
             if rid not in request.robots:
                 raise BadRequest(
                     f"robot {rid!r} is not in this conflict ({', '.join(request.robots)})",
                     f"paths.{rid}",
                 )
-            path = tuple((float(x), float(y)) for x, y in pts)
-            line = LineString(path)
-            if not bounds.contains(line):
-                raise BadRequest(f"the path of {rid} leaves the workspace", f"paths.{rid}", 422)
-            for geom in context.reported:
-                if line.intersects(geom):
-                    reason = f"the path of {rid} runs into a known obstacle"
-                    if self.session is not None:
-                        self.session.write(
-                            "refused", step, request=request.id, reason=reason,
-                            path=[list(p) for p in path],
-                        )
-                    raise BadRequest(reason, f"paths.{rid}", 422)
-            out[rid] = path
-        return out
+        paths = {rid: tuple((float(x), float(y)) for x, y in pts) for rid, pts in drawn.items()}
+        cells = request.details.get("cells") or {}
+        starts = {r: (int(cells[r][0]), int(cells[r][1])) for r in request.robots if r in cells}
+        if len(starts) != len(request.robots):
+            raise BadRequest("this request does not say where its robots are", "paths", 409)
+        ws = context.workspace
+        blocked = ws.with_obstacles(cells=[], polygons=list(context.reported)).obstacles
+        plans, why = joint_plan_of_paths(ws, blocked, starts, request.robots, paths)
+        if plans is None:
+            if self.session is not None:
+                self.session.write(
+                    "refused", step, request=request.id, reason=why,
+                    paths={r: [list(p) for p in pts] for r, pts in paths.items()},
+                )
+            raise BadRequest(why, "paths", 422)
+        return paths

@@ -16,7 +16,7 @@ paths for the robots instead; the robots then follow the plan in step as one *gr
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping, Sequence, Set
 from typing import Any, cast
 
 from shapely.geometry import Point
@@ -33,7 +33,14 @@ from hri_formal.mission.protocol import Decision
 from hri_formal.mission.state import MissionState, Pending
 from hri_formal.planning.joint import JointPlan, plan_joint
 
-__all__ = ["conflict_set", "supervise", "answer_arbitrate", "drawn_plan", "drawn_cells"]
+__all__ = [
+    "conflict_set",
+    "supervise",
+    "answer_arbitrate",
+    "drawn_plan",
+    "joint_plan_of_paths",
+    "drawn_cells",
+]
 
 
 def conflict_set(m: MissionState, rid: str, decisions: Mapping[str, Decision]) -> list[str]:
@@ -109,7 +116,11 @@ def supervise(m: MissionState, ids: list[str]) -> bool:
         return False
     jp, error = _joint_plan(m, ids)
     plans: dict[str, list[list[int]]] | None = None
-    details: dict[str, Any] = {"robots": list(ids), "joint_plan": None}
+    details: dict[str, Any] = {
+        "robots": list(ids),
+        "joint_plan": None,
+        "cells": {r: list(m.robots[r].motion.cell) for r in ids},
+    }
     if jp is None:
         m.event(ids[0], "supervisor", robots=ids, outcome="no_plan", reason=error)
         details["reason"] = error
@@ -204,15 +215,40 @@ def drawn_plan(
         The plans (the cells after the robot's own, all of one length), or None and why.
     """
     blocked = known_map(m).obstacles
+    starts = {rid: m.robots[rid].motion.cell for rid in ids}
+    return joint_plan_of_paths(m.ws, blocked, starts, ids, paths)
+
+
+def joint_plan_of_paths(
+    ws: Workspace,
+    blocked: Set[Cell],
+    starts: Mapping[str, Cell],
+    ids: Sequence[str],
+    paths: Mapping[str, Sequence[tuple[float, float]]],
+) -> tuple[dict[str, list[Cell]] | None, str]:
+    """Check drawn paths against a map and the robots' cells (see :func:`drawn_plan`).
+
+    Parameters
+    ----------
+    ws : Workspace
+    blocked : set of Cell
+        The obstacle cells of the team's map.
+    starts : mapping of robot id to Cell
+        Each robot's cell now.
+    ids : sequence of str
+        The robots of the conflict.
+    paths : mapping of robot id to points
+        The drawn paths, metres.
+    """
     tracks: dict[str, list[Cell]] = {}
     for rid in ids:
         pts = paths.get(rid)
         if not pts or len(pts) < 2:
             return None, f"no path drawn for {rid}"
-        if not all(m.ws.bounds.covers(Point(p)) for p in pts):
+        if not all(ws.bounds.covers(Point(p)) for p in pts):
             return None, f"{rid}'s path leaves the workspace"
-        cells = drawn_cells(m.ws, pts)
-        here = m.robots[rid].motion.cell
+        cells = drawn_cells(ws, pts)
+        here = starts[rid]
         if cells[0] != here:
             return None, f"{rid}'s path starts in {list(cells[0])}, not in its cell {list(here)}"
         for a, b in zip(cells, cells[1:], strict=False):

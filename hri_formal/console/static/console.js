@@ -9,6 +9,7 @@
   const esc = (v) => String(v).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;",
     '"': "&quot;", "'": "&#39;" })[c]);
   const app = { scenario: null, state: null, role: null, key: null, drawing: [], request: null,
+                arb: {}, arbRobot: null,
                 lastEvent: -1, messages: 0, rate: 0, reportsSent: {} };
   window.hri = app;
 
@@ -147,9 +148,24 @@
     }
     return out;
   }
+  function drawArbitration(req) {
+    const jp = req.details.joint_plan;
+    if (jp) for (const rid in jp)
+      el("polyline", { points: pts(jp[rid].map(center)), fill: "none", stroke: color(rid),
+                       "stroke-width": 0.05, "stroke-dasharray": "0.02 0.08", class: "joint-plan" },
+         layers.drawing);
+    for (const rid in app.arb) {
+      const p = app.arb[rid];
+      for (const c of crossedCells(p))
+        cellRect(c, { fill: color(rid), opacity: 0.18, class: "drawn-cell" }, layers.drawing);
+      el("polyline", { points: pts(p), fill: "none", stroke: color(rid), "stroke-width": 0.06,
+                       class: "drawn-arb" }, layers.drawing);
+    }
+  }
   function drawDrawing() {
     clear(layers.drawing);
     const req = app.request;
+    if (req && req.kind === "arbitrate") { drawArbitration(req); return; }
     if (!req || req.kind !== "path") return;
     const goal = req.details.goal_cell;
     if (goal) cellRect(goal, { fill: "none", stroke: "#e08a00", "stroke-width": 0.06 }, layers.drawing);
@@ -162,10 +178,20 @@
     for (const q of p) el("circle", { cx: q[0], cy: q[1], r: 0.07, fill: "#e08a00" }, layers.drawing);
   }
   function onMapClick(ev) {
-    if (app.role !== "operator" || !app.request || app.request.kind !== "path") return;
+    if (app.role !== "operator" || !app.request) return;
     const [x, y] = app.toWorld(ev.clientX, ev.clientY);
     const sc = app.scenario;
     if (x < 0 || y < 0 || x > sc.cols * sc.cell_size || y > sc.rows * sc.cell_size) return;
+    if (app.request.kind === "arbitrate") {
+      const rid = app.arbRobot;
+      if (!rid) return;
+      const c = [Math.floor(x / sc.cell_size), Math.floor(y / sc.cell_size)];
+      if (!app.arb[rid]) app.arb[rid] = [center(app.request.details.cells[rid])];
+      app.arb[rid].push(center(c));
+      drawDrawing();
+      return;
+    }
+    if (app.request.kind !== "path") return;
     if (!app.drawing.length) app.drawing.push(app.request.details.start.slice());
     app.drawing.push([Math.round(x * 1000) / 1000, Math.round(y * 1000) / 1000]);
     $("request-error").textContent = "";
@@ -202,11 +228,12 @@
       $("consent-actions").hidden = req.kind !== "consent";
       $("path-actions").hidden = req.kind !== "path";
       $("arbitrate-actions").hidden = req.kind !== "arbitrate";
+      if (req.kind === "arbitrate") buildArbitration(req);
       drawDrawing();
     }
     card.hidden = false;
     card.dataset.kind = req.kind; card.dataset.request = req.id;
-    svg.classList.toggle("drawing", req.kind === "path" && app.role === "operator");
+    svg.classList.toggle("drawing", req.kind !== "consent" && app.role === "operator");
     const left = Math.max(0, req.deadline - app.state.step);
     $("request-countdown").textContent = app.state.paused
       ? `${left} steps (paused)` : `${(left * app.scenario.dt / app.state.speed).toFixed(1)} s`;
@@ -222,6 +249,30 @@
   $("btn-path-decline").onclick = () => answer({ request: app.request.id, accept: false });
   $("btn-arb-accept").onclick = () => answer({ request: app.request.id, accept: true });
   $("btn-arb-decline").onclick = () => answer({ request: app.request.id, accept: false });
+  function buildArbitration(req) {
+    app.arb = {}; app.arbRobot = req.robots[0];
+    $("btn-arb-accept").dataset.none = req.details.joint_plan ? "" : "1";
+    const box = $("arb-robots"); box.textContent = "";
+    for (const rid of req.robots) {
+      const b = document.createElement("button");
+      b.className = "act arb-robot"; b.dataset.robot = rid; b.textContent = "draw " + rid;
+      b.style.borderColor = color(rid);
+      b.onclick = () => { app.arbRobot = rid; markArbRobot(); };
+      box.appendChild(b);
+    }
+    markArbRobot();
+  }
+  function markArbRobot() {
+    document.querySelectorAll(".arb-robot").forEach((b) =>
+      b.classList.toggle("selected", b.dataset.robot === app.arbRobot));
+  }
+  $("btn-arb-wait").onclick = () => {
+    const rid = app.arbRobot; if (!rid) return;
+    if (!app.arb[rid]) app.arb[rid] = [center(app.request.details.cells[rid])];
+    const p = app.arb[rid]; p.push(p[p.length - 1].slice()); drawDrawing();
+  };
+  $("btn-arb-clear").onclick = () => { app.arb = {}; drawDrawing(); };
+  $("btn-arb-submit").onclick = () => answer({ request: app.request.id, paths: app.arb });
   $("btn-undo").onclick = () => { app.drawing.pop(); if (app.drawing.length === 1) app.drawing = []; drawDrawing(); };
   $("btn-clear").onclick = () => { app.drawing = []; drawDrawing(); };
   $("btn-submit").onclick = async () => {
@@ -308,6 +359,7 @@
     badge.className = "badge " + (st.done ? "done" : st.paused ? "paused" : "running");
     const op = app.role === "operator";
     document.querySelectorAll(".act").forEach((b) => { b.disabled = !op || st.done; });
+    if ($("btn-arb-accept").dataset.none === "1") $("btn-arb-accept").disabled = true;
     $("btn-start").hidden = st.started;
     $("btn-pause").hidden = !st.started;
     $("btn-pause").disabled = !op || st.done || !st.started;
