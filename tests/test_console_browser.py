@@ -185,3 +185,31 @@ def test_unanswered_request_times_out_in_the_page(browser, tmp_path):
     run = json.loads((s.out / "run.json").read_text())
     assert run["operator_log"][0]["answer"] is None
     assert "human_plan_start" not in {e["type"] for e in run["events"]}
+
+
+def test_arbitration_in_the_page(browser, tmp_path):
+    with served(SCENARIOS / "deadlock.yaml", tmp_path / "out", speed=10) as s:
+        page = browser.new_page()
+        errors: list[str] = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(s.url)
+        page.wait_for_selector("body[data-role=operator]")
+        page.click("#btn-start")
+        page.wait_for_selector('#request-card[data-kind="arbitrate"]:not([hidden])')
+        assert "r1" in page.inner_text("#request-text") and "joint plan" in page.inner_text(
+            "#request-text")
+        assert page.locator(".joint-plan").count() == 2  # the supervisor's plan, dotted
+        page.click('.arb-robot[data-robot="r1"]')
+        click_at(page, 3.5, 0.5)
+        page.click("#btn-arb-wait")
+        assert page.locator(".drawn-arb").count() == 1
+        page.click("#btn-arb-clear")
+        assert page.locator(".drawn-arb").count() == 0
+        assert page.is_enabled("#btn-arb-accept")
+        page.click("#btn-arb-accept")
+        page.wait_for_selector("#request-card", state="hidden")
+        page.wait_for_selector("#done-message:not([hidden])", timeout=60_000)
+        assert not errors, errors
+        page.close()
+    run = json.loads((s.out / "run.json").read_text())
+    assert [e["outcome"] for e in run["events"] if e["type"] == "supervisor"] == ["planned"]
