@@ -66,7 +66,7 @@ def start_console(out: Path, *args: str) -> tuple[subprocess.Popen[str], str]:
 
 def test_console_end_to_end(browser, tmp_path):
     out = tmp_path / "out"
-    proc, url = start_console(out, "--speed", "2", "--exit-when-done")
+    proc, url = start_console(out, "--speed", "4", "--exit-when-done")
     try:
         page = browser.new_page(viewport={"width": 1280, "height": 820})
         errors: list[str] = []
@@ -97,9 +97,7 @@ def test_console_end_to_end(browser, tmp_path):
         click_at(page, 2.5, 2.5)
         click_at(page, 4.5, 4.5)
         page.click("#btn-submit")
-        page.wait_for_function(
-            "document.getElementById('request-error').textContent.includes('known obstacle')"
-        )
+        page.wait_for_selector("#request-error:has-text('known obstacle')")
         page.click("#btn-clear")
         # the path through the gap: along the bottom row, then straight up to the goal
         if abs(start[0] - 4.5) > 0.05:
@@ -113,9 +111,7 @@ def test_console_end_to_end(browser, tmp_path):
         page.wait_for_selector('#events li[data-type="human_plan_release"]', timeout=30_000)
         page.wait_for_selector('#events li[data-type="fault"]', timeout=30_000)
         page.locator("#trust-r1").fill("0.35")
-        page.wait_for_function(
-            "document.querySelector('.trust-row[data-robot=r1] .reported').textContent === '0.35'"
-        )
+        page.wait_for_selector(".trust-row[data-robot=r1] .reported:text-is('0.35')")
         shot(page, "3-after-fault.png")
         page.select_option("#speed", "10")
         page.wait_for_selector("#done-message:not([hidden])", timeout=60_000)
