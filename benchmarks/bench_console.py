@@ -57,7 +57,7 @@ def main(duration: float = 20.0) -> None:
         time.sleep(0.02)
     url = f"http://127.0.0.1:{sock.getsockname()[1]}"
     client = httpx.Client(base_url=url, timeout=30)
-    key = client.post("/api/claim").json()["key"]
+    key = client.post("/api/claim", json={}).json()["key"]
     arrivals: list[float] = []
     with client.stream("GET", "/api/stream", params={"key": key}) as stream:
         client.post("/api/control", json={"action": "resume"}, headers={"X-Operator-Key": key})

@@ -39,7 +39,7 @@ def open_request(client, kind):
 def test_bad_requests_get_4xx_naming_the_field_and_the_mission_goes_on(tmp_path):
     with served(GAP, tmp_path / "out", speed=20) as s:
         c = httpx.Client(base_url=s.url, timeout=10)
-        key = c.post("/api/claim").json()["key"]
+        key = c.post("/api/claim", json={}).json()["key"]
         h = {"X-Operator-Key": key}
 
         def post(path, body=None, raw=None, headers=None):
@@ -119,18 +119,19 @@ def test_second_client_is_read_only(tmp_path):
     with served(GAP, tmp_path / "out") as s:
         a = httpx.Client(base_url=s.url, timeout=10)
         b = httpx.Client(base_url=s.url, timeout=10)
-        key = a.post("/api/claim").json()["key"]
-        r = b.post("/api/claim")
+        key = a.post("/api/claim", json={}).json()["key"]
+        r = b.post("/api/claim", json={})
         assert r.status_code == 409 and r.json()["role"] == "viewer"
         r = b.post("/api/control", json={"action": "resume"})
         assert r.status_code == 403 and "read-only" in r.json()["error"]
         assert b.post("/api/trust", json={"robot": "r1", "trust": 0.2}).status_code == 403
         assert b.get("/api/state").status_code == 200  # viewers see everything
-        assert a.post("/api/claim", headers={"X-Operator-Key": key}).json()["key"] == key
+        again = a.post("/api/claim", json={}, headers={"X-Operator-Key": key})
+        assert again.json()["key"] == key
         assert s.runner.paused and not s.runner.reports
         # once the operator lets go, the other client may take over
         assert a.post("/api/release", headers={"X-Operator-Key": key}).json()["released"]
-        assert b.post("/api/claim").status_code == 200
+        assert b.post("/api/claim", json={}).status_code == 200
 
 
 def test_token_is_required_unless_loopback(tmp_path):
@@ -146,8 +147,23 @@ def test_token_is_required_unless_loopback(tmp_path):
         assert c.get("/api/state?token=wrong").status_code == 403
         assert c.get("/api/state?token=s3cret-token").status_code == 200
         assert c.get("/api/state", headers={"X-Token": "s3cret-token"}).status_code == 200
-        r = c.post("/api/claim", headers={"Authorization": "Bearer s3cret-token"})
+        r = c.post("/api/claim", json={}, headers={"Authorization": "Bearer s3cret-token"})
         assert r.status_code == 200
+        # the page's address carries the token; its files and stream then go by a cookie
+        page = httpx.Client(base_url=s.url, timeout=10)
+        assert page.get("/?token=s3cret-token").status_code == 200
+        assert page.get("/static/console.js").status_code == 200
+        assert page.get("/api/state").status_code == 200
+    with served(GAP, tmp_path / "out2") as s:
+        c = httpx.Client(base_url=s.url, timeout=10)
+        assert c.get("/api/state").status_code == 200
+        # a loopback console answers loopback host names only (against DNS rebinding)
+        assert c.get("/api/state", headers={"Host": "evil.example"}).status_code == 400
+        assert c.get("/api/state", headers={"Host": "localhost"}).status_code == 200
+        # a POST must be JSON: a plain form post from another site is refused
+        r = c.post("/api/claim", content=b"x=1",
+                   headers={"Content-Type": "application/x-www-form-urlencoded"})
+        assert r.status_code == 415
 
 
 def test_no_other_file_is_served(tmp_path):
@@ -163,7 +179,7 @@ def test_unanswered_request_counts_as_declined(tmp_path):
     scenario = scenario_copy(GAP, tmp_path, operator={"response_budget": 30})
     with served(scenario, tmp_path / "out", speed=20) as s:
         c = httpx.Client(base_url=s.url, timeout=10)
-        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        h = {"X-Operator-Key": c.post("/api/claim", json={}).json()["key"]}
         assert c.post("/api/control", json={"action": "resume"}, headers=h).status_code == 200
         consent = open_request(c, "consent")
         wait_for(lambda: not c.get("/api/requests").json())
@@ -228,7 +244,7 @@ def test_arbitration_by_drawn_paths_and_replay(tmp_path):
     scenario = SCENARIOS / "deadlock.yaml"
     with served(scenario, tmp_path / "out", speed=20) as s:
         c = httpx.Client(base_url=s.url, timeout=10)
-        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        h = {"X-Operator-Key": c.post("/api/claim", json={}).json()["key"]}
         c.post("/api/control", json={"action": "resume"}, headers=h)
         req = open_request(c, "arbitrate")
         assert req["details"]["cells"] == {"r2": [4, 1], "r1": [3, 1]}
@@ -266,7 +282,7 @@ def test_arbitration_by_drawn_paths_and_replay(tmp_path):
 def test_pause_step_resume_and_speed(tmp_path):
     with served(GAP, tmp_path / "out", speed=20) as s:
         c = httpx.Client(base_url=s.url, timeout=10)
-        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        h = {"X-Operator-Key": c.post("/api/claim", json={}).json()["key"]}
         state = c.get("/api/state").json()
         assert state["paused"] and not state["started"] and state["step"] == 0
         time.sleep(0.3)
@@ -294,7 +310,7 @@ def test_pause_step_resume_and_speed(tmp_path):
 def test_path_point_limit_and_hidden_obstacles(tmp_path):
     with served(GAP, tmp_path / "out", hide_unsensed=True) as s:
         c = httpx.Client(base_url=s.url, timeout=10)
-        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        h = {"X-Operator-Key": c.post("/api/claim", json={}).json()["key"]}
         r = c.post("/api/answer", json={"request": 0, "path": [[0.5, 0.5]] * 201}, headers=h)
         assert r.status_code == 400 and r.json()["field"] == "path"
         state = c.get("/api/state").json()
@@ -318,7 +334,7 @@ def test_interrupted_console_keeps_its_log_and_writes_no_run(tmp_path):
         line = proc.stdout.readline()
         url = line.split("open ", 1)[1].strip()
         c = httpx.Client(base_url=url, timeout=10)
-        h = {"X-Operator-Key": c.post("/api/claim").json()["key"]}
+        h = {"X-Operator-Key": c.post("/api/claim", json={}).json()["key"]}
         c.post("/api/trust", json={"robot": "r1", "trust": 0.7}, headers=h)
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=20) == 130  # as an interrupted program does

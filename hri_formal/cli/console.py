@@ -75,7 +75,7 @@ def console(
     from hri_formal.cli.run import write_run_outputs
     from hri_formal.console.access import Access
     from hri_formal.console.runner import MissionRunner
-    from hri_formal.console.server import create_app
+    from hri_formal.console.server import LOOPBACK_HOSTS, create_app
 
     progress = Progress(quiet)
     with reported_errors():
@@ -115,7 +115,10 @@ def console(
             on_done=finished,
         )
     access = Access.for_host(host)
-    app = create_app(runner, access)
+    hosts = None if access.token is None else ["*"]
+    if access.token is None and host not in LOOPBACK_HOSTS:
+        hosts = [*LOOPBACK_HOSTS, host]
+    app = create_app(runner, access, allowed_hosts=hosts)
     bound = sock.getsockname()[1]
     shown = f"[{host}]" if ":" in host else host
     address = f"http://{shown}:{bound}/" + (f"?token={access.token}" if access.token else "")

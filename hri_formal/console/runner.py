@@ -130,6 +130,11 @@ class MissionRunner:
             self._view = view
             self.version += 1
 
+    def _bump(self) -> None:
+        """Mark the view changed (the event stream sends it again)."""
+        with self._view_lock:
+            self.version += 1
+
     def scenario_json(self) -> dict[str, Any]:
         """Return the scenario view (``GET /api/scenario``)."""
         return self._scenario_json
@@ -184,7 +189,7 @@ class MissionRunner:
             self._cond.notify_all()
         extra = {"speed": self.speed} if action == "speed" else {}
         self.session.write("control", self.step, action=action, **extra)
-        self.version += 1
+        self._bump()
         return self.tick_json()
 
     def report_trust(self, robot: str, trust: float) -> None:
@@ -195,14 +200,14 @@ class MissionRunner:
             raise BadRequest("the mission is over", "robot", 409)
         self.reports[robot] = float(trust)
         self.session.write("trust_report", self.step, robot=robot, trust=float(trust))
-        self.version += 1
+        self._bump()
 
     def submit_answer(self, body: Any) -> Any:
         """Check and queue an answer (see :meth:`ConsoleOperator.submit`)."""
         if self.done:
             raise BadRequest("the mission is over", "request", 409)
         req = self.operator.submit(body, self.step)
-        self.version += 1
+        self._bump()
         return req
 
     # -- the worker thread -----------------------------------------------------------------
@@ -233,7 +238,7 @@ class MissionRunner:
                                steps=self.step, traceback=traceback.format_exc())
             with self._cond:
                 self._cond.notify_all()
-            self.version += 1
+            self._bump()
 
     def _loop(self) -> None:
         sc = self.scenario

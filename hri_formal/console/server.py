@@ -17,7 +17,10 @@ Routes (every one behind the token check of :class:`~hri_formal.console.access.A
 ``POST /api/control``       pause, resume, step, speed (operator only)
 ==========================  =================================================================
 
-Errors are JSON ``{"error": message, "field": name}`` with a 4xx status. The server reads
+Errors are JSON ``{"error": message, "field": name}`` with a 4xx status. POST bodies
+must be ``application/json`` (so another web site cannot post to the console without a
+CORS preflight, which the server does not grant), and a loopback console accepts only
+loopback ``Host`` names (against DNS rebinding). The server reads
 and writes no file but its own outputs: the static files are a fixed list, and no request
 names a path.
 """
@@ -26,12 +29,14 @@ from __future__ import annotations
 
 import asyncio
 import json
-from collections.abc import AsyncIterator, Awaitable, Callable
+from collections.abc import AsyncIterator, Awaitable, Callable, Sequence
 from importlib import resources
 from typing import Any
 
 from sse_starlette.sse import EventSourceResponse
 from starlette.applications import Starlette
+from starlette.middleware import Middleware
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.requests import Request
 from starlette.responses import JSONResponse, Response
 from starlette.routing import Route
@@ -47,7 +52,7 @@ from hri_formal.console.api import (
 )
 from hri_formal.console.runner import MissionRunner
 
-__all__ = ["STATIC_FILES", "TICK_SECONDS", "create_app"]
+__all__ = ["STATIC_FILES", "TICK_SECONDS", "LOOPBACK_HOSTS", "create_app"]
 
 #: The only files the server serves: URL path -> (package file, media type).
 STATIC_FILES = {
@@ -55,9 +60,12 @@ STATIC_FILES = {
     "/static/console.js": ("console.js", "text/javascript; charset=utf-8"),
     "/static/console.css": ("console.css", "text/css; charset=utf-8"),
 }
+#: Host names accepted on a loopback console (the ``Host`` header, against DNS rebinding).
+LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
 #: Interval of the event stream's messages (12.5 Hz, so at least 10 Hz with some slack).
 TICK_SECONDS = 0.08
 _COOKIE = "hri_operator"
+_TOKEN_COOKIE = "hri_token"
 _SECURITY_HEADERS = {
     "X-Content-Type-Options": "nosniff",
     "X-Frame-Options": "DENY",
@@ -84,7 +92,11 @@ def _token(request: Request) -> str | None:
     auth = request.headers.get("authorization", "")
     if auth.lower().startswith("bearer "):
         return auth[7:].strip()
-    return request.headers.get("x-token") or request.query_params.get("token")
+    return (
+        request.headers.get("x-token")
+        or request.query_params.get("token")
+        or request.cookies.get(_TOKEN_COOKIE)
+    )
 
 
 def _key(request: Request) -> str | None:
@@ -115,7 +127,9 @@ async def _read_body(request: Request) -> bytes:
 Handler = Callable[[Request], Awaitable[Response]]
 
 
-def create_app(runner: MissionRunner, access: Access) -> Starlette:
+def create_app(
+    runner: MissionRunner, access: Access, allowed_hosts: Sequence[str] | None = None
+) -> Starlette:
     """Return the ASGI application of a console.
 
     Parameters
@@ -124,6 +138,9 @@ def create_app(runner: MissionRunner, access: Access) -> Starlette:
         The mission and its worker thread.
     access : Access
         The token and the operator claim.
+    allowed_hosts : sequence of str, optional
+        Host names the ``Host`` header may carry (default: the loopback names), against
+        DNS rebinding; ``["*"]`` accepts any (with a token, off loopback).
     """
 
     def guarded(handler: Handler, operator: bool = False, body: bool = False) -> Handler:
@@ -149,7 +166,11 @@ def create_app(runner: MissionRunner, access: Access) -> Starlette:
 
     async def static(request: Request) -> Response:
         name, media = STATIC_FILES[request.url.path]
-        return Response(_static(name), media_type=media, headers=_SECURITY_HEADERS)
+        response = Response(_static(name), media_type=media, headers=_SECURITY_HEADERS)
+        if access.token is not None and request.url.path == "/":
+            # the page's own files and its event stream then carry the token as a cookie
+            response.set_cookie(_TOKEN_COOKIE, access.token, httponly=True, samesite="strict")
+        return response
 
     async def scenario(request: Request) -> Response:
         return _json(runner.scenario_json())
@@ -214,11 +235,12 @@ def create_app(runner: MissionRunner, access: Access) -> Starlette:
         Route("/api/state", guarded(state), methods=["GET"]),
         Route("/api/requests", guarded(requests_), methods=["GET"]),
         Route("/api/stream", guarded(stream), methods=["GET"]),
-        Route("/api/claim", guarded(claim), methods=["POST"]),
+        Route("/api/claim", guarded(claim, body=True), methods=["POST"]),
         Route("/api/release", guarded(release), methods=["POST"]),
         Route("/api/answer", guarded(answer, operator=True, body=True), methods=["POST"]),
         Route("/api/trust", guarded(trust, operator=True, body=True), methods=["POST"]),
         Route("/api/control", guarded(control, operator=True, body=True), methods=["POST"]),
     ]
-    app = Starlette(routes=routes)
-    return app
+    hosts = list(allowed_hosts) if allowed_hosts is not None else list(LOOPBACK_HOSTS)
+    return Starlette(routes=routes, middleware=[Middleware(TrustedHostMiddleware,
+                                                          allowed_hosts=hosts)])
