@@ -380,3 +380,35 @@ def test_replay_checks_the_recording(tmp_path):
                            "--no-figures", "--quiet"])
     assert res.exit_code == 2 and "the recording has" in res.output
     assert not (tmp_path / "c" / "run.json").exists()
+
+
+def test_console_cli_bad_input_exits_2(tmp_path):
+    import socket
+
+    from typer.testing import CliRunner
+
+    from hri_formal.cli import app
+
+    cli = CliRunner()
+    res = cli.invoke(app, ["console", str(tmp_path / "none.yaml"), "--out", str(tmp_path / "o")])
+    assert res.exit_code == 2 and "none.yaml" in res.output and "Traceback" not in res.output
+    res = cli.invoke(app, ["console", str(GAP), "--out", str(tmp_path / "o"),
+                           "--session-log", str(tmp_path / "no" / "such" / "s.jsonl")])
+    assert res.exit_code == 2 and "--session-log" in res.output
+    busy = socket.socket()
+    busy.bind(("127.0.0.1", 0))
+    busy.listen(1)
+    try:
+        res = cli.invoke(app, ["console", str(GAP), "--out", str(tmp_path / "o"), "--port",
+                               str(busy.getsockname()[1])])
+        assert res.exit_code == 2 and "cannot listen" in res.output
+    finally:
+        busy.close()
+    res = cli.invoke(app, ["console", str(GAP), "--out", str(tmp_path / "o"), "--speed", "0"])
+    assert res.exit_code == 2
+    assert not (tmp_path / "o" / "session.jsonl").exists()
+    # an earlier session's log is never overwritten
+    (tmp_path / "o" / "session.jsonl").write_text("earlier\n")
+    res = cli.invoke(app, ["console", str(GAP), "--out", str(tmp_path / "o"), "--port", "0"])
+    assert res.exit_code == 2 and "never overwritten" in res.output
+    assert (tmp_path / "o" / "session.jsonl").read_text() == "earlier\n"

@@ -84,6 +84,11 @@ def console(
         log_path = session_log if session_log is not None else out_dir / "session.jsonl"
         if not log_path.parent.is_dir():
             raise fail(f"--session-log: the folder {log_path.parent} does not exist")
+        if log_path.exists():
+            raise fail(
+                f"{log_path}: a session log is never overwritten; choose another --out or "
+                "--session-log"
+            )
         try:
             sock = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET)
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)

@@ -125,6 +125,8 @@ def simulate_session(
     with reported_errors():
         sc = load_scenario(scenario)
         prepare_out_dir(out.parent if str(out.parent) else Path("."))
+        if out.exists():
+            raise fail(f"{out}: a session log is never overwritten; choose another --out")
         log = simulate(sc, out, seed=seed, noise=noise, report_every=report_every,
                        timeout=timeout, scenario_file=scenario)
     progress(f"{sc.name}: {log.steps} steps; wrote {out}")

@@ -84,12 +84,14 @@ class MissionRunner:
         self.hide_unsensed = hide_unsensed
         self.on_done = on_done
         self.seed = scenario.seed if seed is None else seed
+        self.operator = ConsoleOperator(None)
+        self.mission = Mission(scenario, operator=self.operator, seed=self.seed, timeout=timeout)
+        # the log only once the mission could start (a bad scenario leaves no file)
         self.session = SessionWriter(
             session_path, session_header(scenario, scenario_file, self.seed, "console"),
             scenario.dt,
         )
-        self.operator = ConsoleOperator(self.session)
-        self.mission = Mission(scenario, operator=self.operator, seed=self.seed, timeout=timeout)
+        self.operator.session = self.session
         self._cond = threading.Condition()
         self.paused = True
         self.started = False

@@ -109,11 +109,16 @@ class SessionWriter:
     Parameters
     ----------
     path : str or Path
-        The log file; created (an existing file is replaced).
+        The log file, created.
     header : mapping
         The ``session`` record's fields (see the module docstring), written first.
     dt : float
         Seconds of mission time per simulation step.
+
+    Raises
+    ------
+    FileExistsError
+        When ``path`` exists: a session log is never overwritten.
     """
 
     def __init__(self, path: str | Path, header: Mapping[str, Any], dt: float):
@@ -121,7 +126,7 @@ class SessionWriter:
         self.dt = float(dt)
         self._lock = threading.Lock()
         self._t0 = time.monotonic()
-        self._fh: IO[str] | None = self.path.open("w", encoding="utf-8")
+        self._fh: IO[str] | None = self.path.open("x", encoding="utf-8")
         self.write("session", 0, version=SESSION_VERSION, **dict(header))
 
     def write(self, kind: str, step: int, **data: Any) -> dict[str, Any]:
