@@ -84,11 +84,13 @@ def test_bad_requests_get_4xx_naming_the_field_and_the_mission_goes_on(tmp_path)
         # a path through a known obstacle is refused with the reason, and logged
         assert post("/api/control", {"action": "resume"}).status_code == 200
         consent = open_request(c, "consent")
+        assert post("/api/control", {"action": "pause"}).status_code == 200  # however loaded
         assert post("/api/answer", {"request": consent["id"], "path": [[0, 0], [1, 1]]}
                     ).status_code == 400
         assert post("/api/answer", {"request": consent["id"], "accept": True}).status_code == 200
         again = post("/api/answer", {"request": consent["id"], "accept": True})
         assert again.status_code == 409 and "answered" in again.json()["error"]
+        assert post("/api/control", {"action": "step"}).status_code == 200
         path = open_request(c, "path")
         start = path["details"]["start"]
         r = post("/api/answer", {"request": path["id"], "path": [start, [2.5, 1.5], [4.5, 4.5]]})
@@ -99,6 +101,7 @@ def test_bad_requests_get_4xx_naming_the_field_and_the_mission_goes_on(tmp_path)
         assert r.status_code == 422 and "start at the robot" in r.json()["error"]
         # the mission is unharmed: it runs to its end and writes run.json
         assert post("/api/answer", {"request": path["id"], "accept": False}).status_code == 200
+        assert post("/api/control", {"action": "resume"}).status_code == 200
         assert s.runner.wait_done(60)
         assert s.runner.error is None
         state = c.get("/api/state").json()
@@ -247,6 +250,7 @@ def test_arbitration_by_drawn_paths_and_replay(tmp_path):
         h = {"X-Operator-Key": c.post("/api/claim", json={}).json()["key"]}
         c.post("/api/control", json={"action": "resume"}, headers=h)
         req = open_request(c, "arbitrate")
+        c.post("/api/control", json={"action": "pause"}, headers=h)
         assert req["details"]["cells"] == {"r2": [4, 1], "r1": [3, 1]}
         assert req["details"]["joint_plan"] is not None
 
@@ -268,6 +272,7 @@ def test_arbitration_by_drawn_paths_and_replay(tmp_path):
         }
         r = c.post("/api/answer", json={"request": req["id"], "paths": good}, headers=h)
         assert r.status_code == 200, r.text
+        c.post("/api/control", json={"action": "resume"}, headers=h)
         assert s.runner.wait_done(60) and s.runner.error is None
     run = json.loads((s.out / "run.json").read_text())
     sup = [e for e in run["events"] if e["type"] == "supervisor"]

@@ -86,10 +86,14 @@ def test_console_end_to_end(browser, tmp_path):
 
         page.click("#btn-start")
         page.wait_for_selector('#request-card[data-kind="consent"]:not([hidden])')
+        # as a person might: pause to think (the deadline does not come nearer meanwhile)
+        page.click("#btn-pause")
+        page.wait_for_selector("#mission-state:text-is('paused')")
         text = page.inner_text("#request-text")
         assert "r1" in text and "trust 0.90" in text and "[4,1]" in text
         shot(page, "1-consent-request.png")
         page.click("#btn-accept")
+        page.click("#btn-step")  # one decision step: the consent is applied, a path asked
         page.wait_for_selector('#request-card[data-kind="path"]:not([hidden])')
         start = page.evaluate("hri.request.details.start")
 
@@ -107,9 +111,10 @@ def test_console_end_to_end(browser, tmp_path):
         shot(page, "2-drawn-path.png")
         page.click("#btn-submit")
         page.wait_for_selector("#request-card", state="hidden")
-
-        page.wait_for_selector('#events li[data-type="human_plan_release"]', timeout=30_000)
-        page.wait_for_selector('#events li[data-type="fault"]', timeout=30_000)
+        page.click("#btn-pause")  # "Resume"
+        page.wait_for_selector('#events li[data-type="human_plan_start"]', timeout=60_000)
+        page.wait_for_selector('#events li[data-type="human_plan_release"]', timeout=60_000)
+        page.wait_for_selector('#events li[data-type="fault"]', timeout=60_000)
         page.locator("#trust-r1").fill("0.35")
         page.wait_for_selector(".trust-row[data-robot=r1] .reported:text-is('0.35')")
         shot(page, "3-after-fault.png")
@@ -137,7 +142,7 @@ def test_console_end_to_end(browser, tmp_path):
     reports = session.of_type("trust_report")
     assert [(r["robot"], r["trust"]) for r in reports] == [("r1", 0.35)]
     actions = [r["action"] for r in session.of_type("control")]
-    assert actions[0] == "resume" and "speed" in actions
+    assert actions[:4] == ["resume", "pause", "step", "resume"] and actions[-1] == "speed"
     events = [r["event"]["type"] for r in session.of_type("event")]
     assert "human_plan_release" in events and "fault" in events
     end = session.of_type("end")[-1]
@@ -192,6 +197,7 @@ def test_arbitration_in_the_page(browser, tmp_path):
         page.wait_for_selector("body[data-role=operator]")
         page.click("#btn-start")
         page.wait_for_selector('#request-card[data-kind="arbitrate"]:not([hidden])')
+        page.click("#btn-pause")  # time to think, however loaded the machine
         assert "r1" in page.inner_text("#request-text") and "joint plan" in page.inner_text(
             "#request-text")
         assert page.locator(".joint-plan").count() == 2  # the supervisor's plan, dotted
@@ -204,6 +210,7 @@ def test_arbitration_in_the_page(browser, tmp_path):
         assert page.is_enabled("#btn-arb-accept")
         page.click("#btn-arb-accept")
         page.wait_for_selector("#request-card", state="hidden")
+        page.click("#btn-pause")  # "Resume"
         page.wait_for_selector("#done-message:not([hidden])", timeout=60_000)
         assert not errors, errors
         page.close()
