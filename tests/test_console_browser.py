@@ -74,6 +74,7 @@ def test_console_end_to_end(browser, tmp_path):
         page.goto(url)
         page.wait_for_selector("body[data-role=operator]")
         page.wait_for_selector("#world")
+        assert page.input_value("#speed") == "4"  # the --speed given, though not a preset
 
         # a second browser gets a read-only view
         other = browser.new_context()

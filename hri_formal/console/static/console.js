@@ -365,7 +365,12 @@
     $("btn-pause").disabled = !op || st.done || !st.started;
     $("btn-pause").textContent = st.paused ? "Resume" : "Pause";
     $("btn-step").disabled = !op || st.done || !st.paused;
-    if (document.activeElement !== $("speed")) $("speed").value = String(st.speed);
+    const sel = $("speed"), want = String(st.speed);
+    if (![...sel.options].some((o) => o.value === want)) {  // e.g. --speed 4
+      const o = document.createElement("option"); o.value = want; o.textContent = want + "×";
+      sel.appendChild(o);
+    }
+    if (document.activeElement !== sel) sel.value = want;
     if (st.done) { $("done-message").hidden = false; $("done-message").textContent = "Mission over: " + st.done_reason; }
     drawState(); drawTrust(); drawEvents(); showRequest();
   }
