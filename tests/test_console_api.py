@@ -409,8 +409,11 @@ def test_console_cli_bad_input_exits_2(tmp_path):
         assert res.exit_code == 2 and "cannot listen" in res.output
     finally:
         busy.close()
-    res = cli.invoke(app, ["console", str(GAP), "--out", str(tmp_path / "o"), "--speed", "0"])
-    assert res.exit_code == 2
+    for bad in ("0", "nan", "500", "fast"):
+        res = cli.invoke(app, ["console", str(GAP), "--out", str(tmp_path / "o"), "--speed", bad])
+        assert res.exit_code == 2 and "--speed" in res.output, (bad, res.output)
+    res = cli.invoke(app, ["console", str(GAP), "--out", str(tmp_path / "o"), "--port", "70000"])
+    assert res.exit_code == 2 and "--port" in res.output
     assert not (tmp_path / "o" / "session.jsonl").exists()
     # an earlier session's log is never overwritten
     (tmp_path / "o" / "session.jsonl").write_text("earlier\n")

@@ -15,10 +15,14 @@ from hri_formal.cli.common import (
     QuietOpt,
     ScenarioArg,
     TimeoutOpt,
+    check_out_dir,
     fail,
+    finite_float,
     prepare_out_dir,
     reported_errors,
+    whole_number,
 )
+from hri_formal.console.api import MAX_SPEED
 from hri_formal.scenario import load_scenario
 
 __all__ = ["console"]
@@ -28,7 +32,7 @@ def console(
     scenario: ScenarioArg,
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
     port: Annotated[
-        int, typer.Option("--port", min=0, max=65535, help="Port (0: any free port).")
+        int, typer.Option("--port", parser=whole_number(0), help="Port (0: any free port).")
     ] = 8765,
     host: Annotated[
         str,
@@ -42,10 +46,15 @@ def console(
     ] = None,
     speed: Annotated[
         float,
-        typer.Option("--speed", min=0.01, max=100.0, help="Mission seconds per second."),
+        typer.Option(
+            "--speed",
+            parser=finite_float(0.0, strictly_above=True),
+            help="Mission seconds per second (at most 100).",
+        ),
     ] = 1.0,
     seed: Annotated[
-        int | None, typer.Option("--seed", help="Overrides the scenario's seed.")
+        int | None,
+        typer.Option("--seed", parser=whole_number(), help="Overrides the scenario's seed."),
     ] = None,
     figures: Annotated[
         bool, typer.Option("--figures/--no-figures", help="Save figures and the GIF at the end.")
@@ -78,7 +87,12 @@ def console(
     from hri_formal.console.server import LOOPBACK_HOSTS, create_app
 
     progress = Progress(quiet)
+    if port > 65535:
+        raise fail(f"--port: {port} is not a port (0 to 65535)")
+    if speed > MAX_SPEED:
+        raise fail(f"--speed: {speed:g} is faster than {MAX_SPEED:g}")
     with reported_errors():
+        check_out_dir(out)  # before the work: a bad --out fails at once
         sc = load_scenario(scenario)
         out_dir = prepare_out_dir(out)
         log_path = session_log if session_log is not None else out_dir / "session.jsonl"

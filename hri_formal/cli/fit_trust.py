@@ -13,11 +13,15 @@ from hri_formal.cli.common import (
     QuietOpt,
     ScenarioArg,
     TimeoutOpt,
+    check_out_dir,
     fail,
+    finite_float,
     prepare_out_dir,
     reported_errors,
+    whole_number,
 )
 from hri_formal.cli.common import write_text_atomic as _write
+from hri_formal.core.files import staged_folder
 from hri_formal.errors import HriFormalError
 from hri_formal.scenario import load_scenario
 
@@ -68,6 +72,7 @@ def fit_trust(
         raise fail(f"--free: unknown coefficient(s) {', '.join(unknown) or '(none given)'}; "
                    f"choose from {', '.join(COEFFICIENTS)}")
     with reported_errors():
+        check_out_dir(out.parent if str(out.parent) else Path("."))
         logs = [read_session(p) for p in sessions]
         try:
             fit = fit_sessions(logs, free=names, fit_initial=fit_initial)
@@ -82,11 +87,13 @@ def fit_trust(
             f"{fit.overall.reports} trust reports\n# of {', '.join(report['fit']['sessions'])}."
             " The `trust:` block goes into a scenario as it is.\n"
         )
-        _write(out, header + yaml.safe_dump(report, sort_keys=False, width=100))
-        if figure:
-            from hri_formal.viz.trust_fit import plot_trust_fit
+        # staged, then moved into place together: a failure leaves earlier files intact
+        with staged_folder(out_dir) as stage:
+            _write(stage / out.name, header + yaml.safe_dump(report, sort_keys=False, width=100))
+            if figure:
+                from hri_formal.viz.trust_fit import plot_trust_fit
 
-            plot_trust_fit(fit, out_dir / "trust_fit.png")
+                plot_trust_fit(fit, stage / "trust_fit.png")
     coef = report["trust"]
     typer.echo("  ".join(f"{n}={coef[n]:.4g}" for n in fit.free))
     for rid, q in fit.per_robot.items():
@@ -103,12 +110,17 @@ def simulate_session(
     scenario: ScenarioArg,
     out: Annotated[Path, typer.Option("--out", "-o", help="The session log to write.")],
     noise: Annotated[
-        float, typer.Option("--noise", min=0.0, max=1.0, help="Std. dev. of the reports.")
+        float, typer.Option("--noise", parser=finite_float(0.0), help="Std. dev. of the reports.")
     ] = 0.02,
     report_every: Annotated[
-        int, typer.Option("--report-every", min=1, help="Report after every N-th decision step.")
+        int,
+        typer.Option(
+            "--report-every", parser=whole_number(1), help="Report after every N-th decision step."
+        ),
     ] = 1,
-    seed: Annotated[int, typer.Option("--seed", help="Seeds the report noise.")] = 0,
+    seed: Annotated[
+        int, typer.Option("--seed", parser=whole_number(), help="Seeds the report noise.")
+    ] = 0,
     timeout: TimeoutOpt = 60.0,
     quiet: QuietOpt = False,
 ) -> None:
@@ -123,6 +135,7 @@ def simulate_session(
 
     progress = Progress(quiet)
     with reported_errors():
+        check_out_dir(out.parent if str(out.parent) else Path("."))
         sc = load_scenario(scenario)
         prepare_out_dir(out.parent if str(out.parent) else Path("."))
         if out.exists():

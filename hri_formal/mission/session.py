@@ -53,6 +53,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
+from hri_formal.core.files import read_text
 from hri_formal.errors import SessionLogError
 
 __all__ = [
@@ -257,16 +258,15 @@ def read_session(path: str | Path) -> Session:
 
     Raises
     ------
+    ScenarioError
+        When the file cannot be read (missing, too large, not UTF-8 text).
     SessionLogError
-        When the file cannot be read, a line is not a JSON object, the first record is not a
+        When a line is not a JSON object, the first record is not a
         ``session`` header of a known version, or a record lacks a field or has one of the
         wrong type; the message names the file, the line and the field.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SessionLogError(f"cannot read the session log: {exc}", p, None) from None
+    text = read_text(p, "session log")  # bounded, strict UTF-8, byte offsets in errors
     header: dict[str, Any] | None = None
     records: list[dict[str, Any]] = []
     lines: list[int] = []
