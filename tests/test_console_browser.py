@@ -85,10 +85,10 @@ def test_console_end_to_end(browser, tmp_path):
         assert viewer.is_disabled("#btn-start") and viewer.is_disabled("#trust-r1")
         other.close()
 
-        page.click("#btn-start")
+        # step by step, as a careful person might (so the machine's load changes nothing):
+        # the first decision step asks for consent; the mission waits, paused, meanwhile
+        page.click("#btn-step")
         page.wait_for_selector('#request-card[data-kind="consent"]:not([hidden])')
-        # as a person might: pause to think (the deadline does not come nearer meanwhile)
-        page.click("#btn-pause")
         page.wait_for_selector("#mission-state:text-is('paused')")
         text = page.inner_text("#request-text")
         assert "r1" in text and "trust 0.90" in text and "[4,1]" in text
@@ -143,7 +143,7 @@ def test_console_end_to_end(browser, tmp_path):
     reports = session.of_type("trust_report")
     assert [(r["robot"], r["trust"]) for r in reports] == [("r1", 0.35)]
     actions = [r["action"] for r in session.of_type("control")]
-    assert actions[:4] == ["resume", "pause", "step", "resume"] and actions[-1] == "speed"
+    assert actions == ["step", "step", "resume", "speed"]
     events = [r["event"]["type"] for r in session.of_type("event")]
     assert "human_plan_release" in events and "fault" in events
     end = session.of_type("end")[-1]
@@ -190,7 +190,9 @@ def test_unanswered_request_times_out_in_the_page(browser, tmp_path):
 
 
 def test_arbitration_in_the_page(browser, tmp_path):
-    with served(SCENARIOS / "deadlock.yaml", tmp_path / "out", speed=10) as s:
+    scenario = scenario_copy(SCENARIOS / "deadlock.yaml", tmp_path,
+                             operator={"response_budget": 3000})  # however loaded the machine
+    with served(scenario, tmp_path / "out", speed=10) as s:
         page = browser.new_page()
         errors: list[str] = []
         page.on("pageerror", lambda e: errors.append(str(e)))
