@@ -21,9 +21,7 @@ from __future__ import annotations
 
 import typer
 
-from hri_formal.cli import auv, movingai, plan, run, sweep, verify
-from hri_formal.cli import auv, fit_trust, movingai, plan, run, verify
-from hri_formal.cli import auv, console, fit_trust, movingai, plan, run, verify
+from hri_formal.cli import auv, console, fit_trust, movingai, plan, run, sweep, verify
 
 __all__ = ["app", "main"]
 
