@@ -8,6 +8,9 @@ Commands::
     hri run SCENARIO.yaml --out DIR
     hri import-movingai MAP SCEN --out FILE
     hri sweep STUDY.yaml --out DIR [--scheduler ADDRESS]
+    hri console SCENARIO.yaml --out DIR [--port P] [--host H] [--session-log F] [--speed S]
+    hri fit-trust SESSION.jsonl... --out trust.yaml
+    hri simulate-session SCENARIO.yaml --out session.jsonl
     hri auv ...
 
 Exit codes are those of :mod:`hri_formal.errors` (:func:`~hri_formal.errors.exit_code`);
@@ -18,7 +21,7 @@ from __future__ import annotations
 
 import typer
 
-from hri_formal.cli import auv, movingai, plan, run, sweep, verify
+from hri_formal.cli import auv, console, fit_trust, movingai, plan, run, sweep, verify
 
 __all__ = ["app", "main"]
 
@@ -36,6 +39,9 @@ app.command("run")(run.run)
 app.command("verify")(verify.verify)
 app.command("import-movingai")(movingai.import_movingai)
 app.command("sweep")(sweep.sweep)
+app.command("console")(console.console)
+app.command("fit-trust")(fit_trust.fit_trust)
+app.command("simulate-session")(fit_trust.simulate_session)
 app.add_typer(auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
 
 
