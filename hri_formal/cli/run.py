@@ -9,6 +9,7 @@ import typer
 
 from hri_formal.cli.common import (
     EXIT_NEGATIVE,
+    EXIT_UNKNOWN,
     Progress,
     QuietOpt,
     ScenarioArg,
@@ -100,8 +101,9 @@ def run(
 
     Writes run.json (traces, events, assignments, operator_log, result) and, unless
     --no-figures, paths.png, trust.png, snapshots.png and run.gif in OUT. Exit 0 when the
-    independent check finds every goal reached with no collision and no contact, 1
-    otherwise.
+    independent check finds eq. 4.2 satisfied (every goal reached, the collision term,
+    moves of the transition system, no collision, no contact), 1 when it is violated, 3 when
+    the run was stopped by max_steps with liveness conjuncts undecided.
     """
     from hri_formal.mission import ReplayOperator, check_log, run_mission
 
@@ -123,6 +125,13 @@ def run(
             f"contacts: {result['obstacle_contacts']}, spec satisfied: {result['spec_satisfied']}"
         )
         progress(f"wrote {out_dir / 'run.json'}")
+    if result["verdict"] == "unknown":
+        typer.echo(
+            "error: the run was stopped by max_steps; undecided liveness conjuncts: "
+            + "; ".join(result["unknown"]),
+            err=True,
+        )
+        raise typer.Exit(EXIT_UNKNOWN)
     if not result["spec_satisfied"]:
         typer.echo(f"error: the mission did not satisfy its specification: {result}", err=True)
         raise typer.Exit(EXIT_NEGATIVE)

@@ -168,6 +168,7 @@ def state_data(m: MissionState) -> dict[str, Any]:
             "utilization": log.utilization,
             "operator_log": log.operator_log,
             "finished": log.finished,
+            "done_reason": log.done_reason,
             "seconds": log.seconds,
             "seed": log.seed,
         },
@@ -209,6 +210,7 @@ def state_from_data(
         utilization=ld["utilization"],
         operator_log=ld["operator_log"],
         finished=ld["finished"],
+        done_reason=ld.get("done_reason"),
         seconds=ld["seconds"],
         seed=ld["seed"],
     )

@@ -63,6 +63,9 @@ class MissionLog:
         settled).
     finished : bool
         Whether every goal was reached before ``max_steps``.
+    done_reason : str or None
+        Why the run ended (:attr:`hri_formal.mission.Mission.done_reason`): ``max_steps``
+        marks a truncated run, whose liveness conjuncts the result check leaves unknown.
     seconds : float
         Wall time (not written to ``run.json``, which depends only on the inputs).
     seed : int
@@ -78,5 +81,6 @@ class MissionLog:
     utilization: list[list[float]] = field(default_factory=list)
     operator_log: list[dict[str, Any]] = field(default_factory=list)
     finished: bool = False
+    done_reason: str | None = None
     seconds: float = 0.0
     seed: int = 0

@@ -184,6 +184,7 @@ class Mission:
             self._done_reason = DONE_REASONS[2]
         if self._done_reason is not None:
             m.log.finished = all_reached(m)
+            m.log.done_reason = self._done_reason
 
     @property
     def done(self) -> bool:

@@ -13,7 +13,11 @@ collision (:math:`\\pi^o_i`) when
 - ``blocked``: one is about to enter the cell of the other, which is not leaving it.
 
 Then :math:`\\pi^u_i` is false for the robot that gives way: it waits (crossing, blocked)
-or replans (head-on: the lower-priority robot). Priority policy: the higher ``priority``
+or replans (head-on: the lower-priority robot). :math:`\\pi^o_i` is the observation of a
+conflict *robot i must act on*: the robot with the right of way, which keeps its move, has
+not observed one (it has nothing to avoid), so eq. 4.2's term
+:math:`\\square(\\pi^c_i \\wedge \\pi^o_i \\rightarrow \\neg\\pi^u_i)` holds by the protocol and
+is checked on the record (:func:`hri_formal.mission.report.check_log`). Priority policy: the higher ``priority``
 wins; ties go to the robot whose id sorts first. A robot that moves into a cell whose
 occupant ends up waiting must wait too; this is repeated until nothing changes, so no two
 robots end a move in one cell and none swap cells.
@@ -74,7 +78,8 @@ class Decision:
     communication : bool
         :math:`\\pi^c`: another robot is within communication range.
     observation : bool
-        :math:`\\pi^o`: an imminent collision is observed.
+        :math:`\\pi^o`: an imminent collision is observed that this robot must avoid (it
+        gives way); the robot with the right of way does not observe one.
     control : bool
         :math:`\\pi^u`: the nominal (LQR) motion goes ahead; False means wait or replan.
     action : str
@@ -148,7 +153,7 @@ def resolve(
     observed: dict[str, bool] = {i: False for i in ids}
 
     def give_way(loser: str, winner: str, kind: str, what: str) -> None:
-        observed[loser] = observed[winner] = True
+        observed[loser] = True  # the winner keeps its move: no conflict for it to act on
         if action[loser] in ("go", "stay") or (what == "replan" and action[loser] == "wait"):
             if intents[loser].moving or what == "replan":
                 action[loser] = what
