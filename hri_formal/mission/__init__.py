@@ -15,6 +15,8 @@ from hri_formal.mission.operator import (
     OperatorRequest,
     ReplayOperator,
     SimulatedOperator,
+    HumanModel,
+    simulated_operator,
 )
 from hri_formal.mission.protocol import Decision, Intent, resolve
 from hri_formal.mission.report import check_log, run_json
@@ -32,6 +34,8 @@ __all__ = [
     "OperatorAnswer",
     "OperatorContext",
     "SimulatedOperator",
+    "HumanModel",
+    "simulated_operator",
     "ReplayOperator",
     "MissionLog",
     "RobotLog",

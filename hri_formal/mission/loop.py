@@ -19,7 +19,9 @@ set of goals in a workspace whose obstacles they discover as they go. Time advan
 
 Goals are assigned by trust at the start. The mission is done when every goal has been
 reached (or given up as unreachable) and every robot with final goals is in them, or after
-``max_steps`` simulation steps. It is deterministic; ``seed`` is recorded.
+``max_steps`` simulation steps. Its only randomness is the simulated operator's human model
+(:class:`~hri_formal.mission.operator.HumanModel`), seeded by ``seed``: the same seed gives
+the same run.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from hri_formal.mission.kinematics import lqr_law
 from hri_formal.mission.knowledge import sense_and_share
 from hri_formal.mission.log import MissionLog, RobotLog
 from hri_formal.mission.motion import move
-from hri_formal.mission.operator import Operator, SimulatedOperator
+from hri_formal.mission.operator import Operator, simulated_operator
 from hri_formal.mission.replanning import plan_round
 from hri_formal.mission.sensing import obstacles_of
 from hri_formal.mission.state import Knowledge, MissionState, Motion, RobotState
@@ -84,10 +86,10 @@ class Mission:
     ----------
     scenario : Scenario
     operator : Operator, optional
-        The human supervisor; default a :class:`SimulatedOperator` with the scenario's
-        ``operator.consent_threshold``.
+        The human supervisor; default the scenario's simulated operator
+        (:func:`~hri_formal.mission.operator.simulated_operator`).
     seed : int, optional
-        Overrides the scenario's ``seed`` (recorded; the mission is deterministic).
+        Overrides the scenario's ``seed``, which seeds the simulated operator's human model.
     timeout : float or None
         Time limit of each model-checker call, seconds.
 
@@ -123,7 +125,7 @@ class Mission:
             )
         self.scenario = scenario
         if operator is None:
-            operator = SimulatedOperator(scenario.operator.consent_threshold)
+            operator = simulated_operator(scenario, seed)
         if _state is not None:
             self.state = _state
         else:
@@ -264,7 +266,8 @@ class Mission:
         data : mapping
             As returned by :meth:`snapshot` (e.g. read back from JSON).
         operator : Operator, optional
-            The operator from now on (default: a :class:`SimulatedOperator`); it is asked
+            The operator from now on (default: the scenario's simulated operator, seeded as
+            the mission was); it is asked
             again the requests that were in flight.
         scenario : Scenario, optional
             The scenario, when it was not loaded from data (default: rebuilt from the
@@ -285,7 +288,7 @@ class Mission:
                     raise ValueError("it holds no scenario data: pass the scenario")
                 scenario = scenario_from_dict(sd["data"], sd["source"])
             if operator is None:
-                operator = SimulatedOperator(scenario.operator.consent_threshold)
+                operator = simulated_operator(scenario, int(data["state"]["seed"]))
             truth = obstacles_of(scenario.workspace)
             state = state_from_data(
                 dict(data["state"]), scenario, operator, truth, lqr_law(scenario.dt)

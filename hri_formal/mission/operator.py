@@ -25,7 +25,9 @@ The mission never blocks on an operator: it polls right after asking and at ever
 step, and a request still unanswered after its ``deadline`` (a simulation step, from the
 scenario's ``operator.response_budget``) counts as declined.
 
-:class:`SimulatedOperator` is the operator of the thesis's experiments (it answers at once);
+:class:`SimulatedOperator` is the operator of the thesis's experiments; by default it carries
+a seeded :class:`HumanModel` (reaction delays, an unsteady hand, occasional declines), with
+``operator.model: ideal`` it answers at once and exactly (:func:`simulated_operator`);
 :class:`ReplayOperator` gives the answers recorded in an earlier ``run.json`` or a console
 session log, at the recorded steps, so a recorded session reproduces exactly.
 """
@@ -33,12 +35,15 @@ session log, at the recorded steps, so a recorded session reproduces exactly.
 from __future__ import annotations
 
 import json
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+from shapely.geometry import LineString
 from shapely.geometry.base import BaseGeometry
 
 from hri_formal.core.files import read_text
@@ -47,6 +52,7 @@ from hri_formal.errors import ScenarioError, SessionLogError
 from hri_formal.mission.human import plan_human_path
 from hri_formal.mission.messages import REQUEST_KINDS, OperatorAnswer, OperatorRequest, RequestKind
 from hri_formal.mission.session import Session, is_session_log, read_session
+from hri_formal.scenario.model import Scenario
 
 __all__ = [
     "REQUEST_KINDS",
@@ -56,6 +62,8 @@ __all__ = [
     "OperatorContext",
     "Operator",
     "SimulatedOperator",
+    "HumanModel",
+    "simulated_operator",
     "ReplayOperator",
 ]
 
@@ -97,8 +105,83 @@ class Operator(ABC):
         """
 
 
+@dataclass(frozen=True)
+class HumanModel:
+    """A seeded model of a person answering the mission's requests (thesis section 4.4).
+
+    Each request draws from its own generator, seeded by ``(seed, request id)``, so a run is
+    reproduced by its seed alone (also after :meth:`Mission.restore`), and different seeds
+    give different timings.
+
+    Attributes
+    ----------
+    dt : float
+        Seconds per simulation step (to turn delays into steps).
+    reaction_time, reaction_spread : float
+        Mean and standard deviation (s) of the delay before a consent answer.
+    path_time, path_spread : float
+        Mean and standard deviation (s) of the time to draw a path.
+    path_noise : float
+        Largest displacement of a path's inner points, as a fraction of its clearance.
+    decline_rate : float
+        Probability of declining a consent that would be given.
+    seed : int
+    """
+
+    dt: float
+    reaction_time: float = 1.0
+    reaction_spread: float = 0.5
+    path_time: float = 2.0
+    path_spread: float = 1.0
+    path_noise: float = 0.5
+    decline_rate: float = 0.05
+    seed: int = 0
+
+    def rng(self, request: OperatorRequest) -> np.random.Generator:
+        """Return the generator of one request."""
+        return np.random.default_rng([self.seed % 2**32, request.id])
+
+    def delay(self, rng: np.random.Generator, mean: float, spread: float) -> int:
+        """Draw a delay in simulation steps: log-normal with this mean and spread (s)."""
+        if mean <= 0:
+            return 0
+        sigma2 = math.log1p((spread / mean) ** 2)
+        seconds = float(rng.lognormal(math.log(mean) - sigma2 / 2, math.sqrt(sigma2)))
+        return max(0, math.ceil(seconds / self.dt - 1e-9))
+
+    def unsteady(
+        self,
+        rng: np.random.Generator,
+        points: Sequence[tuple[float, float]],
+        clearance: float,
+        context: OperatorContext,
+    ) -> tuple[tuple[float, float], ...]:
+        """Displace a path's inner points by at most ``path_noise * clearance`` each.
+
+        The displaced path is kept only when it stays in the workspace and keeps at least
+        ``(1 - path_noise) * clearance`` from the reported obstacles (the noise stays
+        within the clearance); else the exact path is returned.
+        """
+        pts = [tuple(map(float, p)) for p in points]
+        bound = self.path_noise * clearance
+        if bound <= 0 or len(pts) < 3:
+            return tuple((p[0], p[1]) for p in pts)
+        moved = [pts[0]]
+        for p in pts[1:-1]:
+            angle = rng.uniform(0.0, 2 * math.pi)
+            r = bound * math.sqrt(rng.uniform(0.0, 1.0))
+            moved.append((p[0] + r * math.cos(angle), p[1] + r * math.sin(angle)))
+        moved.append(pts[-1])
+        line = LineString(moved)
+        keep = (1 - self.path_noise) * clearance
+        inside = context.workspace.bounds.covers(line)
+        clear = all(line.distance(o) >= keep - 1e-9 for o in context.reported)
+        chosen = moved if inside and clear else pts
+        return tuple((p[0], p[1]) for p in chosen)
+
+
 class SimulatedOperator(Operator):
-    """The operator of the thesis's experiments: it answers every request at once.
+    """The operator of the thesis's experiments.
 
     - ``consent``: given when the trust in the request is at least ``consent_threshold``.
     - ``path``: the shortest path from start to goal keeping the requested clearance from
@@ -106,42 +189,89 @@ class SimulatedOperator(Operator):
       when there is none.
     - ``arbitrate``: the supervisor's joint plan is accepted when there is one.
 
+    Without a ``human`` model every answer comes at once and exactly (the ideal operator).
+    With one, a consent comes after a reaction delay and is occasionally declined, and a
+    path after the time to draw it, with its inner points displaced within the clearance.
+
     Parameters
     ----------
     consent_threshold : float
         Least trust to consent; the mission passes the scenario's
         ``operator.consent_threshold`` unless told otherwise.
+    human : HumanModel, optional
+        The seeded human model (default: none, the ideal operator).
     """
 
-    def __init__(self, consent_threshold: float = 0.0):
+    def __init__(self, consent_threshold: float = 0.0, human: HumanModel | None = None):
         self.consent_threshold = consent_threshold
+        self.human = human
         self._ready: list[OperatorAnswer] = []
 
     def ask(self, request: OperatorRequest, context: OperatorContext) -> None:
-        """Answer at once (the answer waits for the next :meth:`poll`)."""
+        """Answer (now, or after the human model's delay; delivered by :meth:`poll`)."""
         d = request.details
+        h = self.human
+        rng = h.rng(request) if h is not None else None
         if request.kind == "consent":
             ok = float(d["trust"]) >= self.consent_threshold
-            self._ready.append(OperatorAnswer(request.id, ok, request.step))
+            step = request.step
+            if h is not None and rng is not None:
+                step += h.delay(rng, h.reaction_time, h.reaction_spread)
+                ok = ok and float(rng.uniform()) >= h.decline_rate
+            self._ready.append(OperatorAnswer(request.id, ok, step))
         elif request.kind == "path":
+            clearance = float(d["clearance"])
             path = plan_human_path(
                 context.workspace,
                 list(context.reported),
                 (float(d["start"][0]), float(d["start"][1])),
                 (float(d["goal"][0]), float(d["goal"][1])),
-                float(d["clearance"]),
+                clearance,
             )
-            pts = path.points if path is not None else ()
-            self._ready.append(OperatorAnswer(request.id, path is not None, request.step, pts))
+            pts: tuple[tuple[float, float], ...] = path.points if path is not None else ()
+            step = request.step
+            if h is not None and rng is not None:
+                step += h.delay(rng, h.path_time, h.path_spread)
+                pts = h.unsteady(rng, pts, clearance, context) if pts else pts
+            self._ready.append(OperatorAnswer(request.id, path is not None, step, pts))
         else:
             ok = d.get("joint_plan") is not None
-            self._ready.append(OperatorAnswer(request.id, ok, request.step))
+            step = request.step
+            if h is not None and rng is not None:
+                step += h.delay(rng, h.reaction_time, h.reaction_spread)
+            self._ready.append(OperatorAnswer(request.id, ok, step))
 
     def poll(self, step: int) -> list[OperatorAnswer]:
-        """Return the answers given so far."""
+        """Return the answers whose time has come."""
         ready = [a for a in self._ready if a.step <= step]
         self._ready = [a for a in self._ready if a.step > step]
         return ready
+
+
+def simulated_operator(scenario: Scenario, seed: int | None = None) -> SimulatedOperator:
+    """Return the scenario's simulated operator.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``operator`` settings: ``model`` ``human`` (default) or ``ideal``.
+    seed : int, optional
+        Seeds the human model (default: the scenario's ``seed``).
+    """
+    op = scenario.operator
+    if op.model == "ideal":
+        return SimulatedOperator(op.consent_threshold)
+    human = HumanModel(
+        dt=scenario.dt,
+        reaction_time=op.reaction_time,
+        reaction_spread=op.reaction_spread,
+        path_time=op.path_time,
+        path_spread=op.path_spread,
+        path_noise=op.path_noise,
+        decline_rate=op.decline_rate,
+        seed=scenario.seed if seed is None else seed,
+    )
+    return SimulatedOperator(op.consent_threshold, human)
 
 
 class ReplayOperator(Operator):

@@ -349,6 +349,13 @@ class _Builder:
                 clearance=float(r.operator.clearance),
                 min_gain=r.operator.min_gain,
                 response_budget=r.operator.response_budget,
+                model=r.operator.model,
+                reaction_time=float(r.operator.reaction_time),
+                reaction_spread=float(r.operator.reaction_spread),
+                path_time=float(r.operator.path_time),
+                path_spread=float(r.operator.path_spread),
+                path_noise=float(r.operator.path_noise),
+                decline_rate=float(r.operator.decline_rate),
             ),
             protocol=ProtocolParams(
                 min_separation=float(r.protocol.min_separation)

@@ -121,6 +121,21 @@ class OperatorParams:
     response_budget : int
         Simulation steps the operator has to answer a request; a request unanswered after
         them counts as declined (the mission never waits for a person).
+    model : str
+        The simulated operator: ``human`` (seeded reaction delays, path noise and
+        occasional declines, below; the run's ``seed`` drives them) or ``ideal`` (answers
+        at once, exactly, always consenting above the threshold).
+    reaction_time, reaction_spread : float
+        Mean and standard deviation (seconds) of the human model's delay before answering a
+        consent request (log-normal).
+    path_time, path_spread : float
+        Mean and standard deviation (seconds) of the time it takes to draw a path
+        (log-normal).
+    path_noise : float
+        Largest displacement of a drawn path's inner points, as a fraction of the path's
+        clearance (0 to 1): the hand is unsteady but stays within the clearance.
+    decline_rate : float
+        Probability that the human model declines a consent it would give.
     """
 
     consent_threshold: float = 0.6
@@ -129,6 +144,13 @@ class OperatorParams:
     clearance: float = 0.3
     min_gain: int = 2
     response_budget: int = 200
+    model: str = "human"
+    reaction_time: float = 1.0
+    reaction_spread: float = 0.5
+    path_time: float = 2.0
+    path_spread: float = 1.0
+    path_noise: float = 0.5
+    decline_rate: float = 0.05
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ once. Semantic checks (cells on the grid, goals outside obstacles, ...) are the 
 
 from __future__ import annotations
 
-from typing import Annotated, Union
+from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt
 
@@ -79,6 +79,13 @@ class _OperatorIn(_Strict):
     clearance: Annotated[_Num, Field(ge=0)] = _O.clearance
     min_gain: Annotated[StrictInt, Field(ge=1)] = _O.min_gain
     response_budget: Annotated[StrictInt, Field(ge=0)] = _O.response_budget
+    model: Literal["human", "ideal"] = "human"
+    reaction_time: Annotated[_Num, Field(ge=0)] = _O.reaction_time
+    reaction_spread: Annotated[_Num, Field(ge=0)] = _O.reaction_spread
+    path_time: Annotated[_Num, Field(ge=0)] = _O.path_time
+    path_spread: Annotated[_Num, Field(ge=0)] = _O.path_spread
+    path_noise: Annotated[_Num, Field(ge=0, le=1)] = _O.path_noise
+    decline_rate: Annotated[_Num, Field(ge=0, le=1)] = _O.decline_rate
 
 
 class _ProtocolIn(_Strict):
