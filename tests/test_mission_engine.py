@@ -135,7 +135,7 @@ def test_snapshot_restores_in_a_fresh_process(tmp_path):
 
 
 def test_snapshot_on_a_human_path_and_bad_snapshots():
-    sc = scenario("gap_fault")
+    sc = scenario("gap_fault", operator={"model": "ideal"})
     m = Mission(sc)
     m.step()
     assert m.state.robots["r1"].motion.mode == "human"
@@ -173,7 +173,7 @@ def test_requests_and_answers_round_trip_through_json():
 
 
 def test_every_run_logs_its_operator_exchanges():
-    log = run_mission(scenario("fig44_high"))
+    log = run_mission(scenario("fig44_high", operator={"model": "ideal"}))
     kinds = [(e["request"]["kind"], e["answer"]["accept"]) for e in log.operator_log]
     assert kinds == [("consent", True), ("path", True)]
     path = log.operator_log[1]
@@ -356,7 +356,7 @@ class Drawing(SimulatedOperator):
 
 
 def test_arbitration_by_drawn_paths_follows_them():
-    sc = scenario("deadlock")
+    sc = scenario("deadlock", operator={"model": "ideal"})
     base = run_mission(sc)
     drawn = run_mission(sc, operator=Drawing(sc.workspace))
     sup = [e for e in drawn.events if e["type"] == "supervisor"]

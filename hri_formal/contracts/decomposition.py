@@ -17,11 +17,17 @@ Propositions of the team are robot-indexed: ``r1_region4`` is "robot ``r1`` is i
 - robot :math:`i` gets the contract :math:`C_i = (A_i, G_i)`: it guarantees
   :math:`G_i` = ``F g`` for each of its goals, ``F G f`` for each of its final goals,
   ``G !obstacle`` and the extra ``spec`` (its plan's specification
-  :func:`hri_formal.planning.team.robot_spec`, over its own indexed propositions); it assumes
-  :math:`A_i` = no other robot enters an obstacle, ``G !obstacle_j`` for every
-  :math:`j \\neq i` (the thesis's :math:`\\langle \\neg region5 \\rangle R_1
-  \\langle \\varphi_1 \\rangle`), and any extra assumption the caller gives, which may
-  mention only other robots' propositions.
+  :func:`hri_formal.planning.team.robot_spec`, over its own indexed propositions), and its
+  part of the team's protocol: ``F G !f`` for every final goal ``f`` of another robot
+  that shares no cell with its own final goals (it does not park for good where another
+  robot must end; it gives way). It assumes :math:`A_i` = no other robot enters an
+  obstacle, ``G !obstacle_j`` for every :math:`j \\neq i` (the thesis's
+  :math:`\\langle \\neg region5 \\rangle R_1 \\langle \\varphi_1 \\rangle`), no other robot
+  stays for good in one of its final goals, ``F G !f_j`` for each of its final goals
+  ``f``, and any extra assumption the caller gives, which may mention only other robots'
+  propositions. The last assumption is what makes the environment obligation carry
+  information: it fails when a decomposition gives two robots final goals that overlap
+  (neither can promise to leave the other's).
 
 The proof obligations (:func:`check_obligations`), each reported separately:
 
@@ -240,8 +246,17 @@ def decompose(
             raise SpecError(f"assumptions of {rid} mention unknown label(s): {', '.join(unknown)}")
         extra[rid] = f
     robots: dict[str, RobotContract] = {}
+    goals_of = {r.id: robot_goals(scenario, r.id, assignment) for r in scenario.robots}
     for r in scenario.robots:
-        local = robot_spec(scenario, r.id, assignment)
+        mine = {c for g in goals_of[r.id][1] for c in g.cells}
+        leaves = [
+            Finally(Globally(Not(Prop(f.prop))))
+            for o in ids
+            if o != r.id
+            for f in goals_of[o][1]
+            if not (set(f.cells) & mine)
+        ]
+        local = conj([robot_spec(scenario, r.id, assignment), *leaves])
         for label in sorted(local.propositions() | {OBSTACLE}):
             owner = _owner(robot_prop(r.id, label), ids)
             if owner != r.id:
@@ -252,10 +267,16 @@ def decompose(
         a = conj(
             [
                 *(Globally(Not(Prop(robot_prop(o, OBSTACLE)))) for o in ids if o != r.id),
+                *(
+                    Finally(Globally(Not(Prop(robot_prop(o, f.prop)))))
+                    for o in ids
+                    if o != r.id
+                    for f in goals_of[r.id][1]
+                ),
                 extra.get(r.id, LTL.top),
             ]
         )
-        reach, final = robot_goals(scenario, r.id, assignment)
+        reach, final = goals_of[r.id]
         robots[r.id] = RobotContract(r.id, Contract(a, localize(local, r.id)), local, reach, final)
     return Decomposition(scenario, assignment, team_spec(scenario), robots)
 

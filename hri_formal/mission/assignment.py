@@ -12,9 +12,10 @@ trusted.
 
 In a mission, goals are assigned at the start (the scenario's ``assignment`` when it has
 one) and after every fault, from each robot's planning cell on the map the team knows;
-each assignment is checked with the contract obligations of
-:mod:`hri_formal.contracts.decomposition` on that map before it is used
-(:func:`assign`), and recorded in ``assignments`` (a ``reassignment`` event after the
+each candidate assignment is checked with the contract obligations of
+:mod:`hri_formal.contracts.decomposition` on that map, and only one whose obligations all
+hold is used (:func:`assign`; a failing candidate is an ``assignment_rejected`` event and
+the next is tried); it is recorded in ``assignments`` (a ``reassignment`` event after the
 start).
 """
 
@@ -35,7 +36,7 @@ from hri_formal.mission.knowledge import known_of
 from hri_formal.mission.state import MissionState
 from hri_formal.scenario.model import Goal
 
-__all__ = ["trust_shares", "trust_assignment", "assign", "verify_assignment"]
+__all__ = ["trust_shares", "trust_assignment", "candidates", "assign", "verify_assignment"]
 
 _UNREACHABLE = 1e6
 
@@ -130,8 +131,68 @@ def _split(
     return reach, final
 
 
+Candidate = tuple[str, dict[str, tuple[Goal, ...]], dict[str, tuple[Goal, ...]]]
+"""A candidate assignment: its name, the reach goals and the final goals per robot."""
+
+
+def _trust_candidate(
+    m: MissionState, name: str, trust: Mapping[str, float], goals: list[Goal], finals: list[Goal]
+) -> Candidate:
+    known = known_of(m)
+    both = trust_assignment(
+        goals,
+        finals,
+        trust,
+        lambda rid, g: m.maps.distance(known, planning_cell(m.robots[rid]), g),
+        m.order,
+    )
+    asg, fin = _split(both, finals)
+    return name, asg, fin
+
+
+def candidates(m: MissionState) -> list[Candidate]:
+    """Return the assignments to try, best first.
+
+    At the start: the scenario's ``assignment`` when it has one. Then the trust-proportional
+    split (``trust``), the equal split (``balanced``: the next best when trust makes the
+    first one fail) and, after the start, the current assignment (``current``: every robot
+    keeps its goals left).
+    """
+    goals = [g for g in m.scenario.goals if g.prop not in m.reached]
+    finals = list(m.scenario.final_goals)
+    out: list[Candidate] = []
+    if m.k == 0 and m.scenario.assignment is not None:
+        given = {rid: tuple(m.scenario.assignment.get(rid, ())) for rid in m.order}
+        out.append(("scenario", *_split(given, finals)))
+    trust = {rid: m.trust.trust(rid) for rid in m.order}
+    out.append(_trust_candidate(m, "trust", trust, goals, finals))
+    out.append(_trust_candidate(m, "balanced", dict.fromkeys(m.order, 1.0), goals, finals))
+    if m.k > 0:
+        cur = {
+            rid: tuple(g for g in m.robots[rid].goals.team_goals if g.prop not in m.reached)
+            for rid in m.order
+        }
+        out.append(("current", cur, {rid: tuple(m.robots[rid].goals.team_finals) for rid in m.order}))
+    seen: set[str] = set()
+    unique = []
+    for name, asg, fin in out:
+        key = repr(
+            sorted((rid, [g.prop for g in asg.get(rid, ()) + fin.get(rid, ())]) for rid in m.order)
+        )
+        if key not in seen:
+            seen.add(key)
+            unique.append((name, asg, fin))
+    return unique
+
+
 def assign(m: MissionState, reason: str) -> None:
     """Assign the team goals left (see the module documentation) and record it.
+
+    The candidates of :func:`candidates` are checked in turn; the first whose obligations
+    all hold is used. Each one that fails is recorded as an ``assignment_rejected`` event
+    with its failing obligations. When none holds, nothing unverified is used: after the
+    start the robots keep their goals (``kept``), at the start the team goals stay
+    unassigned (and the run fails its check).
 
     Parameters
     ----------
@@ -139,24 +200,36 @@ def assign(m: MissionState, reason: str) -> None:
     reason : str
         ``start`` or what caused the re-assignment (e.g. ``fault of r1``).
     """
-    goals = [g for g in m.scenario.goals if g.prop not in m.reached]
-    finals = list(m.scenario.final_goals)
-    known = known_of(m)
-    ws = m.maps.workspace(known)
-    if m.k == 0 and m.scenario.assignment is not None:
-        given = {rid: tuple(m.scenario.assignment.get(rid, ())) for rid in m.order}
-        asg, fin = _split(given, finals)
-    else:
-        trust = {rid: m.trust.trust(rid) for rid in m.order}
-        both = trust_assignment(
-            goals,
-            finals,
-            trust,
-            lambda rid, g: m.maps.distance(known, planning_cell(m.robots[rid]), g),
-            m.order,
+    ws = m.maps.workspace(known_of(m))
+    chosen: Candidate | None = None
+    detail = ""
+    for name, asg, fin in candidates(m):
+        verified, detail = verify_assignment(m, ws, asg, fin)
+        if verified:
+            chosen = (name, asg, fin)
+            break
+        m.event(
+            None,
+            "assignment_rejected",
+            reason=reason,
+            candidate=name,
+            goals={rid: [g.to_json() for g in asg.get(rid, ()) + fin.get(rid, ())] for rid in m.order},
+            failed=detail,
         )
-        asg, fin = _split(both, finals)
-    verified, detail = verify_assignment(m, ws, asg, fin)
+    if chosen is None:
+        if m.k > 0:
+            used = "kept"
+            asg = {rid: tuple(m.robots[rid].goals.team_goals) for rid in m.order}
+            fin = {rid: tuple(m.robots[rid].goals.team_finals) for rid in m.order}
+        else:
+            used = "none"
+            asg = {rid: () for rid in m.order}
+            fin = {rid: () for rid in m.order}
+        verified = False
+        detail = f"no candidate holds; last: {detail}"
+    else:
+        used, asg, fin = chosen
+        verified = True
     changed = False
     for rid, rb in m.robots.items():
         new_goals, new_finals = list(asg.get(rid, ())), list(fin.get(rid, ()))
@@ -173,6 +246,7 @@ def assign(m: MissionState, reason: str) -> None:
         {
             "step": m.step,
             "reason": reason,
+            "candidate": used,
             "goals": goals_json,
             "verified": verified,
             "obligations": detail,

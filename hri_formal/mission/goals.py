@@ -86,6 +86,8 @@ def all_done(m: MissionState) -> bool:
         for g in rb.goals.team_goals
         if g.prop in rb.goals.given_up
     }
+    assigned = {g.prop for rb in m.robots.values() for g in rb.goals.team_goals}
+    given_up |= {g.prop for g in m.scenario.goals if g.prop not in assigned}  # no verified one
     team = [g.prop for g in m.scenario.goals]
     return all(p in m.reached or p in given_up for p in team) and all(
         settled(m, rb) for rb in m.robots.values()
@@ -94,7 +96,9 @@ def all_done(m: MissionState) -> bool:
 
 def all_reached(m: MissionState) -> bool:
     """Return True when every goal has been reached and every final goal is held."""
-    return all_done(m) and not any(rb.goals.given_up for rb in m.robots.values())
+    assigned = {g.prop for rb in m.robots.values() for g in rb.goals.team_goals}
+    unassigned = any(g.prop not in assigned and g.prop not in m.reached for g in m.scenario.goals)
+    return all_done(m) and not unassigned and not any(rb.goals.given_up for rb in m.robots.values())
 
 
 def check_goals(m: MissionState, rb: RobotState) -> None:

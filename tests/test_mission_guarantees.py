@@ -1,0 +1,275 @@
+"""Eq. 4.2 on the record: the collision term, moves of the transition system, truncated runs,
+the seeded human model of the simulated operator."""
+
+import copy
+import json
+
+import pytest
+from _support import SCENARIOS
+from typer.testing import CliRunner
+
+from hri_formal.cli import app
+from hri_formal.cli.common import dumps_json
+from hri_formal.mission import HumanModel, check_log, run_json, run_mission
+from hri_formal.mission.messages import OperatorRequest
+from hri_formal.mission.protocol import Intent, resolve
+from hri_formal.scenario import load_scenario, scenario_from_dict
+
+
+def scenario(name, **changes):
+    sc = load_scenario(SCENARIOS / f"{name}.yaml")
+    data = copy.deepcopy(dict(sc.raw))
+    for key, value in changes.items():
+        data[key] = dict(data.get(key, {}), **value) if isinstance(value, dict) else value
+    return scenario_from_dict(data, sc.source)
+
+
+@pytest.fixture(scope="module")
+def crossing_log():
+    return run_mission(load_scenario(SCENARIOS / "crossing.yaml"))
+
+
+# -- (1) the collision term G (c & o -> !u) ---------------------------------------------------
+
+
+def test_right_of_way_robot_does_not_observe_a_conflict_it_does_not_yield_on():
+    a = Intent("a", (0, 1), ((1, 1),), (), priority=2)
+    b = Intent("b", (1, 0), ((1, 1),), (), priority=1)
+    d = resolve({"a": a, "b": b}, lambda i, j: True)
+    assert d["b"].observation and not d["b"].control and d["b"].action == "wait"
+    assert d["a"].communication and not d["a"].observation and d["a"].control
+
+
+def test_collision_term_holds_on_a_run_with_conflicts(crossing_log):
+    result = check_log(crossing_log)
+    observed = [
+        row for rl in crossing_log.robots.values() for row in rl.propositions if row[1] and row[2]
+    ]
+    assert observed, "crossing.yaml should make a robot observe a conflict"
+    assert all(not row[3] for row in observed)
+    assert result["collision_term"] == {"r1": True, "r2": True}
+    assert result["verdict"] == "satisfied" and result["spec_satisfied"]
+
+
+def test_collision_term_broken_in_the_trace_fails_the_check(crossing_log):
+    log = copy.deepcopy(crossing_log)
+    rid, k = next(
+        (rid, k)
+        for rid, rl in log.robots.items()
+        for k, row in enumerate(rl.propositions)
+        if row[1] and row[2]
+    )
+    log.robots[rid].propositions[k][3] = True  # kept control although it observed a conflict
+    result = check_log(log)
+    assert result["collision_term"][rid] is False
+    assert result["collision_term_steps"][rid] == [log.robots[rid].propositions[k][0]]
+    assert result["verdict"] == "violated" and not result["spec_satisfied"]
+    assert any("G (c & o -> !u)" in v or "c & o" in v for v in result["violations"])
+
+
+# -- (3) moves of the transition system, from the trace ---------------------------------------
+
+
+def test_decision_cells_that_are_not_a_move_fail_the_check(crossing_log):
+    log = copy.deepcopy(crossing_log)
+    per = log.scenario.protocol.steps_per_move
+    cells = log.robots["r1"].cells
+    k = next(i for i, row in enumerate(cells) if row[0] == 2 * per)
+    x, y = cells[k][1:]
+    for row in cells[k - per + 1 : k + 1]:  # the same cell: not a jump between samples
+        row[1], row[2] = x, y
+    jump = next(
+        (x + dx, y + dy)
+        for dx, dy in ((2, 0), (-2, 0), (0, 2), (0, -2))
+        if 0 <= x + dx < 8 and 0 <= y + dy < 8
+    )
+    for row in cells[k + 1 : k + per + 1]:
+        row[1], row[2] = jump
+    result = check_log(log)
+    assert {"robot": "r1", "step": 3 * per, "from": [x, y], "to": list(jump)} in result[
+        "illegal_moves"
+    ]
+    assert result["verdict"] == "violated"
+
+
+def test_diagonal_decision_moves_are_illegal_in_robot_mode(crossing_log):
+    log = copy.deepcopy(crossing_log)
+    per = log.scenario.protocol.steps_per_move
+    cells = log.robots["r2"].cells
+    k = next(i for i, row in enumerate(cells) if row[0] == per)
+    x, y = cells[k - per][1:]
+    for row in cells[k - per + 1 : k + 1]:
+        row[1], row[2] = x + 1, y + 1
+    assert check_log(log)["illegal_moves"]
+    assert not check_log(crossing_log)["illegal_moves"]
+
+
+# -- (4) truncated runs -----------------------------------------------------------------------
+
+
+def test_liveness_on_a_truncated_run_is_unknown(crossing_log):
+    log = copy.deepcopy(crossing_log)
+    assert check_log(log)["verdict"] == "satisfied"
+    log.done_reason = "max_steps"  # the same trace, stopped by the step bound
+    result = check_log(log)
+    assert result["truncated"] and result["verdict"] == "unknown"
+    assert not result["spec_satisfied"]
+    assert any(u.startswith("F G") for u in result["unknown"])
+
+
+def test_truncated_run_exits_3(tmp_path):
+    sc = load_scenario(SCENARIOS / "crossing.yaml")
+    data = copy.deepcopy(dict(sc.raw))
+    data["max_steps"] = 20
+    path = tmp_path / "short.yaml"
+    path.write_text(json.dumps(data))
+    res = CliRunner().invoke(app, ["run", str(path), "--out", str(tmp_path / "o"), "--no-figures"])
+    assert res.exit_code == 3, res.output
+    assert "max_steps" in res.output
+    out = json.loads((tmp_path / "o" / "run.json").read_text())
+    assert out["done_reason"] == "max_steps" and out["result"]["verdict"] == "unknown"
+
+
+# -- (5) the seed drives the human model ------------------------------------------------------
+
+
+def _record(log):
+    return dumps_json(run_json(log, check_log(log)))
+
+
+@pytest.fixture(scope="module")
+def gap_runs():
+    sc = load_scenario(SCENARIOS / "gap_fault.yaml")
+    return {s: run_mission(sc, seed=s) for s in (0, 7)}
+
+
+def test_same_seed_same_run(gap_runs):
+    again = run_mission(load_scenario(SCENARIOS / "gap_fault.yaml"), seed=0)
+    assert _record(again) == _record(gap_runs[0])
+
+
+def test_different_seeds_different_operator_timing(gap_runs):
+    def timing(log):
+        return [(e["request"]["kind"], e["answer"] and e["answer"]["step"]) for e in log.operator_log]
+
+    assert gap_runs[0].operator_log and gap_runs[7].operator_log
+    assert timing(gap_runs[0]) != timing(gap_runs[7])
+    for log in gap_runs.values():  # an answer comes after its request
+        assert all(
+            e["answer"] is None or e["answer"]["step"] > e["request"]["step"]
+            for e in log.operator_log
+        )
+        assert check_log(log)["verdict"] == "satisfied"
+
+
+def test_ideal_operator_ignores_the_seed():
+    sc = scenario("gap_fault", operator={"model": "ideal"})
+    a, b = run_mission(sc, seed=0), run_mission(sc, seed=7)
+    ja, jb = run_json(a, check_log(a)), run_json(b, check_log(b))
+    assert ja.pop("seed") == 0 and jb.pop("seed") == 7
+    assert dumps_json(ja) == dumps_json(jb)
+    assert all(e["answer"]["step"] == e["request"]["step"] for e in a.operator_log)
+
+
+def test_human_model_delays_noise_and_declines():
+    h = HumanModel(dt=0.1, reaction_time=1.0, reaction_spread=0.5, seed=3)
+    reqs = [OperatorRequest(i, "consent", "r1", 0, 100, {}) for i in range(400)]
+    delays = [h.delay(h.rng(r), 1.0, 0.5) for r in reqs]
+    mean = sum(delays) / len(delays)
+    assert 9 <= mean <= 12  # ~1 s at 0.1 s per step (ceil adds half a step)
+    assert len(set(delays)) > 5
+    assert delays == [h.delay(h.rng(r), 1.0, 0.5) for r in reqs]  # per request, reproducible
+    other = HumanModel(dt=0.1, seed=4)
+    assert delays != [other.delay(other.rng(r), 1.0, 0.5) for r in reqs]
+
+
+# -- (2) only verified assignments are used; informative obligations ---------------------------
+
+
+def _grid(**extra):
+    data = {
+        "name": "asg",
+        "workspace": {"cols": 6, "rows": 6, "obstacles": [[1, 0], [0, 1], [1, 1]]},
+        "robots": [
+            {"id": "r1", "start": [0, 0], "initial_trust": 0.1},
+            {"id": "r2", "start": [5, 0], "initial_trust": 0.9},
+        ],
+        "goals": [[4, 4]],
+        "obstacles_known": True,
+        "operator": {"model": "ideal"},
+    }
+    data.update(extra)
+    return scenario_from_dict(data, "<test>")
+
+
+def test_an_assignment_that_fails_its_obligations_is_not_used():
+    # r1 is walled in: the scenario's assignment gives it a goal it cannot reach
+    log = run_mission(_grid(assignment={"r1": [[4, 4]]}))
+    rejected = [e for e in log.events if e["type"] == "assignment_rejected"]
+    assert rejected and rejected[0]["candidate"] == "scenario"
+    assert "r1 implements its contract" in rejected[0]["failed"]
+    used = log.assignments[0]
+    assert used["verified"] and used["candidate"] == "trust"
+    assert used["goals"] == {"r1": [], "r2": [[4, 4]]}
+    result = check_log(log)
+    assert result["verdict"] == "satisfied"
+    assert [4, 4] in log.robots["r2"].goals_reached
+
+
+def test_no_verified_assignment_leaves_the_goals_unassigned():
+    sc = _grid(  # equal trust: each robot gets one goal, r1's is out of its reach
+        goals=[[4, 4], [5, 5]],
+        robots=[{"id": "r1", "start": [0, 0]}, {"id": "r2", "start": [5, 0]}],
+    )
+    log = run_mission(sc)
+    assert [e["candidate"] for e in log.events if e["type"] == "assignment_rejected"] == [
+        "trust"
+    ]  # "balanced" is the same split
+    assert log.assignments[0]["verified"] is False
+    assert log.assignments[0]["goals"] == {"r1": [], "r2": []}
+    assert check_log(log)["verdict"] == "violated"
+
+
+def _obligations(data, assignment=None):
+    from hri_formal.contracts.decomposition import check_obligations, decompose
+
+    sc = scenario_from_dict(data, "<test>")
+    return {
+        (o.kind, o.robot): o.holds
+        for o in check_obligations(decompose(sc, assignment), 30).obligations
+    }
+
+
+def test_environment_obligation_fails_for_overlapping_final_goals():
+    base = {
+        "name": "env",
+        "workspace": {"cols": 5, "rows": 5},
+        "robots": [
+            {"id": "r1", "start": [0, 0], "final_goals": [[2, 2]]},
+            {"id": "r2", "start": [4, 4], "final_goals": [[4, 0]]},
+        ],
+    }
+    ok = _obligations(base)
+    assert ok[("environment", "r1")] and ok[("environment", "r2")]
+    assert ok[("implementation", "r1")] and ok[("implementation", "r2")]
+    clash = copy.deepcopy(base)
+    clash["robots"][1]["final_goals"] = [[2, 2]]  # both must end in [2, 2]
+    bad = _obligations(clash)
+    assert bad[("environment", "r1")] is False and bad[("environment", "r2")] is False
+
+
+def test_implementation_and_coverage_fail_for_bad_decompositions():
+    data = {
+        "name": "cov",
+        "workspace": {"cols": 5, "rows": 5, "obstacles": [[1, 0], [0, 1], [1, 1]]},
+        "robots": [{"id": "r1", "start": [0, 0]}, {"id": "r2", "start": [4, 4]}],
+        "goals": [[3, 3]],
+        "obstacles_known": True,
+    }
+    g = scenario_from_dict(data, "<test>").goals[0]
+    walled = _obligations(data, {"r1": (g,), "r2": ()})
+    assert walled[("implementation", "r1")] is False
+    missing = _obligations(data, {"r1": (), "r2": ()})
+    assert missing[("coverage", None)] is False and missing[("composition", None)] is False
+    good = _obligations(data, {"r1": (), "r2": (g,)})
+    assert all(v is True for v in good.values())
