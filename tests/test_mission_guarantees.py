@@ -273,3 +273,79 @@ def test_implementation_and_coverage_fail_for_bad_decompositions():
     assert missing[("coverage", None)] is False and missing[("composition", None)] is False
     good = _obligations(data, {"r1": (), "r2": (g,)})
     assert all(v is True for v in good.values())
+
+
+# -- (3) the abstraction check in the loop, both ways; human paths ------------------------------
+
+
+def test_a_move_that_does_not_complete_is_a_simulation_error(monkeypatch):
+    import numpy as np
+
+    import hri_formal.mission.loop as loop
+    from hri_formal.errors import SimulationError
+    from hri_formal.mission.kinematics import LqrLaw
+
+    # a sluggish law: after one move the robot is still 0.6 m short of the next midpoint
+    monkeypatch.setattr(loop, "lqr_law", lambda dt: LqrLaw(0.1, np.eye(2) * 0.5))
+    with pytest.raises(SimulationError, match="did not complete"):
+        run_mission(load_scenario(SCENARIOS / "head_on.yaml"))
+
+
+@pytest.fixture(scope="module")
+def human_log():
+    return run_mission(scenario("fig44_high", operator={"model": "ideal"}))
+
+
+def test_human_path_cells_are_checked_against_the_operators_path(human_log):
+    start = next(e for e in human_log.events if e["type"] == "human_plan_start")
+    assert not check_log(human_log)["illegal_moves"]
+    log = copy.deepcopy(human_log)
+    allowed = {tuple(c) for c in start["cells"]}
+    rid = start["robot"]
+    row = next(r for r in log.robots[rid].cells if r[0] == start["step"] + 3)
+    off = next(
+        (row[1] + dx, row[2] + dy)
+        for dx, dy in ((1, 1), (-1, 1), (1, -1), (-1, -1), (0, 1), (1, 0), (0, -1), (-1, 0))
+        if (row[1] + dx, row[2] + dy) not in allowed and 0 <= row[1] + dx < 5
+    )
+    row[1], row[2] = off
+    bad = check_log(log)["illegal_moves"]
+    assert {"robot": rid, "step": row[0], "from": bad[0]["from"], "to": list(off)} in bad
+
+
+class LoopingOperator:
+    """The ideal operator, but its paths first loop inside the robot's cell (1.4 m)."""
+
+    def __new__(cls, threshold):
+        from hri_formal.mission import Operator, OperatorAnswer, SimulatedOperator
+
+        class _Op(Operator):
+            def __init__(self):
+                self.inner = SimulatedOperator(threshold)
+
+            def ask(self, request, context):
+                self.inner.ask(request, context)
+
+            def poll(self, step):
+                out = []
+                for a in self.inner.poll(step):
+                    if a.path:
+                        (x, y), q = a.path[0], 0.35
+                        loop_ = [(x, y), (x + q, y), (x + q, y + q), (x - q, y + q), (x - q, y)]
+                        a = OperatorAnswer(a.request, a.accept, a.step, (*loop_, *a.path))
+                    out.append(a)
+                return out
+
+        return _Op()
+
+
+def test_a_human_path_always_advances_also_inside_one_cell():
+    sc = scenario("fig44_high", operator={"model": "ideal"})
+    log = run_mission(sc, operator=LoopingOperator(sc.operator.consent_threshold))
+    start = next(e for e in log.events if e["type"] == "human_plan_start")
+    assert start["length_m"] > 1.4
+    reached = [e for e in log.events if e["type"] == "goal_reached"]
+    assert reached and reached[0]["robot"] == start["robot"]  # on the human path
+    assert dict(log.robots[start["robot"]].modes)[start["step"]] == "human"
+    assert log.done_reason == "all goals reached"
+    assert check_log(log)["verdict"] == "satisfied"

@@ -83,7 +83,9 @@ def decide(m: MissionState) -> dict[str, Move]:
         )
         if d.action in ("go", "stay"):
             rb.counters.waits = 0 if d.action == "go" else rb.counters.waits
-            out[rid] = moves[rid] if d.action == "go" else hold(m, rb)
+            # a robot on a human path whose next stretch stays in its cell still follows it
+            follows = d.action == "stay" and rb.motion.mode in ("human", "returning")
+            out[rid] = moves[rid] if d.action == "go" or follows else hold(m, rb)
             continue
         rb.counters.waits += 1
         out[rid] = hold(m, rb)

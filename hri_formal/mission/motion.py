@@ -26,13 +26,26 @@ from hri_formal.mission.protocol import Intent
 from hri_formal.mission.replanning import dissolve
 from hri_formal.mission.state import MissionState, RobotState
 
-__all__ = ["Move", "SAMPLES_PER_MOVE", "intents", "hold", "move", "along_path", "start_return"]
+__all__ = [
+    "Move",
+    "SAMPLES_PER_MOVE",
+    "COMPLETION_TOLERANCE",
+    "intents",
+    "hold",
+    "move",
+    "along_path",
+    "start_return",
+]
 
 Move = tuple[tuple[Cell, ...], list[np.ndarray]]
 """The cells a move crosses (ending in its next cell; empty to stay) and its references."""
 
 SAMPLES_PER_MOVE = 40
 """Points per cell of path at which a human path is looked at for the cells it crosses."""
+
+COMPLETION_TOLERANCE = 0.1
+"""How close (a fraction of the cell size) a robot must be to its move's last reference
+at the end of the move: the move has completed (the other half of the abstraction check)."""
 
 
 def along_path(m: MissionState, rb: RobotState, s_to: float) -> Move:
@@ -150,13 +163,34 @@ def move(m: MissionState, moves: dict[str, Move]) -> None:
                 if near <= m.scenario.operator.release_distance:
                     released.add(rid)
                     release(m, rb, near, here)
+    tol = COMPLETION_TOLERANCE * m.ws.cell_size
     for rid in m.order:
-        _after_move(m, m.robots[rid], moves[rid][0], rid in released)
+        end = moves[rid][1][-1]
+        gap = float(np.linalg.norm(m.robots[rid].motion.pos - end))
+        if rid not in released and gap > tol:
+            raise SimulationError(
+                f"robot {rid}'s move to {[round(float(v), 3) for v in end]} did not complete "
+                f"by step {m.step}: {gap:.3f} m away, more than {tol:.3f} m (bisimulation broken)"
+            )
+    for rid in m.order:
+        _after_move(m, m.robots[rid], moves[rid], rid in released)
     m.faulted.extend(sorted(released))
 
 
-def _after_move(m: MissionState, rb: RobotState, path: tuple[Cell, ...], released: bool) -> None:
-    """Update a robot's cell, human path and plan after a move."""
+def _reached(m: MissionState, rb: RobotState, end: np.ndarray, s: float) -> bool:
+    """Whether the move ended at the human path's point at arc length ``s``."""
+    assert rb.motion.human is not None
+    point = np.array(rb.motion.human.point_at(s))
+    return float(np.linalg.norm(end - point)) <= 1e-9 * max(1.0, m.ws.cell_size)
+
+
+def _after_move(m: MissionState, rb: RobotState, mv: Move, released: bool) -> None:
+    """Update a robot's cell, human path and plan after a move.
+
+    On a human path (or the way back) the robot advances along it whenever its move was the
+    path's next stretch, also when that stretch stays inside its cell.
+    """
+    path, refs = mv
     mo = rb.motion
     size = m.ws.cell_size
     if released:
@@ -165,16 +199,18 @@ def _after_move(m: MissionState, rb: RobotState, path: tuple[Cell, ...], release
         return
     if mo.mode == "human" and mo.human is not None:
         mo.cell = m.ws.cell_at((mo.pos[0], mo.pos[1]))
-        if path:
-            mo.human_s = min(mo.human_s + size, mo.human.length)
+        ahead = min(mo.human_s + size, mo.human.length)
+        if _reached(m, rb, refs[-1], ahead):
+            mo.human_s = ahead
         if mo.human_s >= mo.human.length - 1e-9:
             mo.cell = mo.human.cells[-1]
             end_human(m, rb, "human_plan_end", cell=list(mo.cell))
             _back_to_robot(m, rb)
     elif mo.mode == "returning":
         mo.cell = m.ws.cell_at((mo.pos[0], mo.pos[1]))
-        if mo.human is not None and path and mo.human_s > mo.return_s:
-            mo.human_s = max(mo.human_s - size, mo.return_s)
+        back = max(mo.human_s - size, mo.return_s)
+        if mo.human is not None and mo.human_s > mo.return_s and _reached(m, rb, refs[-1], back):
+            mo.human_s = back
         elif (
             mo.return_cell is not None
             and mo.cell == mo.return_cell

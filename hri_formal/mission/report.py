@@ -76,7 +76,9 @@ def arrival_step(cells: list[Cell], goal: Cell) -> int:
 
 def _modes_at(log: MissionLog, rid: str) -> dict[int, str]:
     """Return the mode in force at every simulation step (from the mode changes)."""
-    changes = sorted((int(step), str(mode)) for step, mode in log.robots[rid].modes)
+    changes = sorted(
+        ((int(step), str(mode)) for step, mode in log.robots[rid].modes), key=lambda c: c[0]
+    )  # stable: of two changes at one step the later one holds
     out: dict[int, str] = {}
     mode, i = "robot", 0
     for step, _x, _y in log.robots[rid].cells:
@@ -93,18 +95,32 @@ def illegal_moves(log: MissionLog, rid: str) -> list[dict[str, Any]]:
     Between two decision steps in robot mode the decision cells must be equal or share a
     side. While a human path is followed (mode ``human`` or ``returning`` at either end)
     every pair of successive simulation-step cells must be equal or touch (sides or
-    corners). Each entry is ``{"robot", "step", "from", "to"}`` (``step`` the later one).
+    corners), and every cell must be one the operator's path crosses (the ``cells`` of
+    its ``human_plan_start`` event, the risky gap cells included) or the cell it started
+    from. Each entry is ``{"robot", "step", "from", "to"}`` (``step`` the later one).
     """
     per = log.scenario.protocol.steps_per_move
     modes = _modes_at(log, rid)
     cells = log.robots[rid].cells
     human = ("human", "returning")
+    starts = sorted(
+        (int(e["step"]), {tuple(c) for c in e.get("cells", ())})
+        for e in log.events
+        if e["type"] == "human_plan_start" and e.get("robot") == rid
+    )
+    where = {int(step): (x, y) for step, x, y in cells}
     out: list[dict[str, Any]] = []
     last: tuple[int, Cell] | None = None
     for (s0, x0, y0), (s1, x1, y1) in zip(cells, cells[1:], strict=False):
         on_path = modes.get(s0) in human or modes.get(s1) in human
         if on_path and max(abs(x1 - x0), abs(y1 - y0)) > 1:
             out.append({"robot": rid, "step": s1, "from": [x0, y0], "to": [x1, y1]})
+        elif modes.get(s1) in human and starts:
+            begun = [(s, c) for s, c in starts if s <= s1]
+            if begun:  # off the cells the operator's path crosses
+                s_start, allowed = begun[-1]
+                if (x1, y1) not in allowed and (x1, y1) != where.get(s_start):
+                    out.append({"robot": rid, "step": s1, "from": [x0, y0], "to": [x1, y1]})
         if s0 % per == 0:
             last = (s0, (x0, y0))
         if s1 % per == 0 and last is not None:
