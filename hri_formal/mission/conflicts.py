@@ -12,18 +12,23 @@
   (:mod:`.supervisor`); when the supervisor finds no plan it tries again after another
   wait bound;
 - a group on a joint plan waits as one, and is dropped when it waits more than
-  ``protocol.wait_bound`` steps.
+  ``protocol.wait_bound`` steps;
+- a robot with nothing left on its plan (no goals left, or parked on its final goal) that
+  blocks a robot following a human path gives way (``give_way``): it moves to the nearest
+  free cell off that path, and plans its way back to its final goals afterwards.
 """
 
 from __future__ import annotations
 
+from collections import deque
+
 from hri_formal.core.workspace import Cell
 from hri_formal.mission.goals import final_goals, reach_goals, settled
-from hri_formal.mission.knowledge import in_range
+from hri_formal.mission.knowledge import in_range, known_map
 from hri_formal.mission.motion import Move, hold, intents
 from hri_formal.mission.protocol import Decision, resolve
 from hri_formal.mission.replanning import dissolve, replan
-from hri_formal.mission.state import MissionState
+from hri_formal.mission.state import MissionState, RobotState
 from hri_formal.mission.supervisor import conflict_set, supervise
 
 __all__ = ["decide"]
@@ -35,10 +40,63 @@ def _resolve(m: MissionState) -> tuple[dict[str, Decision], dict[str, Move]]:
     return resolve(wants, lambda a, b: in_range(m, a, b), groups), moves
 
 
+def _aside(m: MissionState, rb: RobotState, keep: set[Cell]) -> list[Cell]:
+    """Return the shortest way from ``rb``'s cell to a free cell outside ``keep``."""
+    ws = known_map(m, rb)
+    taken = {o.motion.cell for o in m.robots.values() if o.id != rb.id}
+    start = rb.motion.cell
+    prev: dict[Cell, Cell | None] = {start: None}
+    queue = deque([start])
+    while queue:
+        c = queue.popleft()
+        if c not in keep and c != start:
+            path = [c]
+            while prev[path[-1]] not in (None, start):
+                path.append(prev[path[-1]])  # type: ignore[arg-type]
+            return path[::-1]
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            n = (c[0] + dx, c[1] + dy)
+            if (
+                0 <= n[0] < ws.cols
+                and 0 <= n[1] < ws.rows
+                and n not in prev
+                and n not in ws.obstacles
+                and n not in taken
+            ):
+                prev[n] = c
+                queue.append(n)
+    return []
+
+
+def _make_way(m: MissionState, decisions: dict[str, Decision]) -> bool:
+    """Idle robots blocking a robot on a human path move aside; True if one does."""
+    moved = False
+    for rid in m.order:
+        rb, d = m.robots[rid], decisions[rid]
+        mo = rb.motion
+        if mo.mode not in ("human", "returning") or d.conflict != "blocked" or d.action != "wait":
+            continue
+        keep = set(mo.human.cells) if mo.human is not None else set()
+        keep |= {mo.cell} | ({mo.return_cell} if mo.return_cell is not None else set())
+        for o in d.others:
+            ro = m.robots[o]
+            if ro.motion.mode != "robot" or ro.plan.cells or ro.plan.group:
+                continue
+            way = _aside(m, ro, keep)
+            if way:
+                ro.plan.cells = way
+                ro.plan.needs_plan = False
+                m.event(o, "give_way", to=rid, cell=list(way[-1]), moves=len(way))
+                moved = True
+    return moved
+
+
 def decide(m: MissionState) -> dict[str, Move]:
     """Run the collision protocol; return the move of every robot (see the module doc)."""
     p = m.scenario.protocol
     decisions, moves = _resolve(m)
+    if _make_way(m, decisions):
+        decisions, moves = _resolve(m)
     replanned = False
     for rid in m.order:
         rb = m.robots[rid]

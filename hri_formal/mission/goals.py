@@ -1,7 +1,8 @@
 """Goal bookkeeping: what each robot has left to do, what has been reached, when to stop.
 
 A robot's goals are its own (from the scenario) and its share of the team goals
-(:mod:`.assignment`); a goal counts once, for the first robot that reaches it. A robot
+(:mod:`.assignment`); a goal counts once, for the robot it is assigned to (a visit by
+another robot is a ``goal_visited`` event). A robot
 drops a goal it cannot reach on its map (``goal_unreachable``): its map holds only
 obstacles that are really there, so it cannot reach that goal at all. The mission is done
 when every team goal is reached or given up and every robot is *settled* (no goal left to
@@ -102,14 +103,29 @@ def all_reached(m: MissionState) -> bool:
 
 
 def check_goals(m: MissionState, rb: RobotState) -> None:
-    """Record the goals ``rb``'s cell reaches now (``goal_reached``)."""
-    for g in list(rb.spec.goals) + rb.goals.team_goals + list(m.scenario.goals):
+    """Record the goals ``rb``'s cell reaches now.
+
+    A goal counts for the robot it belongs to (its own goals and the team goals assigned to
+    it): ``goal_reached``. A robot passing over a team goal assigned to another robot, or
+    to none, only records ``goal_visited``; the assignment changes only by a re-assignment.
+    """
+    mine = {g.prop for g in list(rb.spec.goals) + rb.goals.team_goals}
+    for g in list(rb.spec.goals) + rb.goals.team_goals:
         if g.prop in m.reached or rb.motion.cell not in g.cells:
             continue
         m.reached[g.prop] = rb.id
         rb.counters.goals_reached += 1
         m.log.robots[rb.id].goals_reached.append(g.to_json())
         m.event(rb.id, "goal_reached", goal=g.to_json(), cell=list(rb.motion.cell))
+    cells = m.log.robots[rb.id].cells
+    per = m.scenario.protocol.steps_per_move
+    before = tuple(cells[-per - 1][1:]) if len(cells) > per else None
+    for g in m.scenario.goals:
+        if g.prop in mine or g.prop in m.reached or rb.motion.cell not in g.cells:
+            continue
+        if before not in g.cells:  # entered it in this move
+            owner = [o.id for o in m.robots.values() if g in o.goals.team_goals]
+            m.event(rb.id, "goal_visited", goal=g.to_json(), assigned_to=owner[0] if owner else None)
 
 
 def planning_cell(rb: RobotState) -> Cell:

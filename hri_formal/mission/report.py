@@ -3,11 +3,12 @@
 :func:`check_log` decides the ``result`` of a run from the recorded data alone, not from the
 controller's own flags:
 
-- ``all_goals_reached``: every team goal lies on some robot's executed cells and every
-  robot's own goals on its own;
+- ``all_goals_reached``: every team goal lies on the executed cells of the robot it was
+  last assigned to (``assignments``), and every robot's own goals on its own;
 - ``spec_satisfied``: the LTL evaluator on each robot's executed cells (a lasso that stays
-  in its last cell) for eq. 4.2: ``F g`` of each goal by some robot, ``F G f`` of each
-  final goal by some robot, each robot's own goals and the scenario's extra ``spec``, and
+  in its last cell) for eq. 4.2: ``F g`` of each team goal and ``F G f`` of each final
+  goal by the robot assigned to it, each robot's own goals and the scenario's extra
+  ``spec``, and
   ``G !(obstacle & !risky)`` for every robot: robots never enter a cell an obstacle blocks
   without free passage (under human plans they may cross ``risky`` cells, between
   obstacles; the continuous check below guards those);
@@ -33,6 +34,7 @@ conjuncts are judged on the prefix. ``verdict`` is ``satisfied``, ``violated`` o
 
 from __future__ import annotations
 
+import json
 import math
 from itertools import combinations
 from typing import Any
@@ -178,14 +180,18 @@ def check_log(log: MissionLog) -> dict[str, Any]:
             return None
         return any(holds(formula, lassos[r]) for r in rids)
 
-    for g in sc.goals:
-        if live(Finally(Prop(g.prop)), g.prop, ids, True) is not True:
+    owner: dict[str, str] = {}  # a team goal counts for the robot it was last assigned to
+    for record in log.assignments:
+        for rid, goals in record["goals"].items():
+            for g in goals:
+                owner[json.dumps(g)] = rid
+    for g, formula, reach in [(g, Finally(Prop(g.prop)), True) for g in sc.goals] + [
+        (f, Finally(Globally(Prop(f.prop))), False) for f in sc.final_goals
+    ]:
+        rid = owner.get(json.dumps(g.to_json()))
+        if rid is None or live(formula, g.prop, [rid], reach) is not True:
             ok = False
             missing.append(g.to_json())
-    for f in sc.final_goals:
-        if live(Finally(Globally(Prop(f.prop))), f.prop, ids, False) is not True:
-            ok = False
-            missing.append(f.to_json())
     safe: Formula = Globally(Not(And((Prop(OBSTACLE), Not(Prop(RISKY))))))
     spec_ok = True
     violations: list[str] = []
