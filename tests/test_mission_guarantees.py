@@ -349,3 +349,70 @@ def test_a_human_path_always_advances_also_inside_one_cell():
     assert dict(log.robots[start["robot"]].modes)[start["step"]] == "human"
     assert log.done_reason == "all goals reached"
     assert check_log(log)["verdict"] == "satisfied"
+
+
+# -- (6, 7) the thesis's ISR storyline (section 4.5, Figs. 4.6-4.8) ----------------------------
+
+
+@pytest.fixture(scope="module")
+def isr_log():
+    return run_mission(load_scenario(SCENARIOS / "isr.yaml"))
+
+
+def test_isr_tells_the_thesis_story(isr_log):
+    log = isr_log
+    ev = [e for e in log.events if e["type"] != "obstacle_detected"]
+    kinds = [(e["type"], e.get("robot")) for e in ev]
+
+    def first(kind, robot=None, after=-1):
+        return next(
+            i
+            for i, (k, r) in enumerate(kinds)
+            if i > after and k == kind and (robot is None or r == robot)
+        )
+
+    def trust(rid, step):
+        return [v for s, v in log.robots[rid].trust if s <= step][-1]
+
+    # r2 gains trust first and is paired with the operator; its path is released near an
+    # obstacle it had not sensed, a fault that drops its trust
+    paired = first("human_plan_start")
+    assert kinds[paired][1] == "r2"
+    released = first("human_plan_release", "r2", paired)
+    fault = first("fault", "r2", released - 1)
+    step = ev[fault]["step"]
+    before = [v for s, v in log.robots["r2"].trust if s < step][-1]
+    after = [v for s, v in log.robots["r2"].trust if s > step][0]
+    assert after < before
+    # its goal moves to r1, trusted more than the faulty r2 (the trust shares give the
+    # goal to the nearest robot with a slot: r1; r3 is as trusted but far)
+    goal = ev[paired]["goal"]
+    again = first("reassignment", None, fault)
+    assert goal in ev[again]["goals"]["r1"] and goal not in ev[again]["goals"]["r2"]
+    at = ev[again]["step"]
+    assert trust("r1", at) > trust("r2", at)
+    # r1 is paired and reaches that goal itself, following the operator's plan
+    second = first("human_plan_start", "r1", again)
+    assert ev[second]["goal"] == goal
+    reached = next(e for e in ev if e["type"] == "goal_reached" and e["goal"] == goal)
+    assert reached["robot"] == "r1"
+    human = [s for s, mode in log.robots["r1"].modes if mode == "human"]
+    back = [s for s, mode in log.robots["r1"].modes if mode == "robot" and s > human[-1]]
+    assert human[-1] <= reached["step"] <= (back[0] if back else log.steps)
+    assert goal in log.robots["r1"].goals_reached
+    # r3 finishes with autonomous planning only
+    assert all(mode != "human" for _s, mode in log.robots["r3"].modes)
+    assert len(log.robots["r3"].goals_reached) >= 2
+    result = check_log(log)
+    assert log.done_reason == "all goals reached"
+    assert result["verdict"] == "satisfied" and result["collisions"] == 0
+    assert all(result["collision_term"].values()) and not result["illegal_moves"]
+
+
+def test_a_visit_by_another_robot_does_not_count(isr_log):
+    visits = [e for e in isr_log.events if e["type"] == "goal_visited"]
+    for v in visits:
+        assert v["robot"] != v["assigned_to"]
+        assert v["goal"] not in isr_log.robots[v["robot"]].goals_reached
+    reached = [e["goal"] for e in isr_log.events if e["type"] == "goal_reached"]
+    assert len(reached) == len({json.dumps(g) for g in reached})
