@@ -6,6 +6,8 @@ import json
 
 import pytest
 from _support import SCENARIOS
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
@@ -150,7 +152,9 @@ def test_same_seed_same_run(gap_runs):
 
 def test_different_seeds_different_operator_timing(gap_runs):
     def timing(log):
-        return [(e["request"]["kind"], e["answer"] and e["answer"]["step"]) for e in log.operator_log]
+        return [
+            (e["request"]["kind"], e["answer"] and e["answer"]["step"]) for e in log.operator_log
+        ]
 
     assert gap_runs[0].operator_log and gap_runs[7].operator_log
     assert timing(gap_runs[0]) != timing(gap_runs[7])
@@ -416,3 +420,61 @@ def test_a_visit_by_another_robot_does_not_count(isr_log):
         assert v["goal"] not in isr_log.robots[v["robot"]].goals_reached
     reached = [e["goal"] for e in isr_log.events if e["type"] == "goal_reached"]
     assert len(reached) == len({json.dumps(g) for g in reached})
+
+
+# -- the mission loop over random small team missions (hypothesis) -----------------------------
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(min_value=0, max_value=10**6))
+def test_random_team_missions_meet_eq_4_2(seed):
+    from hri_formal.scenario.random import free_component, mission_bound, random_scenario
+
+    sc = random_scenario(seed)
+    assert 6 <= sc.workspace.cols <= 16 and 2 <= len(sc.robots) <= 5
+    assert not sc.obstacles_known
+    log = run_mission(sc, timeout=30)
+    bound = mission_bound(len(free_component(sc.workspace)), len(sc.robots), len(sc.goals))
+    assert log.done_reason == "all goals reached" and log.decisions <= bound
+    result = check_log(log)
+    assert result["verdict"] == "satisfied", result["violations"]
+    assert result["vertex_conflicts"] == result["swaps"] == result["collisions"] == 0
+    assert result["obstacle_contacts"] == 0
+    assert all(result["collision_term"].values()) and not result["illegal_moves"]
+    owner = {}
+    for record in log.assignments:
+        for rid, goals in record["goals"].items():
+            owner.update({json.dumps(g): rid for g in goals})
+    for g in sc.goals:  # every goal reached by its robot
+        rid = owner[json.dumps(g.to_json())]
+        assert g.to_json() in log.robots[rid].goals_reached
+
+
+def test_human_model_path_noise_stays_within_the_clearance_and_declines():
+    from shapely.geometry import LineString, box
+
+    from hri_formal.core.workspace import Workspace
+    from hri_formal.mission import SimulatedOperator
+    from hri_formal.mission.operator import OperatorContext
+
+    ws = Workspace(6, 6)
+    ctx = OperatorContext(ws, (box(2.0, 2.0, 3.0, 3.0),), 0)
+    exact = ((0.5, 0.5), (1.6, 1.6), (1.6, 3.4), (4.5, 4.5))
+    h = HumanModel(dt=0.1, path_noise=0.5, seed=1)
+    for i in range(20):
+        pts = h.unsteady(h.rng(OperatorRequest(i, "path", "r1", 0, 9, {})), exact, 0.3, ctx)
+        assert pts[0] == exact[0] and pts[-1] == exact[-1]
+        assert all(
+            ((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5 <= 0.15 + 1e-9
+            for a, b in zip(pts, exact, strict=True)
+        )
+        assert LineString(pts).distance(ctx.reported[0]) >= 0.15 - 1e-9
+    noisy = [
+        h.unsteady(h.rng(OperatorRequest(i, "path", "r1", 0, 9, {})), exact, 0.3, ctx)
+        for i in range(5)
+    ]
+    assert any(p != exact for p in noisy)
+    op = SimulatedOperator(0.5, HumanModel(dt=0.1, decline_rate=1.0))
+    op.ask(OperatorRequest(1, "consent", "r1", 0, 99, {"trust": 0.9}), ctx)
+    (answer,) = op.poll(10**6)
+    assert not answer.accept and answer.step > 0

@@ -9,13 +9,13 @@ from hri_formal.mission.assignment import trust_assignment, trust_shares
 from hri_formal.mission.log import MissionLog, RobotLog
 from hri_formal.mission.loop import Mission, run_mission
 from hri_formal.mission.operator import (
+    HumanModel,
     Operator,
     OperatorAnswer,
     OperatorContext,
     OperatorRequest,
     ReplayOperator,
     SimulatedOperator,
-    HumanModel,
     simulated_operator,
 )
 from hri_formal.mission.protocol import Decision, Intent, resolve

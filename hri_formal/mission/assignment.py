@@ -172,7 +172,8 @@ def candidates(m: MissionState) -> list[Candidate]:
             rid: tuple(g for g in m.robots[rid].goals.team_goals if g.prop not in m.reached)
             for rid in m.order
         }
-        out.append(("current", cur, {rid: tuple(m.robots[rid].goals.team_finals) for rid in m.order}))
+        finals_now = {rid: tuple(m.robots[rid].goals.team_finals) for rid in m.order}
+        out.append(("current", cur, finals_now))
     seen: set[str] = set()
     unique = []
     for name, asg, fin in out:
@@ -213,7 +214,9 @@ def assign(m: MissionState, reason: str) -> None:
             "assignment_rejected",
             reason=reason,
             candidate=name,
-            goals={rid: [g.to_json() for g in asg.get(rid, ()) + fin.get(rid, ())] for rid in m.order},
+            goals={
+                rid: [g.to_json() for g in asg.get(rid, ()) + fin.get(rid, ())] for rid in m.order
+            },
             failed=detail,
         )
     if chosen is None:

@@ -125,7 +125,9 @@ def check_goals(m: MissionState, rb: RobotState) -> None:
             continue
         if before not in g.cells:  # entered it in this move
             owner = [o.id for o in m.robots.values() if g in o.goals.team_goals]
-            m.event(rb.id, "goal_visited", goal=g.to_json(), assigned_to=owner[0] if owner else None)
+            m.event(
+                rb.id, "goal_visited", goal=g.to_json(), assigned_to=owner[0] if owner else None
+            )
 
 
 def planning_cell(rb: RobotState) -> Cell:

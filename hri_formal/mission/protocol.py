@@ -17,10 +17,10 @@ or replans (head-on: the lower-priority robot). :math:`\\pi^o_i` is the observat
 conflict *robot i must act on*: the robot with the right of way, which keeps its move, has
 not observed one (it has nothing to avoid), so eq. 4.2's term
 :math:`\\square(\\pi^c_i \\wedge \\pi^o_i \\rightarrow \\neg\\pi^u_i)` holds by the protocol and
-is checked on the record (:func:`hri_formal.mission.report.check_log`). Priority policy: the higher ``priority``
-wins; ties go to the robot whose id sorts first. A robot that moves into a cell whose
-occupant ends up waiting must wait too; this is repeated until nothing changes, so no two
-robots end a move in one cell and none swap cells.
+is checked on the record (:func:`hri_formal.mission.report.check_log`). Priority policy:
+the higher ``priority`` wins; ties go to the robot whose id sorts first. A robot that moves
+into a cell whose occupant ends up waiting must wait too; this is repeated until nothing
+changes, so no two robots end a move in one cell and none swap cells.
 """
 
 from __future__ import annotations

@@ -172,7 +172,7 @@ def check_log(log: MissionLog) -> dict[str, Any]:
     unknown: list[str] = []
 
     def live(formula: Formula, prop: str, rids: list[str], reach: bool) -> bool | None:
-        """A liveness conjunct for some robot of ``rids``: True, False or None (unknown)."""
+        """Judge a liveness conjunct for some robot of ``rids``: True, False or None."""
         if truncated:
             if reach and any(_reached_in_prefix(prop, lassos[r]) for r in rids):
                 return True
