@@ -12,7 +12,7 @@ set of goals in a workspace whose obstacles they discover as they go. Time advan
    (:mod:`.human_planning`);
 5. the collision protocol decides who goes, waits, replans or goes to the supervisor
    (:mod:`.conflicts`, :mod:`.supervisor`);
-6. ``protocol.steps_per_move`` simulation steps of the LQR law, with the bisimulation check
+6. ``protocol.steps_per_move`` simulation steps of the LQR law, with the abstraction check
    and releases of human paths (:mod:`.motion`);
 7. trust (eqs. 4.3-4.7) and the operator's utilization are updated, and the goals are
    re-assigned after a fault (:mod:`.assignment`).

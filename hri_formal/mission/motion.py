@@ -4,8 +4,11 @@ Each decision step, every robot states its :class:`~hri_formal.mission.protocol.
 (the cells of its coming move) and its move: ``protocol.steps_per_move`` references for
 the LQR law on :math:`\\dot x = u` (eq. 4.1), the next cell's midpoint in robot mode or
 points sliding along the human path. :func:`move` runs the law and checks the
-bisimulation property at every simulation step: a robot is only ever in its cell or the
-cells its move names, else :class:`~hri_formal.errors.SimulationError`. Under a human plan,
+abstraction both ways (sampled, not a bisimulation proof): at every simulation step the
+robot is in the cell it leaves or the cells its move names (under a human path, the cells
+that path crosses), and at the end of the move it is within
+:data:`COMPLETION_TOLERANCE` cells of the move's last reference (the move completed);
+else :class:`~hri_formal.errors.SimulationError`. Under a human plan,
 a robot that comes within ``operator.release_distance`` of a true obstacle stops, goes
 back to the last free cell behind it and returns to robot planning (a fault).
 """
