@@ -221,7 +221,7 @@ def test_known_answer_from_missions_with_the_simulated_operator(tmp_path):
 
     Stated tolerance: A within 0.015; B1, B2, D1, D2 within 0.01; C1 - C2 within 0.01. C1
     and C2 apart are weakly identified by such short missions (P_H hardly moves): the fit
-    must say so rather than claim them.
+    must say so (large standard errors, or a warning) rather than claim them.
     """
     from _console import scenario_copy
     from _support import SCENARIOS
@@ -249,8 +249,16 @@ def test_known_answer_from_missions_with_the_simulated_operator(tmp_path):
     assert abs((got["C1"] - got["C2"]) - (TRUTH.C1 - TRUTH.C2)) <= 0.01
     assert fit.overall.rmse < 0.012 and fit.overall.r2 > 0.99
     assert set(fit.per_robot) == {"r1", "r2", "r3"}
+    # The fit claims no more than it knows: every coefficient it does not flag lies within
+    # three of its standard errors of the truth, and C1, C2 apart (P_H hardly moves) carry
+    # standard errors far above those of the coefficients the data pins down.
     poorly = {w.split()[0] for w in fit.warnings if "poorly determined" in w}
-    assert poorly <= {"C1", "C2"} and poorly
+    assert poorly <= {"C1", "C2"}
+    se = fit.standard_errors
+    for name in THESIS_COEFFICIENTS:
+        assert name in poorly or abs(got[name] - truth[name]) <= 3 * se[name], (name, got, se)
+    pinned = max(se[n] for n in ("A", "B1", "B2", "D1", "D2"))
+    assert min(se["C1"], se["C2"]) > 5 * pinned, se
 
 
 def test_cli_simulate_session_then_fit(tmp_path):
