@@ -5,11 +5,19 @@
 - :mod:`~hri_formal.planning.team`: a scenario's goal assignment and per-robot plans.
 - :mod:`~hri_formal.planning.reference`: explicit-state planners the tests compare against.
 - :mod:`~hri_formal.planning.report`: ``plan.json``.
+- :mod:`~hri_formal.planning.engines`: the engine names (no dependencies, for the CLI).
+
+The names of ``single`` and ``joint`` are re-exported here, imported on first use.
 """
 
-from hri_formal.planning.joint import *  # noqa: F403
-from hri_formal.planning.joint import __all__ as _joint_all
-from hri_formal.planning.single import *  # noqa: F403
-from hri_formal.planning.single import __all__ as _single_all
+from typing import TYPE_CHECKING
 
-__all__ = [*_single_all, *_joint_all]
+from hri_formal._lazy import lazy_exports
+
+if TYPE_CHECKING:  # pragma: no cover
+    from hri_formal.planning.joint import *  # noqa: F403
+    from hri_formal.planning.single import *  # noqa: F403
+
+__getattr__, __dir__ = lazy_exports(
+    __name__, ("hri_formal.planning.single", "hri_formal.planning.joint"), globals()
+)

@@ -39,6 +39,7 @@ from hri_formal.errors import NoPlanError, PlanVerificationError, SpecError
 from hri_formal.ltl.ast import TRUE, Formula, Not, Prop, conj
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
+from hri_formal.planning.engines import ENGINES
 
 __all__ = [
     "ENGINES",
@@ -50,7 +51,6 @@ __all__ = [
     "explain_no_plan",
 ]
 
-ENGINES = ("auto", "ltl", "shortest")
 
 
 @dataclass(frozen=True)
