@@ -44,7 +44,8 @@ def verification_json(v: Verification) -> dict[str, Any]:
 
     Keys: ``scenario``, ``all_hold``, ``status`` (``hold``, ``fail`` or ``unknown``),
     ``team_spec``, ``assignment`` (robot id to team goals), ``contracts`` (robot id to
-    ``assumptions`` and ``guarantees``) and ``obligations`` (see :func:`obligation_json`).
+    ``assumptions`` and ``guarantees``), ``obligations`` (see :func:`obligation_json`) and
+    ``scenario_data`` (the scenario as read, for ``hri report``).
     """
     dec = v.decomposition
     return {
@@ -61,6 +62,7 @@ def verification_json(v: Verification) -> dict[str, Any]:
             for rid, rc in dec.robots.items()
         },
         "obligations": [obligation_json(o) for o in v.obligations],
+        "scenario_data": dict(dec.scenario.raw),
     }
 
 

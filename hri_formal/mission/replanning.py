@@ -181,6 +181,7 @@ def replan(
             moves=p.moves,
             engine=p.engine,
             cells=ts.graph.number_of_nodes(),
+            plan=[list(c) for c in ps.cells],
         )
         return True
     if blocked:

@@ -19,6 +19,7 @@ controller's own flags:
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from itertools import combinations
 from typing import Any
 
@@ -28,9 +29,9 @@ from hri_formal.core.workspace import OBSTACLE, RISKY, Cell
 from hri_formal.ltl.ast import And, Finally, Formula, Globally, Not, Prop
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.mission.log import MissionLog
-from hri_formal.mission.sensing import obstacles_of, touching
+from hri_formal.mission.sensing import Obstacle, obstacles_of, touching
 
-__all__ = ["check_log", "run_json", "decision_cells", "arrival_step"]
+__all__ = ["check_log", "run_json", "obstacles_json", "decision_cells", "arrival_step"]
 
 
 def decision_cells(log: MissionLog, rid: str) -> list[Cell]:
@@ -124,8 +125,28 @@ def check_log(log: MissionLog) -> dict[str, Any]:
     }
 
 
+def obstacles_json(obstacles: Sequence[Obstacle]) -> list[dict[str, Any]]:
+    """Return the true obstacles as JSON: ``index``, ``cell`` or ``polygon``, ``cells``."""
+    out = []
+    for o in obstacles:
+        entry: dict[str, Any] = {"index": o.index}
+        if o.cell is not None:
+            entry["cell"] = list(o.cell)
+        else:
+            coords = list(o.geometry.exterior.coords)[:-1]
+            entry["polygon"] = [[round(x, 6), round(y, 6)] for x, y in coords]
+        entry["cells"] = [list(c) for c in sorted(o.cells)]
+        out.append(entry)
+    return out
+
+
 def run_json(log: MissionLog, result: dict[str, Any]) -> dict[str, Any]:
-    """Return the ``run.json`` document of a mission run."""
+    """Return the ``run.json`` document of a mission run.
+
+    Besides the record of the run, it holds what its figures need, so they can be drawn
+    from ``run.json`` alone: ``obstacles`` (the true obstacles, numbered as the
+    ``obstacle_detected`` events name them) and ``scenario_data`` (the scenario as read).
+    """
     sc = log.scenario
     robots = {}
     for r in sc.robots:
@@ -152,4 +173,6 @@ def run_json(log: MissionLog, result: dict[str, Any]) -> dict[str, Any]:
         "assignments": log.assignments,
         "operator_log": log.operator_log,
         "result": result,
+        "obstacles": obstacles_json(obstacles_of(sc.workspace)),
+        "scenario_data": dict(sc.raw),
     }

@@ -172,7 +172,14 @@ def answer_arbitrate(m: MissionState, pending: Pending, answer: OperatorAnswer |
         rb.counters.waits = rb.counters.replans_on_conflict = 0
         rb.plan.group = frozenset(ids)
     makespan = note["makespan"] if outcome == "planned" else len(plans[ids[0]])
-    m.event(ids[0], "supervisor", robots=ids, outcome=outcome, makespan=makespan)
+    m.event(
+        ids[0],
+        "supervisor",
+        robots=ids,
+        outcome=outcome,
+        makespan=makespan,
+        plans={rid: [list(c) for c in plans[rid]] for rid in ids},
+    )
     return True
 
 

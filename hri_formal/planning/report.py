@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Hashable
+from collections.abc import Hashable, Mapping, Sequence
 from typing import Any
 
 from hri_formal.planning.team import TeamPlan
 
-__all__ = ["state_json", "team_plan_json"]
+__all__ = ["state_json", "team_plan_json", "loop_moves", "moves_text"]
 
 
 def state_json(state: Hashable) -> Any:
@@ -15,13 +15,44 @@ def state_json(state: Hashable) -> Any:
     return list(state) if isinstance(state, tuple) else state
 
 
+def loop_moves(path: Sequence[Any], loop_start: int) -> int:
+    """Return the moves of a lasso's loop that change the state (0 when it stays put).
+
+    The loop is ``path[loop_start:]`` followed by ``path[loop_start]`` again.
+
+    Examples
+    --------
+    >>> loop_moves([(0, 0), (1, 0), (1, 1), (0, 1)], 0)
+    4
+    >>> loop_moves([(0, 0), (1, 0)], 1)
+    0
+    """
+    cycle = list(path[loop_start:])
+    return sum(1 for a, b in zip(cycle, cycle[1:] + cycle[:1], strict=True) if a != b)
+
+
+def moves_text(entry: Mapping[str, Any]) -> str:
+    """Return a robot's moves as a user reads them, from its ``plan.json`` entry.
+
+    ``"prefix 7 + loop 28 moves"`` for a plan that goes round a loop for ever, ``"9 moves"``
+    for one that stays put at its end.
+    """
+    prefix, loop = entry["prefix_moves"], entry["loop_moves"]
+    if loop == 0:
+        return f"{prefix} move{'s' * (prefix != 1)}"
+    return f"prefix {prefix} + loop {loop} move{'s' * (loop != 1)}"
+
+
 def team_plan_json(result: TeamPlan) -> dict[str, Any]:
     """Return the ``plan.json`` document of a team plan.
 
     Keys: ``scenario``, ``status`` (``planned``, ``no_plan``, ``timeout`` or ``error``),
     ``assignment`` (robot id to team goals), and per robot ``path``, ``loop_start``,
-    ``moves``, ``engine``, ``seconds``, ``smv`` (file name), ``spec``, ``status`` and, when
-    there is no plan, ``reason``.
+    ``moves`` (the moves before the loop, as ``prefix_moves``), ``loop_moves`` (the moves
+    round the loop that change the cell, 0 when the plan stays put), ``engine``,
+    ``seconds``, ``smv`` (file name), ``spec``, ``status`` and, when there is no plan,
+    ``reason``; ``scenario_data``, the scenario as read from its file, so
+    the figures can be drawn again from ``plan.json`` alone.
     """
     sc = result.scenario
     robots: dict[str, Any] = {}
@@ -36,6 +67,8 @@ def team_plan_json(result: TeamPlan) -> dict[str, Any]:
                 path=[state_json(s) for s in o.plan.path],
                 loop_start=o.plan.loop_start,
                 moves=o.plan.moves,
+                prefix_moves=o.plan.moves,
+                loop_moves=loop_moves(o.plan.path, o.plan.loop_start),
                 engine=o.plan.engine,
                 seconds=round(o.plan.seconds, 4),
             )
@@ -49,6 +82,7 @@ def team_plan_json(result: TeamPlan) -> dict[str, Any]:
         "status": result.status,
         "assignment": {rid: [g.to_json() for g in gs] for rid, gs in result.assignment.items()},
         "robots": robots,
+        "scenario_data": dict(sc.raw),
     }
     if result.status != "planned":
         doc["reason"] = "; ".join(

@@ -1,0 +1,203 @@
+"""What went wrong in a mission run, as sentences a user reads.
+
+:func:`failure_sentences` takes a ``run.json`` document and its scenario and says, for every
+part of the ``result`` that failed, which robot, which conjunct of the specification and at
+which step: ``"r2 entered cell [4, 6], blocked by an obstacle, at decision step 31
+(simulation step 310), breaking G !(obstacle & !risky)"``. It works from the recorded
+traces alone, like :func:`~hri_formal.mission.report.check_log`, so a report can explain a
+run written earlier.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+
+from hri_formal.core.workspace import OBSTACLE, RISKY, Cell
+from hri_formal.ltl.ast import And, Finally, Formula, Globally, Prop
+from hri_formal.ltl.evaluator import Lasso, holds
+from hri_formal.mission.sensing import obstacles_of, touching
+from hri_formal.scenario.model import Scenario
+
+__all__ = ["failure_sentences"]
+
+_MAX_PER_KIND = 3
+
+
+def _decision_cells(doc: Mapping[str, Any], rid: str) -> list[tuple[int, Cell]]:
+    per = int(doc["steps_per_move"])
+    return [(s, (x, y)) for s, x, y in doc["robots"][rid]["cells"] if s % per == 0]
+
+
+def _first_failure(body: Formula, labels: Sequence[frozenset[str]]) -> int | None:
+    """Return the first position of a stay-at-the-end lasso where ``body`` fails."""
+    n = len(labels)
+    for i in range(n):
+        if not holds(body, Lasso(tuple(labels[i:]), n - 1 - i)):
+            return i
+    return None
+
+
+def _conjuncts(f: Formula) -> list[Formula]:
+    if isinstance(f, And):
+        return [g for a in f.args for g in _conjuncts(a)]
+    return [f]
+
+
+def _more(items: list[str], total: int, what: str) -> list[str]:
+    if total > len(items):
+        items.append(f"... and {total - len(items)} more {what}")
+    return items
+
+
+def _goal_sentences(doc: Mapping[str, Any], sc: Scenario) -> list[str]:
+    missing = {repr(g) for g in doc["result"].get("missing_goals", [])}
+    out = []
+    for r in sc.robots:
+        for g in r.goals:
+            if repr(g.to_json()) in missing:
+                out.append(f"{r.id} never reached its goal {g.to_json()}")
+        for g in r.final_goals:
+            if repr(g.to_json()) in missing:
+                out.append(f"{r.id} did not end at its final goal {g.to_json()}")
+    for g in sc.goals:
+        if repr(g.to_json()) in missing:
+            out.append(f"no robot reached the team goal {g.to_json()}")
+    for g in sc.final_goals:
+        if repr(g.to_json()) in missing:
+            out.append(f"no robot ended at the team's final goal {g.to_json()}")
+    return out
+
+
+def _spec_sentences(doc: Mapping[str, Any], sc: Scenario) -> list[str]:
+    ws = sc.workspace
+    out = []
+    for r in sc.robots:
+        track = _decision_cells(doc, r.id)
+        labels = [ws.labels(c) for _, c in track]
+        if not labels:
+            continue
+        for k, (step, cell) in enumerate(track):
+            if OBSTACLE in labels[k] and RISKY not in labels[k]:
+                out.append(
+                    f"{r.id} entered cell {list(cell)}, blocked by an obstacle, at decision "
+                    f"step {k} (simulation step {step}), breaking G !(obstacle & !risky)"
+                )
+                break
+        for part in _conjuncts(sc.spec):
+            if holds(part, Lasso(tuple(labels), len(labels) - 1)):
+                continue
+            if isinstance(part, Globally):
+                at = _first_failure(part.arg, labels)
+                if at is not None:
+                    step, cell = track[at]
+                    out.append(
+                        f"{r.id} breaks the conjunct {part} of the scenario's spec at decision "
+                        f"step {at} (simulation step {step}, cell {list(cell)})"
+                    )
+                    continue
+            if isinstance(part, Finally) and isinstance(part.arg, Prop):
+                out.append(
+                    f"{r.id} breaks the conjunct {part} of the scenario's spec: "
+                    f"{part.arg} never holds on its run"
+                )
+                continue
+            out.append(f"{r.id} breaks the conjunct {part} of the scenario's spec")
+    return out
+
+
+def _collision_sentences(doc: Mapping[str, Any], sc: Scenario) -> list[str]:
+    ids = [r.id for r in sc.robots]
+    tracks = {rid: _decision_cells(doc, rid) for rid in ids}
+    n = min((len(t) for t in tracks.values()), default=0)
+    vertex: list[str] = []
+    swaps: list[str] = []
+    n_vertex = n_swaps = 0
+    for k in range(n):
+        for a, b in combinations(ids, 2):
+            (sa, ca), (_, cb) = tracks[a][k], tracks[b][k]
+            if ca == cb:
+                n_vertex += 1
+                if len(vertex) < _MAX_PER_KIND:
+                    vertex.append(
+                        f"{a} and {b} were both in cell {list(ca)} at decision step {k} "
+                        f"(simulation step {sa})"
+                    )
+            if k + 1 < n:
+                na, nb = tracks[a][k + 1][1], tracks[b][k + 1][1]
+                if ca != na and na == cb and nb == ca:
+                    n_swaps += 1
+                    if len(swaps) < _MAX_PER_KIND:
+                        swaps.append(
+                            f"{a} and {b} swapped cells {list(ca)} and {list(cb)} between "
+                            f"decision steps {k} and {k + 1}"
+                        )
+    out = _more(vertex, n_vertex, "shared cells") + _more(swaps, n_swaps, "swaps")
+    sep = sc.protocol.min_separation
+    traj = {rid: np.array(doc["robots"][rid]["trajectory"], dtype=float) for rid in ids}
+    for a, b in combinations(ids, 2):
+        m = min(len(traj[a]), len(traj[b]))
+        if m == 0:
+            continue
+        d = np.linalg.norm(traj[a][:m, 1:3] - traj[b][:m, 1:3], axis=1)
+        close = np.flatnonzero(d < sep - 1e-9)
+        if len(close):
+            i = int(close[0])
+            out.append(
+                f"{a} and {b} came within {d[i]:.2f} m of each other (the minimum separation "
+                f"is {sep} m) at simulation step {i}"
+                + (f", and at {len(close) - 1} more steps" if len(close) > 1 else "")
+            )
+    return out
+
+
+def _contact_sentences(doc: Mapping[str, Any], sc: Scenario) -> list[str]:
+    truth = obstacles_of(sc.workspace)
+    out = []
+    for r in sc.robots:
+        traj = np.array(doc["robots"][r.id]["trajectory"], dtype=float)
+        if not len(traj):
+            continue
+        hit = np.flatnonzero(touching(truth, traj[:, 1], traj[:, 2]))
+        if len(hit):
+            i = int(hit[0])
+            out.append(
+                f"{r.id} touched an obstacle at ({traj[i, 1]:.2f}, {traj[i, 2]:.2f}) m at "
+                f"simulation step {i}"
+                + (f", and at {len(hit) - 1} more steps" if len(hit) > 1 else "")
+            )
+    return out
+
+
+def failure_sentences(doc: Mapping[str, Any], scenario: Scenario) -> list[str]:
+    """Return one sentence per failed part of a run's ``result`` (empty when it passed).
+
+    Parameters
+    ----------
+    doc : mapping
+        A ``run.json`` document (its ``robots`` traces, ``steps_per_move`` and ``result``).
+    scenario : Scenario
+        The scenario that was run.
+
+    Returns
+    -------
+    list of str
+        Missing goals (which robot, which goal), specification conjuncts broken (which
+        robot, which conjunct, the first decision step where it fails), robots that shared
+        a cell, swapped cells or came too close (which robots, at which step), and contacts
+        with obstacles (which robot, where, at which step).
+    """
+    result = doc["result"]
+    if result.get("spec_satisfied"):
+        return []
+    out = _goal_sentences(doc, scenario) + _spec_sentences(doc, scenario)
+    if result.get("collisions"):
+        out += _collision_sentences(doc, scenario)
+    if result.get("obstacle_contacts"):
+        out += _contact_sentences(doc, scenario)
+    if not out:
+        out.append(f"the independent check failed: {result.get('violations') or result}")
+    return out
