@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from hri_formal.mission import run_mission
+from hri_formal.mission.report import check_log, run_json
 from hri_formal.mission.sensing import obstacles_of
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.viz.mission import (
@@ -23,7 +24,9 @@ from hri_formal.viz.mission import (
     obstacle_view,
     paths_figure,
     snapshots_figure,
+    trust_figure,
 )
+from hri_formal.viz.record import RunRecord
 
 # One robot drives along row 0 from [7, 0] to [0, 0] with a 1.2 m sensor. Obstacles, in
 # obstacles_of order: 0 [0, 4] (never within range), 1 [2, 1] (sensed on the way), 2 [7, 1]
@@ -56,15 +59,29 @@ OVERLAP = {
 NEVER, ON_THE_WAY, AT_START, POLY_LATE, POLY_EARLY = range(5)
 
 
+def record_of(log):
+    """The run as its figures see it: the run.json document, through JSON and back."""
+    import json
+
+    return RunRecord.from_doc(json.loads(json.dumps(run_json(log, check_log(log)))))
+
+
 @pytest.fixture(scope="module")
-def log():
+def run_log():
     return run_mission(scenario_from_dict(OVERLAP))
 
 
 @pytest.fixture(scope="module")
+def log(run_log):
+    return record_of(run_log)
+
+
+@pytest.fixture(scope="module")
 def known_log():
-    return run_mission(
-        scenario_from_dict({**OVERLAP, "name": "overlap_known", "obstacles_known": True})
+    return record_of(
+        run_mission(
+            scenario_from_dict({**OVERLAP, "name": "overlap_known", "obstacles_known": True})
+        )
     )
 
 
@@ -118,15 +135,23 @@ def test_detected_means_a_robot_came_within_sensor_range(log):
         near = [
             round(t / sc.dt)
             for r in sc.robots
-            for t, x, y in log.robots[r.id].trajectory
+            for t, x, y in log.robot(r.id)["trajectory"]
             if round(t / sc.dt) in sensing and o.distance((x, y)) <= r.sensor_range
         ]
         assert first.get(o.index) == (min(near) if near else None), o.index
 
 
+def test_recorded_obstacles_are_the_true_ones(log, run_log):
+    truth = obstacles_of(run_log.scenario.workspace)
+    assert [o.index for o in log.obstacles] == [o.index for o in truth]
+    for mine, true in zip(log.obstacles, truth, strict=True):
+        assert mine.cells == true.cells and mine.cell == true.cell
+        assert mine.geometry.symmetric_difference(true.geometry).area < 1e-9
+
+
 def test_an_event_without_index_marks_every_obstacle_on_its_cell(log):
     bare = [{k: v for k, v in e.items() if k != "obstacle"} for e in log.events]
-    first = detection_steps(dataclasses.replace(log, events=bare))
+    first = detection_steps(RunRecord.from_doc({**log.doc, "events": bare}))
     assert first[POLY_LATE] == first[POLY_EARLY] == 0  # cell [5, 1] is in both
     assert first[ON_THE_WAY] == detection_steps(log)[ON_THE_WAY]
 
@@ -139,7 +164,8 @@ def test_known_obstacles_are_all_known_and_solid(known_log):
     fig = paths_figure(known_log)
     try:
         (ax,) = fig.axes
-        assert legend_labels(ax.get_legend()) == ["r1", LABEL_KNOWN]
+        labels = legend_labels(ax.get_legend())
+        assert labels[0] == "r1" and labels[-1] == LABEL_KNOWN and LABEL_DETECTED not in labels
         assert styled(ax)["obstacles-detected"] == 5 and "obstacles-undetected" not in styled(ax)
     finally:
         plt.close(fig)
@@ -149,7 +175,8 @@ def test_paths_figure_draws_never_detected_obstacles_apart(log):
     fig = paths_figure(log)
     try:
         (ax,) = fig.axes
-        assert legend_labels(ax.get_legend()) == ["r1", LABEL_DETECTED, LABEL_NEVER]
+        labels = legend_labels(ax.get_legend())
+        assert labels[0] == "r1" and labels[-2:] == [LABEL_DETECTED, LABEL_NEVER]
         drawn = styled(ax)
         assert drawn["obstacles-detected"] == 4 and drawn["obstacles-undetected"] == 1
         # the cells the detected polygons cover: [4, 1], [5, 1], [6, 1], all risky (a gap)
@@ -163,16 +190,18 @@ def test_paths_figure_draws_never_detected_obstacles_apart(log):
 
 def test_snapshot_panels_follow_their_step(log):
     late = detection_steps(log)[POLY_LATE]
-    fig = snapshots_figure(log, [0, late - 1, late, log.steps])
+    steps = (0, late - 1, late, log.steps)
+    fig = snapshots_figure(log, list(steps))
     try:
+        assert len(fig.axes) == 8  # (a-d) planned above (e-h) travelled
         counts = [styled(ax) for ax in fig.axes]
-        assert [c["obstacles-detected"] for c in counts] == [2, 2, 3, 4]
-        assert [c["obstacles-undetected"] for c in counts] == [3, 3, 2, 1]
-        assert [ax.get_title() for ax in fig.axes] == [
-            f"step {s}" for s in (0, late - 1, late, log.steps)
-        ]
+        assert [c["obstacles-detected"] for c in counts] == [2, 2, 3, 4] * 2
+        assert [c["obstacles-undetected"] for c in counts] == [3, 3, 2, 1] * 2
+        titles = [ax.get_title().splitlines()[0] for ax in fig.axes]
+        assert titles[:4] == [f"({x}) step {s}, planned paths" for x, s in zip("abcd", steps)]
+        assert titles[4:] == [f"({x}) step {s}, travelled paths" for x, s in zip("efgh", steps)]
         (legend,) = fig.legends
-        assert legend_labels(legend) == [LABEL_DETECTED, LABEL_NOT_YET]
+        assert legend_labels(legend)[-2:] == [LABEL_DETECTED, LABEL_NOT_YET]
     finally:
         plt.close(fig)
 
@@ -181,8 +210,7 @@ def test_animation_frames_fill_an_obstacle_once_detected(log):
     late = detection_steps(log)[POLY_LATE]
     anim = animation_frames(log, frames=log.steps + 1)  # one frame per step
     assert anim.steps == list(range(log.steps + 1)) and len(anim.images) == len(anim.steps)
-    truth = obstacles_of(log.scenario.workspace)
-    centre = truth[POLY_LATE].geometry.centroid
+    centre = log.obstacles[POLY_LATE].geometry.centroid
     col, row = np.round(anim.to_pixel(np.array([[centre.x, centre.y]]))[0]).astype(int)
 
     def shade(step):
@@ -191,3 +219,144 @@ def test_animation_frames_fill_an_obstacle_once_detected(log):
 
     assert all(shade(s) > 150 for s in (0, late - 1))  # white with a light hatch
     assert all(shade(s) < 120 for s in (late, log.steps))  # dark fill
+
+
+# -- the thesis figures, on a run with a human plan, a fault and a re-assignment -----------
+
+
+@pytest.fixture(scope="module")
+def gap():
+    from _support import SCENARIOS
+    from hri_formal.scenario import load_scenario
+
+    return record_of(run_mission(load_scenario(SCENARIOS / "gap_fault.yaml")))
+
+
+def lines_by_style(ax):
+    out = {}
+    for line in ax.get_lines():
+        if len(line.get_xdata()) > 1:
+            out.setdefault(line.get_linestyle(), []).append(line)
+    return out
+
+
+def test_gap_run_has_what_the_figures_show(gap):
+    kinds = [e["type"] for e in gap.events]
+    assert "human_plan_start" in kinds and "fault" in kinds and "reassignment" in kinds
+    (iv,) = gap.human_plans
+    assert iv.robot == "r1" and iv.kind == "release" and iv.start < iv.end
+
+
+def test_paths_figure_marks_human_stretch_fault_goals_and_final_position(gap):
+    fig = paths_figure(gap)
+    try:
+        (ax,) = fig.axes
+        assert ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "y (m)"
+        styles = lines_by_style(ax)
+        (human,) = styles[":"]  # the operator's stretch, dotted
+        modes = gap.robot("r1")["modes"]
+        k = [m for _, m in modes].index("human")
+        start, end = modes[k][0], modes[k + 1][0]  # to the next mode, which shares its point
+        rows = np.array(gap.trajectory("r1"))
+        inside = rows[start : end + 1, 1:3]
+        assert np.allclose(np.column_stack(human.get_data()), inside)
+        assert "-" in styles  # robot-planned stretches solid
+        faults = [l for l in ax.get_lines() if l.get_marker() == "X"]
+        fault = next(e for e in gap.events if e["type"] == "fault")
+        assert len(faults) == 1
+        assert np.allclose(faults[0].get_xydata()[0], gap.position("r1", fault["step"]))
+        goal = [l for l in ax.get_lines() if l.get_marker() == "D"]
+        assert len(goal) == 1 and goal[0].get_color() == "tab:blue"  # r1 reached it
+        final = [l for l in ax.get_lines() if l.get_marker() == "s"]
+        assert np.allclose(final[0].get_xydata()[0], gap.position("r1", gap.steps))
+        legend = ax.get_legend()
+        labels = legend_labels(legend)
+        assert "human-planned (operator)" in labels and "fault" in labels
+        # the legend is outside the map
+        fig.canvas.draw()
+        assert legend.get_window_extent().x0 >= ax.get_window_extent().x1
+    finally:
+        plt.close(fig)
+
+
+def test_goal_not_reached_is_white(gap):
+    early = RunRecord.from_doc(
+        {**gap.doc, "events": [e for e in gap.events if e["type"] != "goal_reached"]}
+    )
+    fig = paths_figure(early)
+    try:
+        (goal,) = [l for l in fig.axes[0].get_lines() if l.get_marker() == "D"]
+        assert goal.get_color() == "white"
+    finally:
+        plt.close(fig)
+
+
+def test_trust_figure_shades_human_plans_marks_faults_and_pairing(gap):
+    fig = trust_figure(gap)
+    try:
+        ax, strip = fig.axes
+        (iv,) = gap.human_plans
+        spans = [p for p in ax.patches]
+        assert len(spans) == 1
+        x0, _, w, _ = spans[0].get_bbox().bounds
+        assert (x0, x0 + w) == pytest.approx((iv.start, iv.end))
+        (bars,) = strip.collections
+        (bar,) = bars.get_paths()
+        assert bar.get_extents().x0 == pytest.approx(iv.start)
+        assert bar.get_extents().x1 == pytest.approx(iv.end)
+        fault = next(e for e in gap.events if e["type"] == "fault")
+        (mark,) = [l for l in ax.get_lines() if l.get_marker() == "X"]
+        assert mark.get_xydata()[0] == pytest.approx((fault["step"], gap.trust_at("r1", fault["step"])))
+        steps = [e["step"] for e in gap.events if e["type"] == "reassignment"]
+        vlines = [l for l in ax.get_lines() if l.get_linestyle() == ":"]
+        assert sorted(l.get_xdata()[0] for l in vlines) == sorted(steps)
+        labels = legend_labels(ax.get_legend())
+        assert {"fault", "goals re-assigned", "human plan (robot's colour)"} <= set(labels)
+        assert ax.get_title() == "gap_fault: trust in each robot"  # the marks are explained in the legend
+    finally:
+        plt.close(fig)
+
+
+def test_snapshots_caption_the_key_moments(gap):
+    fig = snapshots_figure(gap)
+    try:
+        tops = [ax.get_title() for ax in fig.axes[:4]]
+        assert any("follows the operator's path" in t for t in tops)
+        assert any("fault" in t for t in tops)
+        start = next(e for e in gap.events if e["type"] == "human_plan_start")
+        panel = next(ax for ax in fig.axes[:4] if "operator's path" in ax.get_title())
+        (dotted,) = lines_by_style(panel)[":"]  # the human plan, from the robot's position
+        assert np.allclose(dotted.get_xydata()[0], gap.position("r1", start["step"]))
+        assert np.allclose(dotted.get_xydata()[-1], [c + 0.5 for c in start["cells"][-1]])
+    finally:
+        plt.close(fig)
+
+
+def test_animation_shows_whole_sensor_circles(gap):
+    anim = animation_frames(gap, frames=5)
+    width, height = anim.images[0].size
+    for r in gap.scenario.robots:
+        for row in gap.trajectory(r.id)[:: max(1, gap.steps // 20)]:
+            centre = anim.to_pixel(np.array([[row[1], row[2]]]))[0]
+            edge = anim.to_pixel(np.array([[row[1] + r.sensor_range, row[2] + r.sensor_range]]))[0]
+            ring = abs(edge[0] - centre[0])
+            assert ring <= centre[0] <= width - ring and ring <= centre[1] <= height - ring
+
+
+def test_figures_need_only_run_json(gap, tmp_path, monkeypatch):
+    """Redrawn from run.json with the sensing code and the simulation out of reach."""
+    import json
+
+    import hri_formal.mission.sensing as sensing
+    from hri_formal.viz.redraw import redraw
+
+    (tmp_path / "run.json").write_text(json.dumps(gap.doc))
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("figures must not call the sensing code")
+
+    monkeypatch.setattr(sensing, "obstacles_of", forbidden)
+    monkeypatch.setattr(sensing, "touching", forbidden)
+    written = redraw(tmp_path, "svg", animation=False)
+    assert sorted(p.name for p in written) == ["paths.svg", "snapshots.svg", "trust.svg"]
+    assert all(p.read_text().lstrip().startswith("<?xml") for p in written)

@@ -2,13 +2,19 @@
 
 Commands::
 
-    hri plan SCENARIO.yaml --out DIR [--engine auto|ltl|shortest] [--timeout S] [--quiet]
-    hri smv SCENARIO.yaml [--robot ID] [--engine ...]
-    hri verify SCENARIO.yaml --out DIR
-    hri run SCENARIO.yaml --out DIR
+    hri plan SCENARIO --out DIR [--engine auto|ltl|shortest] [--timeout S] [--format F]
+    hri smv SCENARIO [--robot ID] [--engine ...]
+    hri verify SCENARIO --out DIR [--timeout S]
+    hri run SCENARIO --out DIR [--seed N] [--figures/--no-figures] [--report]
     hri import-movingai MAP SCEN --out FILE
     hri sweep STUDY.yaml --out DIR [--scheduler ADDRESS]
+    hri figures OUT_DIR [--format F]      # figures again, from the JSON outputs alone
+    hri report OUT_DIR                    # OUT_DIR/report.html
+    hri schema plan|run|verify|metrics    # JSON Schemas of the outputs
     hri auv ...
+
+Every command imports the heavy libraries (numpy, networkx, shapely, matplotlib, pynusmv)
+only when it runs, so ``hri --help`` starts quickly (``benchmarks/bench_cli.py``).
 
 Exit codes are those of :mod:`hri_formal.errors` (:func:`~hri_formal.errors.exit_code`);
 :mod:`hri_formal.cli.common` is the only place that turns exceptions into them.
@@ -16,9 +22,12 @@ Exit codes are those of :mod:`hri_formal.errors` (:func:`~hri_formal.errors.exit
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import typer
 
-from hri_formal.cli import auv, movingai, plan, run, sweep, verify
+from hri_formal import __version__
+from hri_formal.cli import auv, movingai, output, plan, run, sweep, verify
 
 __all__ = ["app", "main"]
 
@@ -28,7 +37,27 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,
 )
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"hri-formal {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """Formal human-robot interaction: plan, verify and simulate human-robot teams."""
+
 
 app.command("plan")(plan.plan)
 app.command("smv")(plan.smv)
@@ -36,6 +65,9 @@ app.command("run")(run.run)
 app.command("verify")(verify.verify)
 app.command("import-movingai")(movingai.import_movingai)
 app.command("sweep")(sweep.sweep)
+app.command("figures")(output.figures)
+app.command("report")(output.report)
+app.command("schema")(output.schema)
 app.add_typer(auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
 
 

@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import contextlib
 import math
+import re
 import signal
 import threading
 from collections.abc import Callable, Iterator
+from enum import Enum
 from pathlib import Path
 from types import FrameType
 from typing import Annotated, Any
 
 import typer
+from typer.core import TyperCommand
 
 from hri_formal.core.files import (
     check_output_dir,
@@ -39,6 +42,7 @@ from hri_formal.errors import (
     NoPlanError,
     exit_code,
 )
+from hri_formal.planning.engines import ENGINES
 
 __all__ = [
     "EXIT_OK",
@@ -59,6 +63,18 @@ __all__ = [
     "time_limit",
     "finite_float",
     "whole_number",
+    "HriCommand",
+    "Engine",
+    "Format",
+    "OUT_HELP",
+    "ScenarioArg",
+    "OutOpt",
+    "EngineOpt",
+    "TimeoutOpt",
+    "CommandTimeoutOpt",
+    "QuietOpt",
+    "FiguresOpt",
+    "FormatOpt",
 ]
 
 
@@ -116,7 +132,13 @@ def reported_errors() -> Iterator[None]:
 
 
 class Progress:
-    """Progress messages on stderr, silenced by ``--quiet``."""
+    """Progress on stderr: messages and rich progress bars, both silenced by ``--quiet``.
+
+    Parameters
+    ----------
+    quiet : bool
+        Print nothing.
+    """
 
     def __init__(self, quiet: bool):
         self.quiet = quiet
@@ -125,6 +147,44 @@ class Progress:
         """Print ``message`` unless quiet."""
         if not self.quiet:
             typer.echo(message, err=True)
+
+    @contextlib.contextmanager
+    def bar(self, description: str, total: float) -> Iterator[Callable[..., None]]:
+        """Show a progress bar with the elapsed time and an estimate of the time left.
+
+        Yields a function ``update(completed, total=None, description=None)``; it does
+        nothing when quiet.
+        """
+        if self.quiet:
+            yield lambda *args, **kwargs: None
+            return
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+        from rich.progress import Progress as RichProgress
+
+        columns = (
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("eta"),
+            TimeRemainingColumn(),
+        )
+        with RichProgress(*columns, console=Console(stderr=True)) as bars:
+            task = bars.add_task(description, total=total)
+
+            def update(
+                completed: float, total: float | None = None, description: str | None = None
+            ) -> None:
+                bars.update(task, completed=completed, total=total, description=description)
+
+            yield update
 
 
 def prepare_out_dir(path: Path) -> Path:
@@ -187,13 +247,76 @@ def whole_number(minimum: int | None = None) -> Callable[[Any], int]:
     return parse
 
 
+# -- help text ---------------------------------------------------------------------------------
+
+
+class HriCommand(TyperCommand):
+    """A command whose help names its arguments plainly.
+
+    Typer writes a required argument as ``{SCENARIO}`` in the usage line and adds its type
+    (``SCENARIO <path>``) in the list of arguments; both read like placeholders, so they are
+    written ``SCENARIO`` here. Option choices are listed as ``--format [png|svg|pdf]``.
+    """
+
+    def collect_usage_pieces(self, ctx: Any) -> list[str]:
+        """Return the usage line's pieces with plain argument names."""
+        pieces = super().collect_usage_pieces(ctx)
+        return [p[1:-1] if p.startswith("{") and p.endswith("}") else p for p in pieces]
+
+    def format_options(self, ctx: Any, formatter: Any) -> None:
+        """Write the Arguments and Options sections, arguments without their type."""
+        args, opts = [], []
+        for param in self.get_params(ctx):
+            record = param.get_help_record(ctx)
+            if record is None:
+                continue
+            if param.param_type_name == "argument":
+                args.append((re.sub(r" <[^<>]*>$", "", record[0]), record[1]))
+            else:
+                opts.append((re.sub(r"<([^<>]*\|[^<>]*)>", r"[\1]", record[0]), record[1]))
+        for title, rows in (("Arguments", args), ("Options", opts)):
+            if rows:
+                with formatter.section(title):
+                    formatter.write_dl(rows)
+
+
 # -- options shared by the commands ---------------------------------------------------------
 
-ScenarioArg = Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)]
+#: The planning engines as a choice (follows :data:`hri_formal.planning.engines.ENGINES`).
+Engine = Enum("Engine", {name: name for name in ENGINES}, type=str)  # type: ignore[misc]
+
+
+def _engine(value: Any) -> Any:
+    """Parse ``--engine``: one of :data:`ENGINES`, the bad value repeated in short."""
+    if isinstance(value, Engine):
+        return value
+    if str(value) not in ENGINES:
+        raise ValueError(f"{excerpt(value, 40)} is not one of {', '.join(ENGINES)}")
+    return Engine(str(value))
+
+
+class Format(str, Enum):
+    """File formats of the figures."""
+
+    png = "png"
+    svg = "svg"
+    pdf = "pdf"
+
+
+OUT_HELP = "Output folder (created if missing; files already in it are replaced)."
+
+ScenarioArg = Annotated[
+    Path, typer.Argument(help="Scenario YAML file.", metavar="SCENARIO", show_default=False)
+]
+OutOpt = Annotated[
+    Path, typer.Option("--out", "-o", help=OUT_HELP, metavar="DIR", show_default=False)
+]
 EngineOpt = Annotated[
-    str,
+    Engine,
     typer.Option(
         "--engine",
+        parser=_engine,
+        metavar=f"[{'|'.join(ENGINES)}]",
         help="Encoding: 'shortest' (fewest moves, reach/avoid/final-goal specifications), "
         "'ltl' (any LTL), or 'auto' (shortest when it fits).",
     ),
@@ -203,6 +326,7 @@ TimeoutOpt = Annotated[
     typer.Option(
         "--timeout",
         parser=finite_float(0.1),
+        metavar="SECONDS",
         help="Time limit of each NuSMV check, seconds.",
     ),
 ]
@@ -211,8 +335,11 @@ CommandTimeoutOpt = Annotated[
     typer.Option(
         "--timeout",
         parser=finite_float(0.1),
+        metavar="SECONDS",
         help="Time limit of the whole command, seconds: reading the scenario, building the "
         "models and labels, and every NuSMV check (exit 3 when reached, nothing written).",
     ),
 ]
-QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress messages.")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress messages or bars.")]
+FiguresOpt = Annotated[bool, typer.Option("--figures/--no-figures", help="Draw the figures.")]
+FormatOpt = Annotated[Format, typer.Option("--format", help="File format of the figures.")]

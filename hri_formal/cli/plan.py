@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from hri_formal.checker import nusmv
+from hri_formal.checker.nusmv import DEFAULT_TIMEOUT
 from hri_formal.cli.common import (
     EXIT_FAILURE,
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
     CommandTimeoutOpt,
+    Engine,
     EngineOpt,
+    FiguresOpt,
+    Format,
+    FormatOpt,
+    OutOpt,
     Progress,
     QuietOpt,
     ScenarioArg,
@@ -22,43 +26,37 @@ from hri_formal.cli.common import (
     reported_errors,
     time_limit,
 )
-from hri_formal.core.files import staged_folder, write_json_atomic, write_text_atomic
-from hri_formal.core.messages import clip, excerpt
-from hri_formal.planning import ENGINES
-from hri_formal.planning.report import team_plan_json
-from hri_formal.planning.team import plan_scenario, robot_model
-from hri_formal.scenario import load_scenario
 
 __all__ = ["plan", "smv"]
 
 
-def _check_engine(engine: str) -> None:
-    if engine not in ENGINES:
-        raise typer.BadParameter(
-            f"{excerpt(engine, 40)} is not one of {', '.join(ENGINES)}", param_hint="--engine"
-        )
-
-
 def plan(
     scenario: ScenarioArg,
-    out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
-    engine: EngineOpt = "auto",
-    timeout: CommandTimeoutOpt = nusmv.DEFAULT_TIMEOUT,
+    out: OutOpt,
+    engine: EngineOpt = Engine.auto,  # type: ignore[attr-defined]
+    timeout: CommandTimeoutOpt = DEFAULT_TIMEOUT,
     quiet: QuietOpt = False,
-    figure: Annotated[bool, typer.Option(help="Save plan.png.")] = True,
+    figures: FiguresOpt = True,
+    fmt: FormatOpt = Format.png,
 ) -> None:
     """Plan for every robot of a scenario (all obstacles known).
 
-    Writes plan.json, one ROBOT.smv per robot and plan.png in OUT. Exit 0 when every robot
-    has a plan, 1 when one has none, 2 for bad input, 3 on a time-out.
+    Writes plan.json, one ROBOT.smv per robot and the figure plan.png (or .svg, .pdf)
+    in the --out folder. Exit 0 when every robot has a plan, 1 when one has none, 2 for
+    bad input, 3 on a time-out.
     """
-    _check_engine(engine)
+    from hri_formal.core.files import staged_folder, write_json_atomic, write_text_atomic
+    from hri_formal.core.messages import clip
+    from hri_formal.planning.report import moves_text, team_plan_json
+    from hri_formal.planning.team import plan_scenario
+    from hri_formal.scenario.load import load_scenario
+
     progress = Progress(quiet)
     with reported_errors():
         check_out_dir(out)  # before the work: a bad --out fails at once
         with time_limit(timeout, "planning"):
             sc = load_scenario(scenario)
-            result = plan_scenario(sc, engine=engine, timeout=timeout, progress=progress)
+            result = plan_scenario(sc, engine=engine.value, timeout=timeout, progress=progress)
         if any(o.status == "error" for o in result.outcomes.values()):
             # a tool failure (NuSMV crashed or rejected a model): keep the previous outputs
             for rid, o in result.outcomes.items():
@@ -66,20 +64,22 @@ def plan(
                     typer.echo(f"error: {rid}: {clip(str(o.error))}", err=True)
             raise typer.Exit(EXIT_FAILURE)
         out_dir = prepare_out_dir(out)
+        doc = team_plan_json(result)
         # Every file is staged first and moved into place only when all are written: a
         # failure (a full disk, say) leaves the previous outputs as they were.
         with staged_folder(out_dir) as stage:
             for rid, outcome in result.outcomes.items():
                 if outcome.model is not None:
                     write_text_atomic(stage / f"{rid}.smv", outcome.model.text)
-            write_json_atomic(stage / "plan.json", team_plan_json(result))
-            if figure:
-                from hri_formal.viz.grid import plot_team_plan
+            write_json_atomic(stage / "plan.json", doc)
+            if figures:
+                from hri_formal.viz.grid import plan_figure_file
 
-                plot_team_plan(result, stage / "plan.png")
+                plan_figure_file(doc, stage, fmt.value)
         for rid, o in result.outcomes.items():
             if o.plan is not None:
-                progress(f"{rid}: {o.plan.moves} moves ({o.plan.engine}, {o.plan.seconds:.2f} s)")
+                text = moves_text(doc["robots"][rid])
+                progress(f"{rid}: {text} ({o.plan.engine}, {o.plan.seconds:.2f} s)")
             else:  # failures are reported even with --quiet
                 label = o.status.replace("_", " ")
                 typer.echo(f"error: {rid}: {label}: {clip(str(o.error))}", err=True)
@@ -96,14 +96,17 @@ def plan(
 def smv(
     scenario: ScenarioArg,
     robot: Annotated[
-        str | None, typer.Option("--robot", help="Robot id (default: the first robot).")
+        str | None,
+        typer.Option("--robot", metavar="ID", help="Robot id (default: the first robot)."),
     ] = None,
-    engine: EngineOpt = "auto",
+    engine: EngineOpt = Engine.auto,  # type: ignore[attr-defined]
 ) -> None:
     """Print the NuSMV model of a robot's plan (pipe it to NuSMV to rerun it by hand)."""
-    _check_engine(engine)
+    from hri_formal.planning.team import robot_model
+    from hri_formal.scenario.load import load_scenario
+
     with reported_errors():
         sc = load_scenario(scenario)
         rid = robot if robot is not None else sc.robots[0].id
         sc.robot(rid)
-        typer.echo(robot_model(sc, rid, engine).text, nl=False)
+        typer.echo(robot_model(sc, rid, engine.value).text, nl=False)

@@ -1,6 +1,6 @@
 """``hri verify``: check the assume-guarantee decomposition of a scenario.
 
-Registered in :mod:`hri_formal.cli` as ``app.command("verify")(cli_verify.verify)``.
+Registered in :mod:`hri_formal.cli` as ``app.command("verify")(verify.verify)``.
 """
 
 from __future__ import annotations
@@ -10,31 +10,30 @@ from typing import Annotated
 
 import typer
 
-from hri_formal.checker import nusmv
+from hri_formal.checker.nusmv import DEFAULT_TIMEOUT
 from hri_formal.cli.common import (
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
+    OUT_HELP,
     CommandTimeoutOpt,
+    Progress,
+    QuietOpt,
+    ScenarioArg,
     check_out_dir,
     prepare_out_dir,
     reported_errors,
     time_limit,
     write_json_atomic,
 )
-from hri_formal.contracts.decomposition import verify_scenario
-from hri_formal.contracts.report import verification_json, verification_table
-from hri_formal.scenario.load import load_scenario
 
 __all__ = ["verify"]
 
 
 def verify(
-    scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)],
-    out: Annotated[
-        Path | None,
-        typer.Option("--out", "-o", help="Folder for verify.json (default: the current folder)."),
-    ] = None,
-    timeout: CommandTimeoutOpt = nusmv.DEFAULT_TIMEOUT,
+    scenario: ScenarioArg,
+    out: Annotated[Path, typer.Option("--out", "-o", help=OUT_HELP, metavar="DIR")] = Path("."),
+    timeout: CommandTimeoutOpt = DEFAULT_TIMEOUT,
+    quiet: QuietOpt = False,
 ) -> None:
     """Check the assume-guarantee contracts that decompose a scenario's team specification.
 
@@ -43,15 +42,19 @@ def verify(
     specification, the assignment covers every goal) and writes verify.json. Exit 0 when
     every obligation holds, 1 when one fails, 2 for bad input, 3 when one is unknown.
     """
+    from hri_formal.contracts.decomposition import verify_scenario
+    from hri_formal.contracts.report import verification_json, verification_table
+    from hri_formal.scenario.load import load_scenario
+
     with reported_errors():
-        check_out_dir(out if out is not None else Path("."))
+        check_out_dir(out)
         with time_limit(timeout, "the verification"):
             sc = load_scenario(scenario)
             result = verify_scenario(sc, timeout=timeout)
-        out_dir = prepare_out_dir(out if out is not None else Path("."))
+        out_dir = prepare_out_dir(out)
         write_json_atomic(out_dir / "verify.json", verification_json(result))
     typer.echo(verification_table(result))
-    typer.echo(f"wrote {out_dir / 'verify.json'}", err=True)
+    Progress(quiet)(f"wrote {out_dir / 'verify.json'}")
     if result.status == "fail":
         raise typer.Exit(EXIT_NEGATIVE)
     if result.status == "unknown":
