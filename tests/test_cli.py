@@ -49,7 +49,7 @@ def test_plan_engines(tmp_path):
             "--engine",
             engine,
             "-q",
-            "--no-figure",
+            "--no-figures",
         )
         assert res.exit_code == 0, res.output
         doc = json.loads((tmp_path / engine / "plan.json").read_text())
@@ -118,7 +118,7 @@ def test_python_dash_m_entry_point(tmp_path):
             str(SCENARIOS / "fig44.yaml"),
             "--out",
             str(tmp_path),
-            "--no-figure",
+            "--no-figures",
         ],
         capture_output=True,
         text=True,

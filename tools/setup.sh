@@ -11,7 +11,9 @@ PY=${PYTHON:-python3}
 PYV=$("$PY" -c 'import sys; print("%d.%d" % sys.version_info[:2])')
 CACHE=${HRI_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/hri-formal}/pynusmv-py$PYV
 
-APT_PKGS="gcc g++ make flex bison swig patchelf unzip libreadline-dev libexpat1-dev"
+# chromium: the browser the report test drives through playwright (never `playwright install`:
+# it downloads a browser; see ../shared/notes/browser-testing.md).
+APT_PKGS="gcc g++ make flex bison swig patchelf unzip libreadline-dev libexpat1-dev chromium"
 missing=""
 for p in $APT_PKGS; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
 if [ -n "$missing" ]; then
