@@ -71,6 +71,7 @@ def test_no_plan_exit_1_with_reason(tmp_path):
     assert "x3y3 ([3, 3]) cannot be reached" in doc["robots"]["r1"]["reason"]
 
 
+@pytest.mark.invalid_outputs
 def test_bad_input_exit_2_no_traceback_outputs_intact(tmp_path):
     out = tmp_path / "o"
     out.mkdir()

@@ -143,6 +143,7 @@ def test_figures_of_a_folder_without_outputs(tmp_path):
     assert res.exit_code == 2 and "not a folder" in res.output
 
 
+@pytest.mark.invalid_outputs
 def test_figures_of_an_old_run_json_says_what_is_missing(tmp_path):
     (tmp_path / "run.json").write_text(json.dumps({"scenario": "old", "robots": {}}))
     res = hri("figures", tmp_path)

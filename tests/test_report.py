@@ -19,6 +19,7 @@ from hri_formal.cli import app
 from hri_formal.viz.report import report_html
 
 from _support import SCENARIOS
+from conftest import validate_outputs
 
 runner = CliRunner()
 
@@ -39,6 +40,7 @@ def outputs(tmp_path_factory):
     assert res.exit_code == 0, res.output
     assert (root / "run" / "report.html").is_file()
     assert hri("report", root, "-q").exit_code == 0
+    assert validate_outputs(root) == 3
     return root
 
 

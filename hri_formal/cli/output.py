@@ -91,6 +91,6 @@ def schema(
     """Print the JSON Schema of plan.json, run.json, verify.json or metrics.json."""
     import json
 
-    from hri_formal.outputs import schema_of
+    from hri_formal.schemas import schema_of
 
     typer.echo(json.dumps(schema_of(kind.value), indent=2))
