@@ -41,6 +41,7 @@ from pathlib import Path
 from hri_formal.checker import nusmv
 from hri_formal.contracts.ltl_backend import is_valid
 from hri_formal.ltl import Finally, Formula, Globally, Implies, Prop, conj
+from _progress import track
 
 
 def chain(n: int, valid: bool) -> tuple[Formula, Formula]:
@@ -130,7 +131,7 @@ def main() -> int:
     print(header)
     print("-" * len(header))
     unsound = 0
-    for n in args.sizes:
+    for n in track(args.sizes, "chain lengths"):
         for valid in (True, False):
             premise, conclusion = chain(n, valid)
             ours = [_ours(premise, conclusion, args.timeout) for _ in range(args.repeat)]

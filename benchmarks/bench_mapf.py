@@ -25,6 +25,7 @@ from hri_formal.mission import check_log, run_mission
 from hri_formal.mission.report import arrival_step, decision_cells
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.scenario.movingai import scenario_data
+from _progress import track
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -44,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{'makespan':>8} {'wall s':>7}"
     )
     failures = 0
-    for name in args.maps:
+    for name in track(args.maps, "maps"):
         for k in args.agents:
             data = scenario_data(
                 args.bench_dir / f"{name}.map", args.bench_dir / f"{name}-random-1.scen", k

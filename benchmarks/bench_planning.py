@@ -45,6 +45,7 @@ from hri_formal.ltl import mission_spec, reach_avoid_parts
 from hri_formal.planning import build_model, plan, verify_plan
 from hri_formal.planning.reference import optimal_moves
 from hri_formal.planning.single import Plan
+from _progress import track
 
 
 def instance(n: int, seed: int, blocked: float = 0.12, goals: int = 5):
@@ -178,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ok = True
     profiles = {}
-    for n in args.sizes:
+    for n in track(args.sizes, "grid sizes"):
         nusmv.peak_memory_mb(reset=True)  # peak memory per size
         times, matches, bfs_times, ratios = [], 0, [], []
         cold = None

@@ -34,6 +34,7 @@ from hri_formal.mission.report import arrival_step, decision_cells
 from hri_formal.planning import plan_joint
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.scenario.movingai import read_map
+from _progress import track
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -69,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{'centralized s':>14} {'makespan':>8}"
     )
     central_alive = True
-    for n in args.robots:
+    for n in track(args.robots, "team sizes"):
         pairs = team(m, n, args.seed)
         data = {
             "name": f"scaling-{n}",
