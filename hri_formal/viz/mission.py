@@ -572,6 +572,7 @@ def snapshots_figure(run: RecordLike, steps: Sequence[int] | None = None) -> Fig
         for ax in (top, bottom):
             _map_axes(rec, ax, view)
             _draw_goals(ax, rec, m.step)
+        top.set_xlabel("")  # the panel below names the axis
         _draw_plans(top, rec, m.step)
         _draw_travelled(bottom, rec, m.step)
         caption = textwrap.fill(m.caption, 44) if m.caption else ""
