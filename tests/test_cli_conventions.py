@@ -43,7 +43,7 @@ def test_version():
 @pytest.mark.parametrize("cmd", COMMANDS)
 def test_help_has_no_placeholders_or_broken_lines(cmd):
     text = help_of(cmd)
-    assert "<bool>" not in text and "{scenario}" not in text and "<path>  " not in text.split("Options")[-1]
+    assert "<bool>" not in text and "{" not in text and "<path>" not in text and "<" not in text
     body = text.split("Arguments:")[0].split("Options:")[0]
     # paragraphs are wrapped by the formatter: no line of the description ends mid-sentence
     # on a hard break from the docstring (those would leave a line much shorter than the width)
@@ -62,7 +62,7 @@ def test_writing_commands_share_out_quiet_and_drawing_commands_format():
         assert "-o, --out DIR" in text and " ".join(OUT_HELP.split()) in text, cmd
         assert "-q, --quiet" in text, cmd
     for cmd in ("plan", "run", "figures"):
-        assert "--format [png|svg|pdf]" in help_of(cmd).replace("<", "[").replace(">", "]"), cmd
+        assert "--format [png|svg|pdf]" in help_of(cmd), cmd
     for cmd in ("plan", "run"):
         assert "--figures / --no-figures" in help_of(cmd), cmd
     assert "-q, --quiet" in help_of("import-movingai")
@@ -73,7 +73,7 @@ def test_writing_commands_share_out_quiet_and_drawing_commands_format():
 def test_engine_choices_follow_the_planning_module():
     assert tuple(e.value for e in Engine) == ENGINES
     text = help_of("plan")
-    assert f"--engine [{'|'.join(ENGINES)}]" in text.replace("<", "[").replace(">", "]")
+    assert f"--engine [{'|'.join(ENGINES)}]" in text
     res = hri("plan", SCENARIOS / "demo.yaml", "-o", "/tmp/never", "--engine", "magic")
     assert res.exit_code == 2 and "magic" in res.output
 

@@ -28,6 +28,7 @@ import typer
 
 from hri_formal import __version__
 from hri_formal.cli import auv, movingai, output, plan, run, sweep, verify
+from hri_formal.cli.common import HriCommand
 
 __all__ = ["app", "main"]
 
@@ -59,15 +60,15 @@ def _main(
     """Formal human-robot interaction: plan, verify and simulate human-robot teams."""
 
 
-app.command("plan")(plan.plan)
-app.command("smv")(plan.smv)
-app.command("run")(run.run)
-app.command("verify")(verify.verify)
-app.command("import-movingai")(movingai.import_movingai)
-app.command("sweep")(sweep.sweep)
-app.command("figures")(output.figures)
-app.command("report")(output.report)
-app.command("schema")(output.schema)
+app.command("plan", cls=HriCommand)(plan.plan)
+app.command("smv", cls=HriCommand)(plan.smv)
+app.command("run", cls=HriCommand)(run.run)
+app.command("verify", cls=HriCommand)(verify.verify)
+app.command("import-movingai", cls=HriCommand)(movingai.import_movingai)
+app.command("sweep", cls=HriCommand)(sweep.sweep)
+app.command("figures", cls=HriCommand)(output.figures)
+app.command("report", cls=HriCommand)(output.report)
+app.command("schema", cls=HriCommand)(output.schema)
 app.add_typer(auv.app, name="auv", help="AUV companion module (thesis chapters 2-3).")
 
 

@@ -85,7 +85,9 @@ class SchemaKind(str, Enum):
 def schema(
     kind: Annotated[
         SchemaKind,
-        typer.Argument(help="Which output: plan, run, verify or metrics.", show_default=False),
+        typer.Argument(
+            help="Which output: plan, run, verify or metrics.", metavar="KIND", show_default=False
+        ),
     ],
 ) -> None:
     """Print the JSON Schema of plan.json, run.json, verify.json or metrics.json."""
