@@ -71,3 +71,31 @@ def grid_missions(draw, max_side: int = 6, max_goals: int = 3, obstacle_share: i
     goals = draw(st.lists(st.sampled_from(free), min_size=1, max_size=max_goals, unique=True))
     final = draw(st.one_of(st.none(), st.sampled_from(free)))
     return cols, rows, start, obstacles, goals, final, free
+
+
+# -- every JSON output a test writes is checked against its published schema -------------
+
+_OUTPUT_SCHEMAS = {
+    "plan.json": "plan",
+    "run.json": "run",
+    "verify.json": "verify",
+    "metrics.json": "metrics",
+}
+
+
+def validate_outputs(folder: Path) -> int:
+    """Validate every plan/run/verify/metrics.json under ``folder``; return how many."""
+    import json
+
+    import jsonschema
+
+    from hri_formal.schemas import schema_of
+
+    count = 0
+    for name, kind in _OUTPUT_SCHEMAS.items():
+        validator = jsonschema.Draft202012Validator(schema_of(kind))
+        for path in sorted(folder.rglob(name)):
+            errors = sorted(validator.iter_errors(json.loads(path.read_text())), key=str)
+            assert not errors, f"{path} does not match the {kind} schema: {errors[0]}"
+            count += 1
+    return count

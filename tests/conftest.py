@@ -6,7 +6,7 @@ import os
 from pathlib import Path
 
 import pytest
-from _support import SCENARIOS
+from _support import SCENARIOS, validate_outputs
 from hypothesis import HealthCheck, settings
 
 settings.register_profile(
@@ -28,32 +28,6 @@ def scenario_dir() -> Path:
 
 
 # -- every JSON output a test writes is checked against its published schema --------------
-
-_OUTPUT_SCHEMAS = {
-    "plan.json": "plan",
-    "run.json": "run",
-    "verify.json": "verify",
-    "metrics.json": "metrics",
-}
-
-
-def validate_outputs(folder: Path) -> int:
-    """Validate every plan/run/verify/metrics.json under ``folder``; return how many."""
-    import json
-
-    import jsonschema
-
-    from hri_formal.schemas import schema_of
-
-    count = 0
-    for name, kind in _OUTPUT_SCHEMAS.items():
-        validator = jsonschema.Draft202012Validator(schema_of(kind))
-        for path in sorted(folder.rglob(name)):
-            errors = sorted(validator.iter_errors(json.loads(path.read_text())), key=str)
-            assert not errors, f"{path} does not match the {kind} schema: {errors[0]}"
-            count += 1
-    return count
-
 
 def pytest_configure(config):
     config.addinivalue_line(

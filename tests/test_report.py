@@ -18,8 +18,7 @@ from typer.testing import CliRunner
 from hri_formal.cli import app
 from hri_formal.viz.report import report_html
 
-from _support import SCENARIOS
-from conftest import validate_outputs
+from _support import SCENARIOS, validate_outputs
 
 runner = CliRunner()
 

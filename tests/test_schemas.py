@@ -9,8 +9,7 @@ from typer.testing import CliRunner
 from hri_formal.cli import app
 from hri_formal.schemas import schema_of
 
-from _support import SCENARIOS
-from conftest import validate_outputs
+from _support import SCENARIOS, validate_outputs
 
 runner = CliRunner()
 
