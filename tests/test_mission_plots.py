@@ -360,3 +360,17 @@ def test_figures_need_only_run_json(gap, tmp_path, monkeypatch):
     written = redraw(tmp_path, "svg", animation=False)
     assert sorted(p.name for p in written) == ["paths.svg", "snapshots.svg", "trust.svg"]
     assert all(p.read_text().lstrip().startswith("<?xml") for p in written)
+
+
+def test_key_moments_without_operator_show_waits_and_keep_the_end():
+    from _support import SCENARIOS
+    from hri_formal.scenario import load_scenario
+    from hri_formal.viz.mission import key_moments
+
+    rec = record_of(run_mission(load_scenario(SCENARIOS / "crossing.yaml")))
+    wait = next(e for e in rec.events if e["type"] == "wait")
+    moments = key_moments(rec)
+    assert len(moments) == 4 and [m.step for m in moments] == sorted(m.step for m in moments)
+    assert any(m.step == wait["step"] and m.caption.startswith(f"{wait['robot']} waits for")
+               for m in moments)
+    assert moments[-1].step == rec.steps and moments[-1].caption == "the end of the run"

@@ -469,28 +469,39 @@ def _caption(rec: RunRecord, e: Mapping[str, Any]) -> str:
         return f"{rid} reaches goal {e.get('goal')}"
     if kind == "obstacle_detected":
         return f"{rid} detects an obstacle at {e.get('cell')}"
+    if kind == "wait":
+        others = " and ".join(e.get("others", [])) or "another robot"
+        return f"{rid} waits for {others} ({e.get('conflict', 'conflict')})"
+    if kind == "replan":
+        return f"{rid} replans ({e.get('reason', '')})"
+    if kind == "no_plan":
+        return f"{rid} finds no plan"
     return f"{rid}: {kind.replace('_', ' ')}"
 
 
-_PRIORITY = ("human_plan_start", "fault", "reassignment", "supervisor", "goal_reached")
+_PRIORITY = ("human_plan_start", "fault", "reassignment", "supervisor")
+_MINOR = ("goal_reached", "wait", "no_plan", "replan", "obstacle_detected")
 
 
 def key_moments(run: RecordLike, count: int = 4) -> list[KeyMoment]:
     """Return ``count`` key moments: human plans, faults, re-assignments, supervisor calls.
 
-    Events are taken by kind in that order of importance (then goals reached), at most one
-    per step, and shown in time order; the end of the run fills up missing moments.
+    Events are taken by kind in that order of importance, then (keeping the last panel for
+    the end of the run) goals reached, waits, failed plans, replans after the start and
+    detections; one panel per step, captioned with up to two of the main events at it, in
+    time order.
     """
     rec = as_record(run)
     chosen: dict[int, str] = {}
-    for kind in _PRIORITY:
+    for kind in _PRIORITY + _MINOR:
+        minor = kind in _MINOR
         for e in rec.events:
-            if len(chosen) >= count - 1 and kind == "goal_reached":
-                break
-            if e["type"] != kind:
+            if minor and len(chosen) >= count - 1:
+                break  # leave the last panel for the end of the run
+            if e["type"] != kind or (kind == "replan" and e.get("step", 0) == 0):
                 continue
             if e["step"] in chosen:
-                if chosen[e["step"]].count("; ") < 1 and kind != "goal_reached":
+                if chosen[e["step"]].count("; ") < 1 and not minor:
                     chosen[e["step"]] += "; " + _caption(rec, e)
             elif len(chosen) < count:
                 chosen[e["step"]] = _caption(rec, e)
