@@ -599,7 +599,7 @@ def snapshots_figure(run: RecordLike, steps: Sequence[int] | None = None) -> Fig
     handles += _legend_handles(labels)
     fig.legend(handles=handles, loc="lower center", ncol=min(6, len(handles)), fontsize=8)
     rows = -(-len(handles) // min(6, len(handles)))
-    fig.tight_layout(rect=(0.0, 0.035 * rows + 0.02, 1.0, 0.97))
+    fig.tight_layout(rect=(0.0, 0.035 * rows + 0.02, 1.0, 0.97), h_pad=2.0)
     return fig
 
 
