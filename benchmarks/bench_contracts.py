@@ -38,10 +38,11 @@ import sys
 import time
 from pathlib import Path
 
+from _progress import track
+
 from hri_formal.checker import nusmv
 from hri_formal.contracts.ltl_backend import is_valid
 from hri_formal.ltl import Finally, Formula, Globally, Implies, Prop, conj
-from _progress import track
 
 
 def chain(n: int, valid: bool) -> tuple[Formula, Formula]:

@@ -19,13 +19,13 @@ import time
 from pathlib import Path
 
 import networkx as nx
+from _progress import track
 
 from hri_formal.core.transition import grid_transition_system
 from hri_formal.mission import check_log, run_mission
 from hri_formal.mission.report import arrival_step, decision_cells
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.scenario.movingai import scenario_data
-from _progress import track
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -35,6 +35,7 @@ import time
 from collections import deque
 
 import networkx as nx
+from _progress import track
 
 from hri_formal.checker import nusmv
 from hri_formal.checker.smv import _labels_context, _names, ltl_model
@@ -45,7 +46,6 @@ from hri_formal.ltl import mission_spec, reach_avoid_parts
 from hri_formal.planning import build_model, plan, verify_plan
 from hri_formal.planning.reference import optimal_moves
 from hri_formal.planning.single import Plan
-from _progress import track
 
 
 def instance(n: int, seed: int, blocked: float = 0.12, goals: int = 5):

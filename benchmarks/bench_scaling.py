@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 import networkx as nx
+from _progress import track
 
 from hri_formal.core.transition import grid_transition_system
 from hri_formal.core.workspace import Workspace, cell_prop
@@ -34,7 +35,6 @@ from hri_formal.mission.report import arrival_step, decision_cells
 from hri_formal.planning import plan_joint
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.scenario.movingai import read_map
-from _progress import track
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -175,6 +175,14 @@ class RecordedObstacle(_Doc):
     cells: list[Cell]
 
 
+class OperatorRecord(_Doc):
+    """A settled operator request: the request, the answer (null: past its deadline)."""
+
+    request: dict[str, Any]
+    answer: dict[str, Any] | None
+    step: Count
+
+
 class RunDoc(_Doc):
     """``run.json``: the record of a mission (``hri run``)."""
 
@@ -189,6 +197,7 @@ class RunDoc(_Doc):
     utilization: list[tuple[int, float]]
     events: list[Event]
     assignments: list[Assignment]
+    operator_log: list[OperatorRecord]
     result: RunResult
     obstacles: list[RecordedObstacle]
     scenario_data: dict[str, Any]

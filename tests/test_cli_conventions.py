@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+from _support import ROOT, SCENARIOS
 from PIL import Image
 from typer.testing import CliRunner
 
@@ -15,8 +16,6 @@ import hri_formal
 from hri_formal.cli import app
 from hri_formal.cli.common import OUT_HELP, Engine
 from hri_formal.planning.engines import ENGINES
-
-from _support import ROOT, SCENARIOS
 
 runner = CliRunner()
 COMMANDS = ["plan", "smv", "verify", "run", "import-movingai", "figures", "report", "schema"]
@@ -43,7 +42,8 @@ def test_version():
 @pytest.mark.parametrize("cmd", COMMANDS)
 def test_help_has_no_placeholders_or_broken_lines(cmd):
     text = help_of(cmd)
-    assert "<bool>" not in text and "{" not in text and "<path>" not in text and "<" not in text
+    # no typer placeholders: {SCENARIO}, <bool>, <path>, <int> (a JSON example may use braces)
+    assert not re.search(r"\{[A-Za-z_]+\}|<[a-z ]+>", text), text
     body = text.split("Arguments:")[0].split("Options:")[0]
     # paragraphs are wrapped by the formatter: no line of the description ends mid-sentence
     # on a hard break from the docstring (those would leave a line much shorter than the width)
@@ -102,7 +102,7 @@ def test_plan_reports_prefix_and_loop_moves(tmp_path):
     entry = json.loads((tmp_path / "o" / "plan.json").read_text())["robots"]["r1"]
     path, k = [tuple(c) for c in entry["path"]], entry["loop_start"]
     cycle = path[k:] + path[k : k + 1]
-    moving = sum(a != b for a, b in zip(cycle, cycle[1:]))
+    moving = sum(a != b for a, b in zip(cycle, cycle[1:], strict=False))
     assert entry["moves"] == entry["prefix_moves"] == k
     assert entry["loop_moves"] == moving and moving >= 6  # round the obstacle and back
     assert f"r1: prefix {k} + loop {moving} moves (ltl" in res.output

@@ -4,6 +4,7 @@ import copy
 import json
 
 import pytest
+from _support import SCENARIOS
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
@@ -11,8 +12,6 @@ from hri_formal.mission import run_mission
 from hri_formal.mission.explain import failure_sentences
 from hri_formal.mission.report import check_log, run_json
 from hri_formal.scenario import load_scenario, scenario_from_dict
-
-from _support import SCENARIOS
 
 
 @pytest.fixture(scope="module")
@@ -96,7 +95,8 @@ def test_hri_run_prints_what_failed(tmp_path):
     short = tmp_path / "short.yaml"
     text = (SCENARIOS / "crossing.yaml").read_text().replace("max_steps: 400", "max_steps: 20")
     short.write_text(text)
-    res = CliRunner().invoke(app, ["run", str(short), "-o", str(tmp_path / "o"), "-q", "--no-figures"])
+    args = ["run", str(short), "-o", str(tmp_path / "o"), "-q", "--no-figures"]
+    res = CliRunner().invoke(app, args)
     assert res.exit_code == 1
     assert "r1 did not end at its final goal [6, 3]" in res.output
     assert "r2 did not end at its final goal [3, 6]" in res.output

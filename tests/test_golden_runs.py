@@ -20,7 +20,8 @@ from hri_formal.scenario.movingai import scenario_data
 DATA = Path(__file__).resolve().parent / "data"
 GOLDEN = DATA / "golden_runs"
 CASES = json.loads((GOLDEN / "cases.json").read_text())
-ADDED = ("operator_log",)  # fields of run.json added after the recording
+ADDED = ("operator_log", "obstacles", "scenario_data")  # run.json fields added since
+ADDED_TO_EVENTS = {"replan": ("plan",), "supervisor": ("plans",)}  # event fields added since
 SLOW = {name for name, case in CASES.items() if "movingai" in case}
 
 
@@ -37,7 +38,12 @@ def case_scenario(name):
 
 def recorded_text(doc):
     """The run.json text without the fields added since the recording."""
-    return dumps_json({k: v for k, v in doc.items() if k not in ADDED}) + "\n"
+    events = [
+        {k: v for k, v in e.items() if k not in ADDED_TO_EVENTS.get(e["type"], ())}
+        for e in doc["events"]
+    ]
+    kept = {k: (events if k == "events" else v) for k, v in doc.items() if k not in ADDED}
+    return dumps_json(kept) + "\n"
 
 
 @pytest.mark.parametrize(
@@ -47,6 +53,8 @@ def test_run_json_as_recorded(name):
     log = run_mission(case_scenario(name))
     doc = run_json(log, check_log(log))
     assert set(ADDED) <= set(doc)  # the new fields are there
+    for e in doc["events"]:
+        assert set(ADDED_TO_EVENTS.get(e["type"], ())) <= set(e) or e.get("outcome") == "no_plan"
     text = recorded_text(doc)
     path = GOLDEN / f"{name}.json.gz"
     if os.environ.get("HRI_UPDATE_GOLDEN"):

@@ -1,6 +1,5 @@
 """Mission figures: obstacles the team has detected are drawn apart from those it has not."""
 
-import dataclasses
 
 import matplotlib
 
@@ -198,8 +197,9 @@ def test_snapshot_panels_follow_their_step(log):
         assert [c["obstacles-detected"] for c in counts] == [2, 2, 3, 4] * 2
         assert [c["obstacles-undetected"] for c in counts] == [3, 3, 2, 1] * 2
         titles = [ax.get_title().splitlines()[0] for ax in fig.axes]
-        assert titles[:4] == [f"({x}) step {s}, planned paths" for x, s in zip("abcd", steps)]
-        assert titles[4:] == [f"({x}) step {s}, travelled paths" for x, s in zip("efgh", steps)]
+        planned = [f"({x}) step {s}, planned paths" for x, s in zip("abcd", steps, strict=True)]
+        travelled = [f"({x}) step {s}, travelled paths" for x, s in zip("efgh", steps, strict=True)]
+        assert titles[:4] == planned and titles[4:] == travelled
         (legend,) = fig.legends
         assert legend_labels(legend)[-2:] == [LABEL_DETECTED, LABEL_NOT_YET]
     finally:
@@ -227,6 +227,7 @@ def test_animation_frames_fill_an_obstacle_once_detected(log):
 @pytest.fixture(scope="module")
 def gap():
     from _support import SCENARIOS
+
     from hri_formal.scenario import load_scenario
 
     return record_of(run_mission(load_scenario(SCENARIOS / "gap_fault.yaml")))
@@ -261,13 +262,13 @@ def test_paths_figure_marks_human_stretch_fault_goals_and_final_position(gap):
         inside = rows[start : end + 1, 1:3]
         assert np.allclose(np.column_stack(human.get_data()), inside)
         assert "-" in styles  # robot-planned stretches solid
-        faults = [l for l in ax.get_lines() if l.get_marker() == "X"]
+        faults = [ln for ln in ax.get_lines() if ln.get_marker() == "X"]
         fault = next(e for e in gap.events if e["type"] == "fault")
         assert len(faults) == 1
         assert np.allclose(faults[0].get_xydata()[0], gap.position("r1", fault["step"]))
-        goal = [l for l in ax.get_lines() if l.get_marker() == "D"]
+        goal = [ln for ln in ax.get_lines() if ln.get_marker() == "D"]
         assert len(goal) == 1 and goal[0].get_color() == "tab:blue"  # r1 reached it
-        final = [l for l in ax.get_lines() if l.get_marker() == "s"]
+        final = [ln for ln in ax.get_lines() if ln.get_marker() == "s"]
         assert np.allclose(final[0].get_xydata()[0], gap.position("r1", gap.steps))
         legend = ax.get_legend()
         labels = legend_labels(legend)
@@ -285,7 +286,7 @@ def test_goal_not_reached_is_white(gap):
     )
     fig = paths_figure(early)
     try:
-        (goal,) = [l for l in fig.axes[0].get_lines() if l.get_marker() == "D"]
+        (goal,) = [ln for ln in fig.axes[0].get_lines() if ln.get_marker() == "D"]
         assert goal.get_color() == "white"
     finally:
         plt.close(fig)
@@ -305,14 +306,16 @@ def test_trust_figure_shades_human_plans_marks_faults_and_pairing(gap):
         assert bar.get_extents().x0 == pytest.approx(iv.start)
         assert bar.get_extents().x1 == pytest.approx(iv.end)
         fault = next(e for e in gap.events if e["type"] == "fault")
-        (mark,) = [l for l in ax.get_lines() if l.get_marker() == "X"]
-        assert mark.get_xydata()[0] == pytest.approx((fault["step"], gap.trust_at("r1", fault["step"])))
+        (mark,) = [ln for ln in ax.get_lines() if ln.get_marker() == "X"]
+        expected = (fault["step"], gap.trust_at("r1", fault["step"]))
+        assert mark.get_xydata()[0] == pytest.approx(expected)
         steps = [e["step"] for e in gap.events if e["type"] == "reassignment"]
-        vlines = [l for l in ax.get_lines() if l.get_linestyle() == ":"]
-        assert sorted(l.get_xdata()[0] for l in vlines) == sorted(steps)
+        vlines = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+        assert sorted(ln.get_xdata()[0] for ln in vlines) == sorted(steps)
         labels = legend_labels(ax.get_legend())
         assert {"fault", "goals re-assigned", "human plan (robot's colour)"} <= set(labels)
-        assert ax.get_title() == "gap_fault: trust in each robot"  # the marks are explained in the legend
+        # the marks are explained in the legend, not in the title
+        assert ax.get_title() == "gap_fault: trust in each robot"
     finally:
         plt.close(fig)
 
@@ -364,6 +367,7 @@ def test_figures_need_only_run_json(gap, tmp_path, monkeypatch):
 
 def test_key_moments_without_operator_show_waits_and_keep_the_end():
     from _support import SCENARIOS
+
     from hri_formal.scenario import load_scenario
     from hri_formal.viz.mission import key_moments
 

@@ -63,13 +63,13 @@ def test_every_mark_has_a_legend_entry(fig, doc):
 
 def test_loops_are_closed_and_shared_paths_drawn_apart(fig, doc):
     (ax,) = fig.axes
-    loops = [l for l in ax.get_lines() if l.get_linestyle() == "--"]
+    loops = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
     assert len(loops) == 2
     for line in loops:
         xy = line.get_xydata()
         assert np.allclose(xy[0], xy[-1]) and len(xy) > 3  # back where the loop started
     # the same cells, drawn with an offset from each other
-    a, b = (np.round(l.get_xydata(), 6) for l in loops)
+    a, b = (np.round(ln.get_xydata(), 6) for ln in loops)
     assert not np.allclose(a[: min(len(a), len(b))], b[: min(len(a), len(b))])
     arrows = [p for p in ax.patches if type(p).__name__ == "FancyArrowPatch"]
     assert len(arrows) >= sum(e["loop_moves"] for e in doc["robots"].values())

@@ -13,12 +13,11 @@ import shutil
 import threading
 
 import pytest
+from _support import SCENARIOS, validate_outputs
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
 from hri_formal.viz.report import report_html
-
-from _support import SCENARIOS, validate_outputs
 
 runner = CliRunner()
 
@@ -91,7 +90,7 @@ def test_report_explains_a_failed_run(outputs, tmp_path):
 def _browser():
     chromium = shutil.which("chromium")
     if chromium is None:
-        pytest.fail("Chromium is not installed (tools/setup.sh installs it: apt-get install chromium)")
+        pytest.fail("Chromium is not installed (tools/setup.sh installs it: apt-get chromium)")
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
@@ -136,7 +135,8 @@ def test_report_in_a_real_browser(outputs, tmp_path):
             assert all(done and width > 0 for _, done, width in images), images
             rows = page.locator("table.timeline tbody tr")
             total = rows.count()
-            faults = sum(1 for t in page.locator("table.timeline tbody tr").all_inner_texts() if "\tfault\t" in t)
+            texts = page.locator("table.timeline tbody tr").all_inner_texts()
+            faults = sum(1 for t in texts if "\tfault\t" in t)
             assert total > 5 and faults == 1
             visible = "Array.from(document.querySelectorAll('table.timeline tbody tr'))" \
                 ".filter(r => r.style.display !== 'none').map(r => r.dataset.type)"

@@ -4,12 +4,11 @@ import json
 
 import jsonschema
 import pytest
+from _support import SCENARIOS, validate_outputs
 from typer.testing import CliRunner
 
 from hri_formal.cli import app
 from hri_formal.schemas import schema_of
-
-from _support import SCENARIOS, validate_outputs
 
 runner = CliRunner()
 
