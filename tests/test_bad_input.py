@@ -63,7 +63,7 @@ def changed(path: tuple, value: object) -> bytes:
 
 
 _COMMANDS = (
-    ["plan", "{f}", "--out", "{out}", "--no-figure", "-q"],
+    ["plan", "{f}", "--out", "{out}", "--no-figures", "-q"],
     ["smv", "{f}"],
     ["verify", "{f}", "--out", "{out}"],
     ["run", "{f}", "--out", "{out}", "--no-figures", "-q"],

@@ -123,7 +123,7 @@ def test_kill_9_of_hri_plan_leaves_no_process(tmp_path):
     (out / "plan.json").write_text("previous")
     proc = subprocess.Popen(
         [sys.executable, "-m", "hri_formal", "plan", str(scenario), "--out", str(out),
-         "--engine", "ltl", "--no-figure", "-q", "--timeout", "300"],
+         "--engine", "ltl", "--no-figures", "-q", "--timeout", "300"],
         env=ENV, start_new_session=True, stderr=subprocess.DEVNULL,
     )
     try:
@@ -174,7 +174,7 @@ def test_timeout_covers_model_generation(tmp_path):
     (out / "plan.json").write_text("previous")
     t0 = time.monotonic()
     res = runner.invoke(app, ["plan", str(scenario), "--out", str(out), "--timeout", "2",
-                              "--no-figure", "-q"])
+                              "--no-figures", "-q"])
     assert res.exit_code == 3, res.output
     assert time.monotonic() - t0 < 10
     assert "did not finish within 2 s" in res.stderr and "Traceback" not in res.output
@@ -190,7 +190,7 @@ def test_ctrl_c_of_hri_plan(tmp_path):
     (out / "plan.json").write_text("previous")
     proc = subprocess.Popen(
         [sys.executable, "-m", "hri_formal", "plan", str(scenario), "--out", str(out),
-         "--engine", "ltl", "--no-figure", "-q"],
+         "--engine", "ltl", "--no-figures", "-q"],
         env=ENV, start_new_session=True, stderr=subprocess.PIPE, text=True,
     )
     try:
