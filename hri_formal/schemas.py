@@ -92,6 +92,7 @@ class Obligation(_Doc):
     holds: bool | None = Field(description="null: unknown (time-out)")
     verdict: Literal["holds", "fails", "unknown"]
     seconds: float
+    engine: str | None = Field(None, description="how the check was decided")
     counterexample: Counterexample | None
     detail: str | None
 
