@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 import networkx as nx
+from _progress import track
 
 from hri_formal.core.transition import grid_transition_system
 from hri_formal.mission import check_log, run_mission
@@ -44,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{'makespan':>8} {'wall s':>7}"
     )
     failures = 0
-    for name in args.maps:
+    for name in track(args.maps, "maps"):
         for k in args.agents:
             data = scenario_data(
                 args.bench_dir / f"{name}.map", args.bench_dir / f"{name}-random-1.scen", k

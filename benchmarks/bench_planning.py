@@ -35,6 +35,7 @@ import time
 from collections import deque
 
 import networkx as nx
+from _progress import track
 
 from hri_formal.checker import nusmv
 from hri_formal.checker.smv import _labels_context, _names, ltl_model
@@ -178,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ok = True
     profiles = {}
-    for n in args.sizes:
+    for n in track(args.sizes, "grid sizes"):
         nusmv.peak_memory_mb(reset=True)  # peak memory per size
         times, matches, bfs_times, ratios = [], 0, [], []
         cold = None

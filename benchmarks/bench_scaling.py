@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 import networkx as nx
+from _progress import track
 
 from hri_formal.core.transition import grid_transition_system
 from hri_formal.core.workspace import Workspace, cell_prop
@@ -69,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{'centralized s':>14} {'makespan':>8}"
     )
     central_alive = True
-    for n in args.robots:
+    for n in track(args.robots, "team sizes"):
         pairs = team(m, n, args.seed)
         data = {
             "name": f"scaling-{n}",

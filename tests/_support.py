@@ -71,3 +71,44 @@ def grid_missions(draw, max_side: int = 6, max_goals: int = 3, obstacle_share: i
     goals = draw(st.lists(st.sampled_from(free), min_size=1, max_size=max_goals, unique=True))
     final = draw(st.one_of(st.none(), st.sampled_from(free)))
     return cols, rows, start, obstacles, goals, final, free
+
+
+# -- every JSON output a test writes is checked against its published schema -------------
+
+_OUTPUT_SCHEMAS = {
+    "plan.json": "plan",
+    "run.json": "run",
+    "verify.json": "verify",
+    "metrics.json": "metrics",
+}
+
+
+# What marks a file as written by hri (placeholders that tests put in an output folder to
+# check it is left alone are not outputs): every plan/run/verify.json carries the scenario,
+# every metrics.json its wall time.
+_WRITTEN_BY_HRI = {"plan": "scenario_data", "run": "scenario_data", "verify": "scenario_data",
+                   "metrics": "wall_time_s"}
+
+
+def validate_outputs(folder: Path) -> int:
+    """Validate every plan/run/verify/metrics.json hri wrote under ``folder``; return how many."""
+    import json
+
+    import jsonschema
+
+    from hri_formal.schemas import schema_of
+
+    count = 0
+    for name, kind in _OUTPUT_SCHEMAS.items():
+        validator = jsonschema.Draft202012Validator(schema_of(kind))
+        for path in sorted(folder.rglob(name)):
+            try:
+                doc = json.loads(path.read_text())
+            except (OSError, ValueError):
+                continue  # a placeholder or a broken file a test wrote on purpose
+            if not isinstance(doc, dict) or _WRITTEN_BY_HRI[kind] not in doc:
+                continue
+            errors = sorted(validator.iter_errors(doc), key=str)
+            assert not errors, f"{path} does not match the {kind} schema: {errors[0]}"
+            count += 1
+    return count

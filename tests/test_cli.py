@@ -49,7 +49,7 @@ def test_plan_engines(tmp_path):
             "--engine",
             engine,
             "-q",
-            "--no-figure",
+            "--no-figures",
         )
         assert res.exit_code == 0, res.output
         doc = json.loads((tmp_path / engine / "plan.json").read_text())
@@ -71,6 +71,7 @@ def test_no_plan_exit_1_with_reason(tmp_path):
     assert "x3y3 ([3, 3]) cannot be reached" in doc["robots"]["r1"]["reason"]
 
 
+@pytest.mark.invalid_outputs
 def test_bad_input_exit_2_no_traceback_outputs_intact(tmp_path):
     out = tmp_path / "o"
     out.mkdir()
@@ -118,7 +119,7 @@ def test_python_dash_m_entry_point(tmp_path):
             str(SCENARIOS / "fig44.yaml"),
             "--out",
             str(tmp_path),
-            "--no-figure",
+            "--no-figures",
         ],
         capture_output=True,
         text=True,

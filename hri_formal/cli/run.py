@@ -10,6 +10,10 @@ import typer
 from hri_formal.cli.common import (
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
+    FiguresOpt,
+    Format,
+    FormatOpt,
+    OutOpt,
     Progress,
     QuietOpt,
     ScenarioArg,
@@ -20,33 +24,44 @@ from hri_formal.cli.common import (
     whole_number,
     write_json_atomic,
 )
-from hri_formal.core.files import staged_folder
-from hri_formal.scenario import load_scenario
 
 __all__ = ["run", "write_run_outputs"]
 
 
 def write_run_outputs(
-    log: Any, out_dir: Path, figures: bool, result: dict[str, Any] | None = None
+    log: Any,
+    out_dir: Path,
+    figures: bool,
+    result: dict[str, Any] | None = None,
+    fmt: str = "png",
+    report: bool = False,
 ) -> list[Path]:
-    """Write run.json (with the independent check's result) and, if asked, the figures.
+    """Write run.json (with the independent check's result), the figures and the report.
 
     The one writer of a mission's outputs, for ``hri run`` and ``hri console`` alike:
     staged, then moved into ``out_dir`` together, so a failure leaves an earlier run
-    intact. ``result`` is :func:`~hri_formal.mission.check_log`'s, computed when not given.
-    Returns the paths written in ``out_dir``.
+    intact. The figures are drawn from the run.json document alone. ``result`` is
+    :func:`~hri_formal.mission.check_log`'s, computed when not given. Returns the paths
+    written in ``out_dir``.
     """
+    from hri_formal.core.files import staged_folder
     from hri_formal.mission import check_log, run_json
 
     if result is None:
         result = check_log(log)
+    doc = run_json(log, result)
     names = ["run.json"]
     with staged_folder(out_dir) as stage:
-        write_json_atomic(stage / "run.json", run_json(log, result))
+        write_json_atomic(stage / "run.json", doc)
         if figures:
             from hri_formal.viz.mission import save_figures
 
-            names.extend(p.name for p in save_figures(log, stage))
+            names.extend(p.name for p in save_figures(doc, stage, fmt=fmt))
+        if report:
+            from hri_formal.viz.report import write_report
+
+            write_report(stage)
+            names.append("report.html")
     return [out_dir / n for n in names]
 
 
@@ -76,20 +91,25 @@ def _session_seed(replay: Path, scenario: Path, seed: int | None, progress: Prog
 
 def run(
     scenario: ScenarioArg,
-    out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
+    out: OutOpt,
     seed: Annotated[
         int | None,
-        typer.Option("--seed", parser=whole_number(), help="Overrides the scenario's seed."),
+        typer.Option(
+            "--seed", parser=whole_number(), metavar="N", help="Overrides the scenario's seed."
+        ),
     ] = None,
-    figures: Annotated[
-        bool, typer.Option("--figures/--no-figures", help="Save figures and the GIF.")
-    ] = True,
+    figures: FiguresOpt = True,
+    fmt: FormatOpt = Format.png,
+    report: Annotated[
+        bool, typer.Option("--report/--no-report", help="Also write report.html.")
+    ] = False,
     timeout: TimeoutOpt = 60.0,
     quiet: QuietOpt = False,
     replay: Annotated[
         Path | None,
         typer.Option(
             "--replay",
+            metavar="FILE",
             help="Take the operator's answers from this file: an earlier run.json (its "
             "operator_log), a console session log (session.jsonl; its seed too, unless "
             "--seed) or {\"answers\": [...]}, each at its recorded step.",
@@ -100,12 +120,16 @@ def run(
     """Run the multi-robot mission of a scenario (unknown obstacles, trust, operator).
 
     Writes run.json (traces, events, assignments, operator_log, result) and, unless
-    --no-figures, paths.png, trust.png, snapshots.png and run.gif in OUT. Exit 0 when the
-    independent check finds eq. 4.2 satisfied (every goal reached, the collision term,
-    moves of the transition system, no collision, no contact), 1 when it is violated, 3 when
-    the run was stopped by max_steps with liveness conjuncts undecided.
+    --no-figures, paths.png, trust.png, snapshots.png (or .svg, .pdf) and run.gif in the
+    --out folder; with --report also report.html. Exit 0 when the independent check finds
+    eq. 4.2 satisfied (every goal reached, the collision term, moves of the transition
+    system, no collision, no contact), 1 when it is violated (what failed is printed: which
+    robot, which conjunct, at which step), 3 when the run was stopped by max_steps with
+    liveness conjuncts undecided.
     """
-    from hri_formal.mission import ReplayOperator, check_log, run_mission
+    from hri_formal.mission import Mission, ReplayOperator, check_log, run_json
+    from hri_formal.mission.explain import failure_sentences
+    from hri_formal.scenario.load import load_scenario
 
     progress = Progress(quiet)
     with reported_errors():
@@ -115,10 +139,19 @@ def run(
         if replay is not None:
             operator = ReplayOperator.from_file(replay)
             seed = _session_seed(replay, scenario, seed, progress)
-        log = run_mission(sc, seed=seed, timeout=timeout, progress=progress, operator=operator)
+        mission = Mission(sc, operator=operator, seed=seed, timeout=timeout)
+        with progress.bar(f"{sc.name}: step", sc.max_steps) as update:
+            while not mission.done:  # run_mission's loop, with a progress bar
+                view = mission.step()
+                goals = f"{view.team_goals_reached}/{view.team_goals} goals"
+                update(view.step, description=f"{sc.name}: {goals}, step")
+            update(mission.log.steps, total=mission.log.steps)
+        log = mission.log
         result = check_log(log)
         out_dir = prepare_out_dir(out)
-        write_run_outputs(log, out_dir, figures, result)
+        write_run_outputs(log, out_dir, figures, result, fmt=fmt.value, report=report)
+        if report:
+            progress(f"wrote {out_dir / 'report.html'}")
         progress(
             f"{sc.name}: {log.steps} steps, {log.seconds:.1f} s; goals reached: "
             f"{result['all_goals_reached']}, collisions: {result['collisions']}, "
@@ -133,5 +166,7 @@ def run(
         )
         raise typer.Exit(EXIT_UNKNOWN)
     if not result["spec_satisfied"]:
-        typer.echo(f"error: the mission did not satisfy its specification: {result}", err=True)
+        typer.echo("error: the mission did not satisfy its specification:", err=True)
+        for sentence in failure_sentences(run_json(log, result), sc):
+            typer.echo(f"  - {sentence}", err=True)
         raise typer.Exit(EXIT_NEGATIVE)
