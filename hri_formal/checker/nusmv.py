@@ -20,7 +20,7 @@ gives none (:data:`JOB_TIME_LIMIT`); the worker enforces it itself (and a CPU-ti
 backs it up), so a job never outlives its limit by more than a few seconds whatever
 happens to the caller.
 
-Two kinds of job:
+Three kinds of job:
 
 - :func:`check_ltl`: every ``LTLSPEC`` of a model; a violated one comes with its
   counterexample as a lasso (states, loop start). Optionally a quick falsification first:
@@ -31,6 +31,9 @@ Two kinds of job:
 - :func:`shortest_path_to`: breadth-first BDD reachability from the initial states to the
   states where a ``DEFINE`` holds; the path returned is a shortest one (what an
   ``INVARSPEC`` check computes).
+- :func:`cheapest_lasso`: breadth-first BDD search for the lasso of least cost (prefix
+  moves and loop moves weighted) whose loop passes through the states where a ``DEFINE``
+  holds: the optimal plan in a product with a Büchi automaton.
 """
 
 from __future__ import annotations
@@ -57,7 +60,9 @@ __all__ = [
     "LtlResult",
     "PathResult",
     "bmc_lassos",
+    "LassoResult",
     "check_ltl",
+    "cheapest_lasso",
     "shortest_path_to",
     "shutdown",
     "peak_memory_mb",
@@ -487,6 +492,168 @@ def _job_reach(
     return {"found": True, "states": states, "layers": len(layers), "phases": phases}
 
 
+def _first_meeting(layers: list[Any], cumulative: list[Any], target: Any) -> int | None:
+    """Return the least index whose cumulative union meets ``target`` (binary search)."""
+    if (cumulative[-1] & target).is_false():
+        return None
+    lo, hi = 0, len(cumulative) - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if (cumulative[mid] & target).isnot_false():
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+def _cumulative(layers: list[Any]) -> list[Any]:
+    out = [layers[0]]
+    for layer in layers[1:]:
+        out.append(out[-1] | layer)
+    return out
+
+
+def _through(
+    fsm: Any, inv: Any, reach: Any, p: Any, i_p: int, d0: list[Any], u0: list[Any],
+    a: int, b: int, limit: int | None,
+) -> dict[str, Any] | None:
+    """Return the cheapest lasso whose loop passes through the state ``p``, below ``limit``.
+
+    The loop enters at a state ``e`` (the lasso is init -> e -> p -> e): the cost is
+    ``b * d0(e) + a * (d(e, p) + d(p, e))``, or ``b * d0(p) + a * cycle(p)`` when e = p.
+    """
+    def below(cost: int) -> bool:
+        return limit is None or cost < limit
+
+    # Layers of the distance to p (backward) and from p (forward), within the reachable set.
+    back, seen = [p], p
+    while below(a * (len(back) + 1)):
+        prev = fsm.pre(back[-1]) & inv & reach & ~seen
+        if prev.is_false():
+            break
+        seen = seen | prev
+        back.append(prev)
+    best: dict[str, Any] | None = None
+    succ_p = fsm.post(p) & inv
+    for k, layer in enumerate(back):
+        if (succ_p & layer).isnot_false():
+            cost = b * i_p + a * (k + 1)
+            if below(cost):
+                best = {"cost": cost, "i": i_p, "j": 0, "k": k + 1, "e": p}
+                limit = cost
+            break
+    fwd, seen = [p], p
+    while below(a * (len(fwd) + 1)):
+        nxt = fsm.post(fwd[-1]) & inv & ~seen
+        if nxt.is_false():
+            break
+        seen = seen | nxt
+        fwd.append(nxt)
+    back_cum = _cumulative(back)
+    for j in range(1, len(fwd)):
+        if not below(a * (j + 1)):
+            break
+        rest = fwd[j]
+        k0 = _first_meeting(back, back_cum, rest)
+        if k0 is None:
+            continue
+        for k in range(max(k0, 1), len(back)):
+            if not below(a * (j + k)):
+                break
+            part = rest & back[k]
+            if part.isnot_false():
+                i = _first_meeting(d0, u0, part)
+                if i is not None and below(b * i + a * (j + k)):
+                    limit = b * i + a * (j + k)
+                    best = {"cost": limit, "i": i, "j": j, "k": k, "e": part & d0[i]}
+                rest = rest & ~back[k]
+                if rest.is_false():
+                    break
+    if best is not None:
+        best["back"], best["fwd"] = back, fwd
+    return best
+
+
+def _job_lasso(model: str, accepting: str, a: int, b: int, reorder: bool) -> dict[str, Any]:
+    """Find the cheapest lasso of a product model whose loop meets ``accepting``.
+
+    Cost of a lasso: ``b`` per prefix move plus ``a`` per loop move (integers).
+    """
+    from pynusmv import mc
+
+    glob = _load(model, reorder)
+    fsm = glob.prop_database().master.bddFsm
+    # The invariants, and only valid encodings (a complement such as ~p has invalid ones).
+    inv = fsm.state_constraints & fsm.bddEnc.statesMask
+    acc = mc.eval_simple_expression(fsm, accepting) & inv
+    d0 = [fsm.init & inv]
+    reach = d0[0]
+    while True:
+        nxt = fsm.post(d0[-1]) & inv & ~reach
+        if nxt.is_false():
+            break
+        reach = reach | nxt
+        d0.append(nxt)
+    u0 = _cumulative(d0)
+    best: dict[str, Any] | None = None
+    candidates = 0
+    low = min(a, b)
+    for i_p, layer in enumerate(d0):
+        if best is not None and low * i_p + a >= best["cost"]:
+            break  # no lasso through a later accepting state can be cheaper
+        cand = layer & acc
+        while cand.isnot_false():
+            if best is not None and low * i_p + a >= best["cost"]:
+                break
+            p = fsm.pick_one_state(cand)
+            cand = cand & ~p
+            candidates += 1
+            found = _through(
+                fsm, inv, reach, p, i_p, d0, u0, a, b, None if best is None else best["cost"]
+            )
+            if found is not None:
+                best = found
+                best["p"] = p
+    stats = {"candidates": candidates, "layers": len(d0)}
+    if best is None:
+        return {"found": False, "states": [], "loop_start": 0, **stats}
+    return {"found": True, **_lasso_path(fsm, inv, best, d0), **stats}
+
+
+def _lasso_path(fsm: Any, inv: Any, best: dict[str, Any], d0: list[Any]) -> dict[str, Any]:
+    """Return the states of the lasso ``best`` describes (picked layer by layer)."""
+    p, i, j, k = best["p"], best["i"], best["j"], best["k"]
+    back, fwd = best["back"], best["fwd"]
+    e = fsm.pick_one_state(best["e"])
+    prefix = [e]
+    for layer in reversed(d0[:i]):
+        prefix.append(fsm.pick_one_state(fsm.pre(prefix[-1]) & inv & layer))
+    path = prefix[::-1]
+    if j == 0:  # the loop enters at p: a shortest cycle through p
+        cur = p
+        for kk in range(k - 1, 0, -1):
+            cur = fsm.pick_one_state(fsm.post(cur) & inv & back[kk])
+            path.append(cur)
+    else:  # e -> p along the layers to p, then p -> e along the layers from p
+        cur = e
+        for kk in range(k - 1, -1, -1):
+            cur = fsm.pick_one_state(fsm.post(cur) & inv & back[kk])
+            path.append(cur)
+        tail = []
+        cur = e
+        for jj in range(j - 1, 0, -1):
+            cur = fsm.pick_one_state(fsm.pre(cur) & inv & fwd[jj])
+            tail.append(cur)
+        path.extend(reversed(tail))
+    return {
+        "states": [_state_values(fsm, s) for s in path],
+        "loop_start": i,
+        "prefix_moves": i,
+        "loop_moves": j + k,
+        "cost": best["cost"],
+    }
+
+
 def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
     """Run one job; ``initialised`` says NuSMV is initialised already (a fresh fork).
 
@@ -511,6 +678,8 @@ def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
                 payload = _job_reach(
                     job["model"], job["target"], reorder, job.get("interleave")
                 )
+            elif job["kind"] == "lasso":
+                payload = _job_lasso(job["model"], job["target"], job["a"], job["b"], reorder)
             else:
                 raise ValueError(f"unknown job kind {job['kind']!r}")
             break
@@ -1016,3 +1185,102 @@ def shortest_path_to(
     res = _WORKER.run(job, timeout)
     p = res["payload"]
     return PathResult(p["found"], tuple(p["states"]), res["seconds"], p["layers"], p["phases"])
+
+
+@dataclass(frozen=True)
+class LassoResult:
+    """The cheapest lasso of a product model (see :func:`cheapest_lasso`).
+
+    Attributes
+    ----------
+    found : bool
+        False when no lasso's loop meets the accepting states.
+    states : tuple of dict
+        The lasso's states (variable name to value text), prefix then loop, without the
+        repeated closing state.
+    loop_start : int
+        Index in ``states`` where the loop begins (the number of prefix moves).
+    loop_moves : int
+        Moves of the loop (including the one back to ``states[loop_start]``).
+    cost : int
+        ``b * prefix moves + a * loop moves`` in the units of the call.
+    candidates : int
+        Accepting states the search tried as the loop's accepting state.
+    seconds : float
+        Time spent in NuSMV (model building and search).
+    """
+
+    found: bool
+    states: tuple[dict[str, str], ...]
+    loop_start: int
+    loop_moves: int
+    cost: int
+    candidates: int
+    seconds: float
+
+
+def cheapest_lasso(
+    model: str,
+    accepting: str,
+    loop_cost: int = 1,
+    prefix_cost: int = 1,
+    timeout: float | None = DEFAULT_TIMEOUT,
+    reorder: bool = False,
+) -> LassoResult:
+    """Find the lasso of least cost of an SMV model whose loop meets ``accepting``.
+
+    Breadth-first BDD search: the layers of the distance from the initial states, then
+    for each accepting state ``p`` in the order of that distance, the layers of the
+    distance to and from ``p``. A lasso init -> e -> p -> e (the loop entered at any state
+    ``e``, possibly ``p`` itself) costs ``prefix_cost * d(init, e) + loop_cost * (d(e, p)
+    + d(p, e))``; the least over ``e`` and ``p`` is the least over all lassos whose loop
+    passes through an accepting state. The search stops once no later accepting state
+    can give a cheaper lasso (its distance bounds the cost from below).
+
+    Parameters
+    ----------
+    model : str
+        NuSMV model text.
+    accepting : str
+        A simple expression of the model, usually a ``DEFINE`` name.
+    loop_cost, prefix_cost : int
+        Positive cost of a loop move and of a prefix move.
+    timeout : float or None
+        Time limit in seconds.
+    reorder : bool
+        Enable dynamic BDD variable reordering.
+
+    Returns
+    -------
+    LassoResult
+
+    Raises
+    ------
+    ValueError
+        When a cost is not a positive integer.
+    CheckTimeout, ModelCheckerError
+        As :func:`check_ltl`.
+    """
+    if loop_cost < 1 or prefix_cost < 1:
+        raise ValueError(f"move costs must be positive integers, got {loop_cost}, {prefix_cost}")
+    job = {
+        "kind": "lasso",
+        "model": model,
+        "target": accepting,
+        "a": int(loop_cost),
+        "b": int(prefix_cost),
+        "reorder": reorder,
+    }
+    res = _WORKER.run(job, timeout)
+    p = res["payload"]
+    if not p["found"]:
+        return LassoResult(False, (), 0, 0, 0, p["candidates"], res["seconds"])
+    return LassoResult(
+        True,
+        tuple(p["states"]),
+        p["loop_start"],
+        p["loop_moves"],
+        p["cost"],
+        p["candidates"],
+        res["seconds"],
+    )

@@ -39,11 +39,13 @@ from hri_formal.ltl.ast import (
     conj,
     rename,
 )
+from hri_formal.ltl.buchi import BuchiAutomaton
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
 
 __all__ = [
     "SmvModel",
     "ltl_model",
+    "optimal_model",
     "shortest_model",
     "satisfying_states",
     "check_propositions",
@@ -57,6 +59,8 @@ __all__ = [
 
 #: Name of the DEFINE whose reachability the shortest encoding searches.
 TARGET = "hri_done"
+#: Name of the DEFINE of the accepting automaton states in the cheapest-lasso encoding.
+ACCEPTING = "hri_accepting"
 
 
 @dataclass(frozen=True)
@@ -68,14 +72,15 @@ class SmvModel:
     text : str
         The model.
     encoding : str
-        ``"ltl"`` or ``"shortest"``.
+        ``"ltl"``, ``"shortest"``, ``"timed"`` or ``"optimal"``.
     state_kind : str
         ``"grid"`` (variables ``x``, ``y``) or ``"enum"`` (variable ``state``).
     state_names : dict
         For ``"enum"``: the SMV value of each state of the system, to map traces back
         (empty for ``"grid"``).
     target : str, optional
-        For ``"shortest"``: the DEFINE to reach.
+        For ``"shortest"``: the DEFINE to reach; for ``"optimal"``: the DEFINE of the
+        accepting automaton states.
     fixed : dict of str to str
         Variables with a single possible value (``y : 0..0`` on a one-row grid) and that
         value: NuSMV stores them as constants, so traces do not list them.
@@ -415,6 +420,66 @@ def ltl_model(ts: TransitionSystem, spec: Formula, title: str = "plan") -> SmvMo
     names = ctx["_names"]
     fixed = _fixed_values(ctx["sys"], names)
     return SmvModel(text, "ltl", ctx["sys"]["kind"], {v: k for k, v in names.items()}, None, fixed)
+
+
+def optimal_model(
+    ts: TransitionSystem,
+    spec: Formula,
+    automaton: BuchiAutomaton,
+    weight: float = 1.0,
+    title: str = "plan",
+) -> SmvModel:
+    """Return the cheapest-lasso model: the system times a Büchi automaton of ``spec``.
+
+    Parameters
+    ----------
+    ts : TransitionSystem
+    spec : Formula
+        The specification (for the labels and the header comment).
+    automaton : BuchiAutomaton
+        An automaton of ``spec`` (:func:`hri_formal.ltl.buchi.buchi_automaton`) with at
+        least one state.
+    weight : float
+        Weight of a loop move against a prefix move (for the header comment).
+    title : str
+        Shown in the model's header comment.
+
+    Returns
+    -------
+    SmvModel
+        With ``target`` naming the DEFINE of the accepting automaton states
+        (``hri_accepting``); the automaton's state is the variable ``hri_q``.
+    """
+    if not automaton.states:
+        raise ValueError("the automaton has no state (the specification is unsatisfiable)")
+    ctx = _common(ts, spec, title)
+    if not all(automaton.successors[q] for q in automaton.states):
+        raise ValueError("every automaton state needs a successor")
+
+    def row(q: str) -> dict[str, Any]:
+        lits = [Prop(p) for p in sorted(automaton.positive[q])]
+        lits += [Not(Prop(p)) for p in sorted(automaton.negative[q])]
+        return {
+            "name": q,
+            "successors": sorted(automaton.successors[q]),
+            "literals": conj(lits).to_smv(),
+            "next_literals": " & ".join(f"next({lit.to_smv()})" for lit in lits) or "TRUE",
+        }
+
+    ctx["aut"] = {
+        "states": list(automaton.states),
+        "accepting": sorted(automaton.accepting) or ["FALSE"],
+        "rows": [row(q) for q in automaton.states],
+        "initial_rows": [row(q) for q in sorted(automaton.initial)],
+    }
+    ctx["weight"] = f"{weight:g}"
+    text = render("optimal.smv.j2", **ctx)
+    if not automaton.accepting:
+        text = text.replace("hri_q in { FALSE }", "FALSE")
+    names = ctx["_names"]
+    fixed = _fixed_values(ctx["sys"], names)
+    states = {v: k for k, v in names.items()}
+    return SmvModel(text, "optimal", ctx["sys"]["kind"], states, ACCEPTING, fixed)
 
 
 def shortest_model(

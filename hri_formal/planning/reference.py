@@ -6,15 +6,24 @@ They are what the tests and the benchmarks compare NuSMV's plans against.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Hashable
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
 
 from hri_formal.core.reservations import Reservations
 from hri_formal.core.transition import TransitionSystem
-from hri_formal.ltl.ast import Formula, conj
+from hri_formal.ltl.ast import And, Finally, Formula, Globally, Implies, Next, Until, conj
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid
 
-__all__ = ["optimal_moves", "optimal_path", "optimal_timed_path"]
+__all__ = [
+    "optimal_moves",
+    "optimal_path",
+    "optimal_timed_path",
+    "optimal_lasso",
+    "ReferenceLasso",
+]
 
 
 def _holds_at(ts: TransitionSystem, f: Formula, s: Hashable) -> bool:
@@ -142,3 +151,222 @@ def optimal_timed_path(
                 parent[nxt] = node
                 queue.append(nxt)
     return None
+
+
+# -- cheapest lassos for LTL tasks: hand-made deterministic automata, explicit product ---------
+#
+# Each conjunct of a task of the families below gets a small deterministic automaton written
+# here (independent of the tableau translation the optimal engine uses). An automaton reads
+# the labels of one state per step; its state after reading says whether the conjunct's
+# acceptance condition is met there ("good") and None means the conjunct is violated.
+
+
+@dataclass(frozen=True)
+class _Monitor:
+    """A deterministic automaton of one conjunct: start state, step, good states."""
+
+    start: int
+    step: Callable[[int, frozenset[str]], int | None]
+    good: Callable[[int], bool]
+    recurrent: bool  # False: a safety conjunct (every state that is not violated is good)
+
+
+def _sat(f: Formula, letter: frozenset[str]) -> bool:
+    return holds(f, Lasso((letter,), 0))
+
+
+def _monitor(f: Formula) -> _Monitor:
+    """Return the automaton of one conjunct, or raise ValueError for another shape."""
+    if isinstance(f, Globally) and f.arg.is_propositional():
+        p = f.arg
+        return _Monitor(0, lambda q, s: q if _sat(p, s) else None, lambda q: True, False)
+    if isinstance(f, Globally) and isinstance(f.arg, Finally) and f.arg.arg.is_propositional():
+        p = f.arg.arg  # G F p: good right after a letter with p
+        return _Monitor(0, lambda q, s: int(_sat(p, s)), lambda q: q == 1, True)
+    if isinstance(f, Globally) and isinstance(f.arg, Implies):
+        trig, resp = f.arg.left, f.arg.right
+        if (
+            trig.is_propositional()
+            and isinstance(resp, Next)
+            and isinstance(resp.arg, Finally)
+            and resp.arg.arg.is_propositional()
+        ):
+            r = resp.arg.arg  # G (p -> X F r): 0 free, 1 waiting, 2 answered and waiting again
+
+            def respond(q: int, s: frozenset[str], t: Formula = trig) -> int:
+                if q == 0:
+                    return 1 if _sat(t, s) else 0
+                if _sat(r, s):
+                    return 2 if _sat(t, s) else 0
+                return 1
+
+            return _Monitor(0, respond, lambda q: q != 1, True)
+    if isinstance(f, Until) and f.left.is_propositional() and f.right.is_propositional():
+        p, r = f.left, f.right
+
+        def until(q: int, s: frozenset[str]) -> int | None:
+            if q == 1 or _sat(r, s):
+                return 1
+            return 0 if _sat(p, s) else None
+
+        return _Monitor(0, until, lambda q: q == 1, True)
+    if isinstance(f, Finally):
+        steps: list[Formula] = []  # F (a1 & F (a2 & ... F an)): the visits in order
+        cur: Formula = f
+        while isinstance(cur, Finally):
+            inner = cur.arg
+            if inner.is_propositional():
+                steps.append(inner)
+                break
+            if (
+                isinstance(inner, And)
+                and len(inner.args) == 2
+                and inner.args[0].is_propositional()
+                and isinstance(inner.args[1], Finally)
+            ):
+                steps.append(inner.args[0])
+                cur = inner.args[1]
+                continue
+            raise ValueError(f"no reference automaton for {f}")
+        n = len(steps)
+
+        def sequence(q: int, s: frozenset[str]) -> int:
+            while q < n and _sat(steps[q], s):
+                q += 1
+            return q
+
+        return _Monitor(0, sequence, lambda q: q == n, True)
+    raise ValueError(f"no reference automaton for {f}")
+
+
+def _conjuncts(spec: Formula) -> list[Formula]:
+    return list(spec.args) if isinstance(spec, And) else [spec]
+
+
+@dataclass(frozen=True)
+class ReferenceLasso:
+    """A cheapest lasso found by :func:`optimal_lasso`.
+
+    Attributes
+    ----------
+    path : list of states
+        Prefix then loop; the loop returns to ``path[loop_start]``.
+    loop_start : int
+    cost : Fraction
+        ``prefix moves + weight * loop moves``.
+    """
+
+    path: list[Hashable]
+    loop_start: int
+    cost: Fraction
+
+
+def optimal_lasso(
+    ts: TransitionSystem, spec: Formula, weight: float | Fraction = 1
+) -> ReferenceLasso | None:
+    """Return a lasso of ``ts`` of least ``prefix moves + weight * loop moves`` satisfying ``spec``.
+
+    ``spec`` is a conjunction of: ``G p``, ``G F p``, ``G (p -> X F r)``, ``p U r``, and
+    sequences ``F (a1 & F (a2 & ... F an))`` (``p``, ``r``, ``ai`` propositional). Each
+    conjunct has a deterministic automaton written here; their product, with a counter over
+    the conjuncts that need infinitely many good states (the set of those good in the
+    current round, which may start afresh at any step), is put in an explicit product with
+    ``ts``. For every accepting product state ``p``, in the order of its distance from the
+    start, breadth-first searches give the distances to and from ``p``; the lasso
+    start -> e -> p -> e costs ``d(start, e) + weight * (d(e, p) + d(p, e))`` (a shortest
+    cycle through ``p`` when ``e = p``). The least over ``p`` and ``e`` is returned.
+
+    Raises
+    ------
+    ValueError
+        When a conjunct has none of the shapes above.
+    """
+    mons = [_monitor(c) for c in _conjuncts(spec)]
+    rec = [i for i, m in enumerate(mons) if m.recurrent]
+    w = Fraction(weight)
+
+    full = (1 << len(rec)) - 1
+
+    def read(q: tuple[int, ...], s: Hashable) -> list[tuple[int, ...]]:
+        """Step every conjunct's automaton; the last entry: the good conjuncts this round."""
+        letter = ts.labels(s)
+        comps = []
+        for m, v in zip(mons, q[:-1], strict=True):
+            nv = m.step(v, letter)
+            if nv is None:
+                return []
+            comps.append(nv)
+        now = sum(1 << b for b, i in enumerate(rec) if mons[i].good(comps[i]))
+        kept = (0 if q[-1] == full else q[-1]) | now
+        # A round may start afresh at any step (so a loop can close at any of its states).
+        return [(*comps, kept), (*comps, now)] if kept != now else [(*comps, now)]
+
+    def accepting(q: tuple[int, ...]) -> bool:
+        return q[-1] == full  # every recurrent conjunct good once in this round
+
+    first = read((*(m.start for m in mons), 0), ts.initial)
+    if not first:
+        return None
+    starts = [(ts.initial, q) for q in first]
+    succ: dict[Any, list[Any]] = {}
+    pred: dict[Any, list[Any]] = {}
+    d0 = {v: 0 for v in starts}
+    parent0: dict[Any, Any] = {v: None for v in starts}
+    queue = deque(starts)
+    while queue:
+        node = queue.popleft()
+        out = []
+        for t in ts.graph.successors(node[0]):
+            for q in read(node[1], t):
+                nxt = (t, q)
+                out.append(nxt)
+                pred.setdefault(nxt, []).append(node)
+                if nxt not in d0:
+                    d0[nxt] = d0[node] + 1
+                    parent0[nxt] = node
+                    queue.append(nxt)
+        succ[node] = out
+
+    def bfs(src: Any, edges: dict[Any, list[Any]]) -> tuple[dict[Any, int], dict[Any, Any]]:
+        dist, par = {src: 0}, {src: None}
+        todo = deque([src])
+        while todo:
+            u = todo.popleft()
+            for v in edges.get(u, []):
+                if v not in dist:
+                    dist[v] = dist[u] + 1
+                    par[v] = u
+                    todo.append(v)
+        return dist, par
+
+    def walk(par: dict[Any, Any], end: Any) -> list[Any]:
+        out = []
+        while end is not None:
+            out.append(end)
+            end = par[end]
+        return out[::-1]
+
+    best: tuple[Fraction, list[Any], int] | None = None
+    for p in sorted((v for v in d0 if accepting(v[1])), key=lambda v: d0[v]):
+        if best is not None and min(w, 1) * d0[p] + w >= best[0]:
+            break
+        dist_from, par_from = bfs(p, succ)  # d(p, e)
+        dist_to, par_to = bfs(p, pred)  # d(e, p), parents point towards p
+        back = [dist_to[t] for t in succ[p] if t in dist_to]
+        if back:
+            cost = d0[p] + w * (1 + min(back))
+            if best is None or cost < best[0]:
+                t = min((t for t in succ[p] if t in dist_to), key=lambda t: dist_to[t])
+                loop = [p, *walk(par_to, t)[::-1][:-1]]
+                best = (cost, walk(parent0, p)[:-1] + loop, d0[p])
+        for e, j in dist_from.items():
+            if e == p or e not in dist_to:
+                continue
+            cost = d0[e] + w * (j + dist_to[e])
+            if best is None or cost < best[0]:
+                to_p = walk(par_to, e)[::-1]  # e ... p
+                from_p = walk(par_from, e)  # p ... e
+                best = (cost, walk(parent0, e)[:-1] + to_p + from_p[1:-1], d0[e])
+    if best is None:
+        return None
+    return ReferenceLasso([v[0] for v in best[1]], best[2], best[0])

@@ -9,7 +9,15 @@ Engines:
 - ``"shortest"``: reach / avoid / final-goal specifications (eq. 4.2 without the collision
   terms); breadth-first reachability with a visited flag per goal gives a plan with the
   fewest moves, which then stays put in its last cell.
-- ``"auto"``: ``"shortest"`` when the specification fits its pattern, ``"ltl"`` otherwise.
+- ``"optimal"``: any LTL specification; the product of the system with a Büchi automaton
+  of the specification (:mod:`hri_formal.ltl.buchi`) searched breadth first for the lasso
+  of least cost ``prefix moves + weight * loop moves`` whose loop passes through an
+  accepting state (:func:`hri_formal.checker.nusmv.cheapest_lasso`).
+- ``"auto"``: ``"shortest"`` when the specification fits its pattern and ``weight >= 1``
+  (then a shortest plan that stays put is also a cheapest lasso), ``"optimal"`` otherwise.
+
+Cost of a plan: ``prefix moves + weight * loop moves``, the loop counted with its move
+back to its first state (a plan that stays put in its last cell has a loop of one move).
 
 Every plan is checked before it is returned: each step is a transition of the system and the
 lasso of labels satisfies the specification by the independent evaluator of
@@ -19,8 +27,10 @@ lasso of labels satisfies the specification by the independent evaluator of
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Hashable
+from fractions import Fraction
 from dataclasses import dataclass
 
 import networkx as nx
@@ -30,6 +40,7 @@ from hri_formal.checker.smv import (
     SmvModel,
     check_propositions,
     ltl_model,
+    optimal_model,
     satisfying_states,
     shortest_model,
 )
@@ -37,6 +48,7 @@ from hri_formal.core.reservations import Reservations, violations
 from hri_formal.core.transition import TransitionSystem
 from hri_formal.errors import NoPlanError, PlanVerificationError, SpecError
 from hri_formal.ltl.ast import TRUE, Formula, Not, Prop, conj
+from hri_formal.ltl.buchi import buchi_automaton
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
 
@@ -46,11 +58,12 @@ __all__ = [
     "plan",
     "build_model",
     "choose_engine",
+    "move_costs",
     "verify_plan",
     "explain_no_plan",
 ]
 
-ENGINES = ("auto", "ltl", "shortest")
+ENGINES = ("auto", "ltl", "shortest", "optimal")
 
 
 @dataclass(frozen=True)
@@ -65,13 +78,15 @@ class Plan:
     loop_start : int
         Index where the repeated part begins.
     engine : str
-        ``"ltl"`` or ``"shortest"``.
+        ``"ltl"``, ``"shortest"``, ``"timed"`` or ``"optimal"``.
     spec : Formula
         The specification the plan satisfies.
     seconds : float
         Wall time of model generation and checking.
     model : SmvModel
         The NuSMV model that produced the plan.
+    weight : float
+        Weight of a loop move in :attr:`cost`.
     """
 
     path: tuple[Hashable, ...]
@@ -80,19 +95,59 @@ class Plan:
     spec: Formula
     seconds: float
     model: SmvModel
+    weight: float = 1.0
 
     @property
     def moves(self) -> int:
+        """Number of moves before the loop (the same as :attr:`prefix_moves`)."""
+        return self.loop_start
+
+    @property
+    def prefix_moves(self) -> int:
         """Number of moves before the loop."""
         return self.loop_start
+
+    @property
+    def loop_moves(self) -> int:
+        """Number of moves of the loop, including the one back to its first state."""
+        return len(self.path) - self.loop_start
+
+    @property
+    def cost(self) -> float:
+        """``prefix_moves + weight * loop_moves``."""
+        return self.prefix_moves + self.weight * self.loop_moves
 
     def lasso(self, ts: TransitionSystem) -> Lasso:
         """Return the lasso of labels of the plan in ``ts``."""
         return Lasso(tuple(ts.labels(s) for s in self.path), self.loop_start)
 
 
-def choose_engine(ts: TransitionSystem, spec: Formula, engine: str = "auto") -> str:
-    """Resolve ``engine`` (``auto``, ``ltl`` or ``shortest``) for a system and specification.
+def move_costs(weight: float) -> tuple[int, int]:
+    """Return integer costs (loop move, prefix move) in the ratio ``weight : 1``.
+
+    Parameters
+    ----------
+    weight : float
+        Positive and finite; taken as the nearest fraction with a denominator of at most
+        1000.
+
+    Raises
+    ------
+    ValueError
+        When ``weight`` is not a positive finite number.
+    """
+    if not isinstance(weight, (int, float)) or not math.isfinite(weight) or weight <= 0:
+        raise ValueError(f"the loop weight must be a positive number, got {weight!r}")
+    ratio = Fraction(weight).limit_denominator(1000)
+    if ratio <= 0:
+        raise ValueError(f"the loop weight {weight!r} is too small (at least 0.001)")
+    return ratio.numerator, ratio.denominator
+
+
+def choose_engine(
+    ts: TransitionSystem, spec: Formula, engine: str = "auto", weight: float = 1.0
+) -> str:
+    """Resolve ``engine`` (one of :data:`ENGINES`) for a system and specification.
 
     Raises
     ------
@@ -101,8 +156,8 @@ def choose_engine(ts: TransitionSystem, spec: Formula, engine: str = "auto") -> 
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
-    if engine == "ltl":
-        return "ltl"
+    if engine in ("ltl", "optimal"):
+        return engine
     fits = reach_avoid_parts(spec) is not None
     # A full grid lets every cell stay put; any other system is checked state by state.
     loops = ts.is_full_grid() or all(ts.graph.has_edge(s, s) for s in ts.graph.nodes)
@@ -115,7 +170,7 @@ def choose_engine(ts: TransitionSystem, spec: Formula, engine: str = "auto") -> 
         if not loops:
             raise SpecError("the shortest engine needs a self-loop (staying put) on every state")
         return "shortest"
-    return "shortest" if fits and loops else "ltl"
+    return "shortest" if fits and loops and weight >= 1 else "optimal"
 
 
 def build_model(
@@ -124,6 +179,7 @@ def build_model(
     engine: str = "auto",
     title: str = "plan",
     reservations: Reservations | None = None,
+    weight: float = 1.0,
 ) -> SmvModel:
     """Return the NuSMV model that :func:`plan` would check.
 
@@ -131,18 +187,32 @@ def build_model(
     ----------
     ts : TransitionSystem
     spec : Formula
-    engine : {"auto", "ltl", "shortest"}
+    engine : {"auto", "ltl", "shortest", "optimal"}
     title : str
         Shown in the model's header comment.
     reservations : Reservations, optional
         See :func:`plan`; needs the shortest engine.
+    weight : float
+        See :func:`plan`.
+
+    Raises
+    ------
+    NoPlanError
+        For the optimal engine, when the specification is unsatisfiable (its automaton
+        has no state).
     """
     check_propositions(ts, spec)
-    chosen = choose_engine(ts, spec, "shortest" if reservations is not None else engine)
+    move_costs(weight)
+    chosen = choose_engine(ts, spec, "shortest" if reservations is not None else engine, weight)
     if chosen == "shortest":
         parts = reach_avoid_parts(spec)
         assert parts is not None
         return shortest_model(ts, spec, parts, title, reservations)
+    if chosen == "optimal":
+        automaton = buchi_automaton(spec)
+        if not automaton.states or not automaton.accepting:
+            raise NoPlanError(f"{spec} is unsatisfiable: no infinite word satisfies it")
+        return optimal_model(ts, spec, automaton, weight, title)
     return ltl_model(ts, spec, title)
 
 
@@ -154,6 +224,7 @@ def plan(
     title: str = "plan",
     model: SmvModel | None = None,
     reservations: Reservations | None = None,
+    weight: float = 1.0,
 ) -> Plan:
     """Synthesize a plan for ``ts`` that satisfies ``spec`` by model checking.
 
@@ -163,7 +234,7 @@ def plan(
         The robot's transition system.
     spec : Formula
         The LTL specification over the system's labels.
-    engine : {"auto", "ltl", "shortest"}
+    engine : {"auto", "ltl", "shortest", "optimal"}
         Encoding, see the module documentation.
     timeout : float or None
         Time limit of the NuSMV check, in seconds.
@@ -178,6 +249,10 @@ def plan(
         and ends in a cell no other robot enters later; it is the plan that is done
         earliest. Needs a reach / avoid / final-goal specification (the timed shortest
         encoding). The path then has one state per step, waits included.
+    weight : float
+        Weight of a loop move against a prefix move in the plan's cost (LOMAP's weighting;
+        positive, default 1). The optimal engine minimises ``prefix moves + weight * loop
+        moves``; ``auto`` takes it rather than the shortest engine when ``weight < 1``.
 
     Returns
     -------
@@ -206,8 +281,21 @@ def plan(
     """
     t0 = time.perf_counter()
     if model is None:
-        model = build_model(ts, spec, engine, title, reservations)
-    if model.encoding in ("shortest", "timed"):
+        model = build_model(ts, spec, engine, title, reservations, weight)
+    if model.encoding == "optimal":
+        assert model.target is not None
+        loop_cost, prefix_cost = move_costs(weight)
+        lasso = nusmv.cheapest_lasso(model.text, model.target, loop_cost, prefix_cost, timeout)
+        if not lasso.found:
+            raise NoPlanError(explain_no_plan(ts, spec))
+        path = tuple(model.decode(s) for s in lasso.states)
+        loop_start = lasso.loop_start
+        claimed = lasso.cost
+        if (loop_start * prefix_cost + (len(path) - loop_start) * loop_cost) != claimed:
+            raise PlanVerificationError(
+                f"the cheapest lasso's cost {claimed} does not match its path {list(path)}"
+            )
+    elif model.encoding in ("shortest", "timed"):
         assert model.target is not None
         res = nusmv.shortest_path_to(
             model.text, model.target, timeout=timeout, interleave=model.interleave
@@ -223,7 +311,7 @@ def plan(
         assert result.states is not None and result.loop_start is not None
         path = tuple(model.decode(s) for s in result.states)
         loop_start = result.loop_start
-    out = Plan(path, loop_start, model.encoding, spec, time.perf_counter() - t0, model)
+    out = Plan(path, loop_start, model.encoding, spec, time.perf_counter() - t0, model, weight)
     verify_plan(ts, out)
     if reservations is not None:
         broken = violations(out.path, reservations)

@@ -1,0 +1,308 @@
+"""Translation of LTL formulas to Büchi automata (Gerth, Peled, Vardi and Wolper, 1995).
+
+The formula is put in negation normal form (with the release operator ``R``), its nodes
+are expanded by the tableau construction of GPVW, which gives a generalized Büchi
+automaton with one acceptance set per until subformula, and the acceptance sets are
+merged into one (degeneralization): a state records which acceptance sets the run has
+met in the current round, and accepts when it has met all of them. A round may also start
+afresh at any step, so that a loop of a product can close at any of its states and no
+order of the sets is imposed: the automaton adds no steps to a lasso's loop.
+
+The automaton is *state labelled*: each state carries literals (propositions that must
+hold and propositions that must not hold) and accepts a word ``w0 w1 ...`` by a run
+``q0 q1 ...`` whose state ``qi`` has its literals true in letter ``wi``, with ``q0``
+initial and ``q(i+1)`` a successor of ``qi``. A run is accepting when it visits an
+accepting state infinitely often. This form puts directly into a product with a
+transition system: the pair (system state ``s``, automaton state ``q``) is allowed when
+the labels of ``s`` satisfy the literals of ``q``.
+
+References
+----------
+R. Gerth, D. Peled, M. Y. Vardi, P. Wolper, "Simple on-the-fly automatic verification of
+linear temporal logic", PSTV 1995.
+
+Examples
+--------
+>>> from hri_formal.ltl import parse
+>>> aut = buchi_automaton(parse("G F a"))
+>>> all("a" in aut.positive[q] for q in aut.accepting)
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from hri_formal.ltl.ast import (
+    And,
+    Const,
+    Finally,
+    Formula,
+    Globally,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Prop,
+    Until,
+)
+
+__all__ = ["BuchiAutomaton", "buchi_automaton", "nnf"]
+
+# Formulas in negation normal form, as nested tuples (hashable, cheap to compare):
+# ("true",), ("false",), ("p", name), ("np", name), ("and", f, g), ("or", f, g),
+# ("X", f), ("U", f, g), ("R", f, g).
+Nnf = tuple
+
+
+@dataclass(frozen=True)
+class BuchiAutomaton:
+    """A state-labelled Büchi automaton.
+
+    Attributes
+    ----------
+    states : tuple of str
+        State names (valid SMV identifiers).
+    initial : frozenset of str
+    successors : dict of str to frozenset of str
+    positive, negative : dict of str to frozenset of str
+        The propositions that must hold (must not hold) in a letter read in the state.
+    accepting : frozenset of str
+    formula : str
+        The formula the automaton accepts (its text).
+    """
+
+    states: tuple[str, ...]
+    initial: frozenset[str]
+    successors: dict[str, frozenset[str]]
+    positive: dict[str, frozenset[str]]
+    negative: dict[str, frozenset[str]]
+    accepting: frozenset[str]
+    formula: str
+
+    def allows(self, state: str, letter: Iterable[str]) -> bool:
+        """Return True when ``letter`` (the propositions that hold) fits ``state``'s literals."""
+        true = set(letter)
+        return self.positive[state] <= true and not (self.negative[state] & true)
+
+    def accepts_lasso(self, prefix: list[frozenset[str]], loop: list[frozenset[str]]) -> bool:
+        """Return True when the automaton accepts ``prefix loop loop ...`` (explicit search).
+
+        Used by the tests of the translation; the planners do not need it.
+        """
+        word = prefix + loop
+        n, start = len(word), len(prefix)
+        nodes = [(0, q) for q in self.initial if self.allows(q, word[0])]
+        # Graph over (position, state); positions wrap from n - 1 to start.
+        seen = set(nodes)
+        stack = list(nodes)
+        edges: dict[tuple[int, str], list[tuple[int, str]]] = {}
+        while stack:
+            i, q = stack.pop()
+            j = i + 1 if i + 1 < n else start
+            out = [(j, r) for r in self.successors[q] if self.allows(r, word[j])]
+            edges[(i, q)] = out
+            for v in out:
+                if v not in seen:
+                    seen.add(v)
+                    stack.append(v)
+        # An accepting node in the loop part that lies on a cycle.
+        for v in seen:
+            if v[0] < start or v[1] not in self.accepting:
+                continue
+            todo, mark = list(edges[v]), set()
+            while todo:
+                u = todo.pop()
+                if u == v:
+                    return True
+                if u not in mark:
+                    mark.add(u)
+                    todo.extend(edges[u])
+        return False
+
+
+def nnf(f: Formula, negate: bool = False) -> Nnf:
+    """Return ``f`` (or its negation) in negation normal form, as nested tuples."""
+    if isinstance(f, Const):
+        return ("true",) if f.value != negate else ("false",)
+    if isinstance(f, Prop):
+        return ("np", f.name) if negate else ("p", f.name)
+    if isinstance(f, Not):
+        return nnf(f.arg, not negate)
+    if isinstance(f, (And, Or)):
+        op = "and" if isinstance(f, And) != negate else "or"
+        parts = [nnf(a, negate) for a in f.args]
+        out = parts[-1]
+        for p in reversed(parts[:-1]):
+            out = (op, p, out)
+        return out
+    if isinstance(f, Implies):
+        return nnf(Or((Not(f.left), f.right)), negate)
+    if isinstance(f, Iff):
+        both = And((Implies(f.left, f.right), Implies(f.right, f.left)))
+        return nnf(both, negate)
+    if isinstance(f, Next):
+        return ("X", nnf(f.arg, negate))
+    if isinstance(f, Finally):  # F a = true U a;  !F a = false R !a
+        return ("R", ("false",), nnf(f.arg, True)) if negate else ("U", ("true",), nnf(f.arg))
+    if isinstance(f, Globally):  # G a = false R a;  !G a = true U !a
+        return ("U", ("true",), nnf(f.arg, True)) if negate else ("R", ("false",), nnf(f.arg))
+    if isinstance(f, Until):  # !(a U b) = !a R !b
+        op = "R" if negate else "U"
+        return (op, nnf(f.left, negate), nnf(f.right, negate))
+    raise TypeError(f"unknown formula node {type(f).__name__}")
+
+
+@dataclass
+class _Node:
+    incoming: set[int]
+    new: set[Nnf]
+    old: set[Nnf]
+    nxt: set[Nnf]
+
+
+_INIT = -1
+
+
+def _negated(lit: Nnf) -> Nnf | None:
+    if lit[0] == "p":
+        return ("np", lit[1])
+    if lit[0] == "np":
+        return ("p", lit[1])
+    return None
+
+
+def _expand(formula: Nnf) -> list[_Node]:
+    """Return the nodes of the GPVW tableau of ``formula`` (iteratively, no recursion)."""
+    done: list[_Node] = []
+    todo = [_Node({_INIT}, {formula}, set(), set())]
+    while todo:
+        node = todo.pop()
+        if not node.new:
+            twin = next(
+                (d for d in done if d.old == node.old and d.nxt == node.nxt), None
+            )
+            if twin is not None:
+                twin.incoming |= node.incoming
+                continue
+            done.append(node)
+            todo.append(_Node({len(done) - 1}, set(node.nxt), set(), set()))
+            continue
+        eta = node.new.pop()
+        kind = eta[0]
+        if kind in ("true", "false", "p", "np"):
+            if kind == "false" or _negated(eta) in node.old:
+                continue  # contradiction: the node is dropped
+            node.old.add(eta)
+            todo.append(node)
+        elif kind == "and":
+            node.new |= {eta[1], eta[2]} - node.old
+            node.old.add(eta)
+            todo.append(node)
+        elif kind == "X":
+            node.old.add(eta)
+            node.nxt.add(eta[1])
+            todo.append(node)
+        else:  # "or", "U", "R": split in two
+            if kind == "or":
+                new1, next1, new2 = {eta[1]}, set(), {eta[2]}
+            elif kind == "U":
+                new1, next1, new2 = {eta[1]}, {eta}, {eta[2]}
+            else:  # R
+                new1, next1, new2 = {eta[2]}, {eta}, {eta[1], eta[2]}
+            old = node.old | {eta}
+            first = _Node(set(node.incoming), node.new | (new1 - old), set(old), node.nxt | next1)
+            second = _Node(set(node.incoming), node.new | (new2 - old), set(old), set(node.nxt))
+            todo.append(second)
+            todo.append(first)
+    return done
+
+
+def _untils(f: Nnf, out: list[Nnf]) -> list[Nnf]:
+    if f[0] == "U" and f not in out:
+        out.append(f)
+    for child in f[1:]:
+        if isinstance(child, tuple):
+            _untils(child, out)
+    return out
+
+
+def buchi_automaton(formula: Formula) -> BuchiAutomaton:
+    """Translate an LTL formula into a state-labelled Büchi automaton.
+
+    Parameters
+    ----------
+    formula : Formula
+
+    Returns
+    -------
+    BuchiAutomaton
+        Accepts exactly the infinite words (sequences of sets of true propositions) that
+        satisfy ``formula``. States are named ``q<node>_<sets>`` (the tableau node and the
+        bit mask of the acceptance sets met in the current round); only the states
+        reachable from an initial state are kept.
+    """
+    f = nnf(formula)
+    nodes = _expand(f)
+    untils = _untils(f, [])
+    # Acceptance set of a U b: the nodes that do not promise a U b, or that keep it by b.
+    acc_sets = [
+        {i for i, n in enumerate(nodes) if u not in n.old or u[2] in n.old} for u in untils
+    ]
+    k = max(1, len(acc_sets))
+    if not acc_sets:
+        acc_sets = [set(range(len(nodes)))]
+    succ_nodes: dict[int, set[int]] = {i: set() for i in range(len(nodes))}
+    init_nodes = set()
+    for j, n in enumerate(nodes):
+        for i in n.incoming:
+            if i == _INIT:
+                init_nodes.add(j)
+            else:
+                succ_nodes[i].add(j)
+
+    def name(node: int, met: int) -> str:
+        return f"q{node}_{met}"
+
+    full = (1 << k) - 1
+
+    def sets_of(node: int) -> int:
+        return sum(1 << c for c in range(k) if node in acc_sets[c])
+
+    def after(met: int, node: int) -> list[int]:
+        """The sets met in the round after ``node``: on from ``met``, or a fresh round."""
+        fresh = sets_of(node)
+        keep = (0 if met == full else met) | fresh
+        return sorted({keep, fresh})
+
+    # Degeneralize: a state records the acceptance sets the run has met in the current round
+    # and accepts when it has met all of them. A new round starts after a complete one, or
+    # at any step (that only delays acceptance, and lets a loop close at any of its states).
+    start = [(j, sets_of(j)) for j in sorted(init_nodes)]
+    seen = set(start)
+    order = list(start)
+    succ: dict[str, frozenset[str]] = {}
+    i = 0
+    while i < len(order):
+        node, met = order[i]
+        i += 1
+        nxt = [(j, m) for j in sorted(succ_nodes[node]) for m in after(met, j)]
+        succ[name(node, met)] = frozenset(name(*v) for v in nxt)
+        for v in nxt:
+            if v not in seen:
+                seen.add(v)
+                order.append(v)
+    pos = {name(n, c): frozenset(l[1] for l in nodes[n].old if l[0] == "p") for n, c in order}
+    neg = {name(n, c): frozenset(l[1] for l in nodes[n].old if l[0] == "np") for n, c in order}
+    accepting = frozenset(name(n, m) for n, m in order if m == full)
+    return BuchiAutomaton(
+        states=tuple(name(n, c) for n, c in order),
+        initial=frozenset(name(*v) for v in start),
+        successors=succ,
+        positive=pos,
+        negative=neg,
+        accepting=accepting,
+        formula=str(formula),
+    )
