@@ -492,11 +492,15 @@ def _job_reach(
     return {"found": True, "states": states, "layers": len(layers), "phases": phases}
 
 
-def _first_meeting(layers: list[Any], cumulative: list[Any], target: Any) -> int | None:
-    """Return the least index whose cumulative union meets ``target`` (binary search)."""
+def _first_meeting(cumulative: list[Any], target: Any, lo: int = 0) -> int | None:
+    """Return the least index whose cumulative union meets ``target`` (binary search).
+
+    ``lo``: an index known not to be above the answer.
+    """
     if (cumulative[-1] & target).is_false():
         return None
-    lo, hi = 0, len(cumulative) - 1
+    hi = len(cumulative) - 1
+    lo = min(lo, hi)
     while lo < hi:
         mid = (lo + hi) // 2
         if (cumulative[mid] & target).isnot_false():
@@ -514,18 +518,46 @@ def _cumulative(layers: list[Any]) -> list[Any]:
 
 
 def _through(
-    fsm: Any, inv: Any, reach: Any, p: Any, i_p: int, d0: list[Any], u0: list[Any],
-    a: int, b: int, limit: int | None,
+    fsm: Any,
+    inv: Any,
+    reach: Any,
+    p: Any,
+    i_p: int,
+    u0: list[Any],
+    d0: list[Any],
+    a: int,
+    b: int,
+    limit: int | None,
 ) -> dict[str, Any] | None:
     """Return the cheapest lasso whose loop passes through the state ``p``, below ``limit``.
 
     The loop enters at a state ``e`` (the lasso is init -> e -> p -> e): the cost is
     ``b * d0(e) + a * (d(e, p) + d(p, e))``, or ``b * d0(p) + a * cycle(p)`` when e = p.
     """
+
     def below(cost: int) -> bool:
         return limit is None or cost < limit
 
-    # Layers of the distance to p (backward) and from p (forward), within the reachable set.
+    # As d(init, p) <= d(init, e) + d(e, p), a lasso entered at e costs at least
+    # min(a, b) * d(init, p) + a * d(p, e): the layers from p need go no further.
+    low = min(a, b) * i_p
+    best: dict[str, Any] | None = None
+    fwd, seen = [p], p
+    while below(low + a * len(fwd)):
+        image = fsm.post(fwd[-1]) & inv
+        if best is None and (image & p).isnot_false():  # a shortest cycle through p
+            cost = b * i_p + a * len(fwd)
+            if below(cost):
+                best = {"cost": cost, "i": i_p, "j": 0, "k": len(fwd), "e": p}
+                limit = cost
+                if not below(low + a * len(fwd)):
+                    break
+        nxt = image & ~seen
+        if nxt.is_false():
+            break
+        seen = seen | nxt
+        fwd.append(nxt)
+    # Layers of the distance to p: a loop through e != p has d(e, p) + d(p, e) >= k + 1.
     back, seen = [p], p
     while below(a * (len(back) + 1)):
         prev = fsm.pre(back[-1]) & inv & reach & ~seen
@@ -533,28 +565,12 @@ def _through(
             break
         seen = seen | prev
         back.append(prev)
-    best: dict[str, Any] | None = None
-    succ_p = fsm.post(p) & inv
-    for k, layer in enumerate(back):
-        if (succ_p & layer).isnot_false():
-            cost = b * i_p + a * (k + 1)
-            if below(cost):
-                best = {"cost": cost, "i": i_p, "j": 0, "k": k + 1, "e": p}
-                limit = cost
-            break
-    fwd, seen = [p], p
-    while below(a * (len(fwd) + 1)):
-        nxt = fsm.post(fwd[-1]) & inv & ~seen
-        if nxt.is_false():
-            break
-        seen = seen | nxt
-        fwd.append(nxt)
     back_cum = _cumulative(back)
     for j in range(1, len(fwd)):
-        if not below(a * (j + 1)):
+        if not below(max(low + a * j, a * (j + 1))):
             break
         rest = fwd[j]
-        k0 = _first_meeting(back, back_cum, rest)
+        k0 = _first_meeting(back_cum, rest)
         if k0 is None:
             continue
         for k in range(max(k0, 1), len(back)):
@@ -562,15 +578,20 @@ def _through(
                 break
             part = rest & back[k]
             if part.isnot_false():
-                i = _first_meeting(d0, u0, part)
-                if i is not None and below(b * i + a * (j + k)):
-                    limit = b * i + a * (j + k)
-                    best = {"cost": limit, "i": i, "j": j, "k": k, "e": part & d0[i]}
                 rest = rest & ~back[k]
+                # d(init, e) >= d(init, p) - k, and b * d(init, e) must stay below the rest.
+                top = len(u0) - 1 if limit is None else (limit - a * (j + k) - 1) // b
+                lo = max(0, i_p - k)
+                if lo <= top:
+                    i = _first_meeting(u0[: top + 1], part, lo)
+                    if i is not None:
+                        limit = b * i + a * (j + k)
+                        best = {"cost": limit, "i": i, "j": j, "k": k, "e": part & d0[i]}
                 if rest.is_false():
                     break
     if best is not None:
-        best["back"], best["fwd"] = back, fwd
+        best["back"] = back
+        best["fwd"] = fwd
     return best
 
 
@@ -594,6 +615,17 @@ def _job_lasso(model: str, accepting: str, a: int, b: int, reorder: bool) -> dic
             break
         reach = reach | nxt
         d0.append(nxt)
+    # Keep the reachable states with an infinite path (a lasso never leaves them).
+    alive = reach
+    while True:
+        kept = alive & fsm.pre(alive)
+        if kept.equal(alive):
+            break
+        alive = kept
+    inv = inv & alive
+    reach = reach & alive
+    d0 = [layer & alive for layer in d0]
+    acc = acc & alive
     u0 = _cumulative(d0)
     best: dict[str, Any] | None = None
     candidates = 0
@@ -609,7 +641,7 @@ def _job_lasso(model: str, accepting: str, a: int, b: int, reorder: bool) -> dic
             cand = cand & ~p
             candidates += 1
             found = _through(
-                fsm, inv, reach, p, i_p, d0, u0, a, b, None if best is None else best["cost"]
+                fsm, inv, reach, p, i_p, u0, d0, a, b, None if best is None else best["cost"]
             )
             if found is not None:
                 best = found
@@ -629,11 +661,13 @@ def _lasso_path(fsm: Any, inv: Any, best: dict[str, Any], d0: list[Any]) -> dict
     for layer in reversed(d0[:i]):
         prefix.append(fsm.pick_one_state(fsm.pre(prefix[-1]) & inv & layer))
     path = prefix[::-1]
-    if j == 0:  # the loop enters at p: a shortest cycle through p
+    if j == 0:  # the loop enters at p: a shortest cycle through p (layers from p)
+        cycle = []
         cur = p
         for kk in range(k - 1, 0, -1):
-            cur = fsm.pick_one_state(fsm.post(cur) & inv & back[kk])
-            path.append(cur)
+            cur = fsm.pick_one_state(fsm.pre(cur) & inv & fwd[kk])
+            cycle.append(cur)
+        path.extend(reversed(cycle))
     else:  # e -> p along the layers to p, then p -> e along the layers from p
         cur = e
         for kk in range(k - 1, -1, -1):

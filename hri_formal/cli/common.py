@@ -195,7 +195,16 @@ EngineOpt = Annotated[
     typer.Option(
         "--engine",
         help="Encoding: 'shortest' (fewest moves, reach/avoid/final-goal specifications), "
-        "'ltl' (any LTL), or 'auto' (shortest when it fits).",
+        "'optimal' (any LTL, cheapest lasso: prefix + weight * loop moves), 'ltl' (any LTL, "
+        "NuSMV's LTLSPEC counterexample), or 'auto' (shortest when it fits and the loop "
+        "weight is at least 1, else optimal).",
+    ),
+]
+WeightOpt = Annotated[
+    float,
+    typer.Option(
+        "--loop-weight",
+        help="Weight of a loop move against a prefix move in a plan's cost (positive).",
     ),
 ]
 TimeoutOpt = Annotated[

@@ -34,6 +34,8 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+import networkx as nx
+
 from hri_formal.ltl.ast import (
     And,
     Const,
@@ -241,8 +243,10 @@ def buchi_automaton(formula: Formula) -> BuchiAutomaton:
     BuchiAutomaton
         Accepts exactly the infinite words (sequences of sets of true propositions) that
         satisfy ``formula``. States are named ``q<node>_<sets>`` (the tableau node and the
-        bit mask of the acceptance sets met in the current round); only the states
-        reachable from an initial state are kept.
+        bit mask of the acceptance sets met in the current round). Only the states
+        reachable from an initial state that can reach an accepting cycle are kept, and
+        only accepting states on a cycle are accepting. No state when ``formula`` is
+        unsatisfiable.
     """
     f = nnf(formula)
     nodes = _expand(f)
@@ -294,15 +298,51 @@ def buchi_automaton(formula: Formula) -> BuchiAutomaton:
             if v not in seen:
                 seen.add(v)
                 order.append(v)
-    pos = {name(n, c): frozenset(l[1] for l in nodes[n].old if l[0] == "p") for n, c in order}
-    neg = {name(n, c): frozenset(l[1] for l in nodes[n].old if l[0] == "np") for n, c in order}
-    accepting = frozenset(name(n, m) for n, m in order if m == full)
+    accepting = {name(n, m) for n, m in order if m == full}
+    return _trimmed(
+        BuchiAutomaton(
+            states=tuple(name(n, m) for n, m in order),
+            initial=frozenset(name(*v) for v in start),
+            successors=succ,
+            positive={name(n, m): _literals(nodes[n], "p") for n, m in order},
+            negative={name(n, m): _literals(nodes[n], "np") for n, m in order},
+            accepting=frozenset(accepting),
+            formula=str(formula),
+        )
+    )
+
+
+def _literals(node: _Node, kind: str) -> frozenset[str]:
+    return frozenset(lit[1] for lit in node.old if lit[0] == kind)
+
+
+def _trimmed(aut: BuchiAutomaton) -> BuchiAutomaton:
+    """Keep the accepting states that lie on a cycle and the states that can reach one.
+
+    An accepting state on no cycle of the automaton is on no cycle of a product either, and
+    a state that reaches no accepting cycle is on no accepting run: neither changes the
+    language, and dropping them spares the planner hopeless candidates.
+    """
+    g = nx.DiGraph()
+    g.add_nodes_from(aut.states)
+    g.add_edges_from((q, r) for q in aut.states for r in aut.successors[q])
+    on_cycle = {
+        q
+        for comp in nx.strongly_connected_components(g)
+        for q in comp
+        if len(comp) > 1 or g.has_edge(q, q)
+    }
+    accepting = aut.accepting & on_cycle
+    live = set(accepting)
+    for q in accepting:
+        live |= nx.ancestors(g, q)
+    states = tuple(q for q in aut.states if q in live)
     return BuchiAutomaton(
-        states=tuple(name(n, c) for n, c in order),
-        initial=frozenset(name(*v) for v in start),
-        successors=succ,
-        positive=pos,
-        negative=neg,
-        accepting=accepting,
-        formula=str(formula),
+        states=states,
+        initial=aut.initial & live,
+        successors={q: frozenset(r for r in aut.successors[q] if r in live) for q in states},
+        positive={q: aut.positive[q] for q in states},
+        negative={q: aut.negative[q] for q in states},
+        accepting=frozenset(accepting),
+        formula=aut.formula,
     )

@@ -20,8 +20,10 @@ def team_plan_json(result: TeamPlan) -> dict[str, Any]:
 
     Keys: ``scenario``, ``status`` (``planned``, ``no_plan``, ``timeout`` or ``error``),
     ``assignment`` (robot id to team goals), and per robot ``path``, ``loop_start``,
-    ``moves``, ``engine``, ``seconds``, ``smv`` (file name), ``spec``, ``status`` and, when
-    there is no plan, ``reason``.
+    ``moves`` (the same as ``prefix_moves``), ``prefix_moves``, ``loop_moves`` (including
+    the move back to the loop's first state), ``cost`` (``prefix_moves + loop_weight *
+    loop_moves``), ``loop_weight``, ``engine``, ``seconds``, ``smv`` (file name), ``spec``,
+    ``status`` and, when there is no plan, ``reason``.
     """
     sc = result.scenario
     robots: dict[str, Any] = {}
@@ -36,6 +38,10 @@ def team_plan_json(result: TeamPlan) -> dict[str, Any]:
                 path=[state_json(s) for s in o.plan.path],
                 loop_start=o.plan.loop_start,
                 moves=o.plan.moves,
+                prefix_moves=o.plan.prefix_moves,
+                loop_moves=o.plan.loop_moves,
+                cost=o.plan.cost,
+                loop_weight=o.plan.weight,
                 engine=o.plan.engine,
                 seconds=round(o.plan.seconds, 4),
             )

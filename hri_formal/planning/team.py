@@ -128,11 +128,13 @@ def robot_system(scenario: Scenario, robot_id: str) -> TransitionSystem:
     return grid_transition_system(scenario.workspace, robot.start, scenario.connectivity)
 
 
-def robot_model(scenario: Scenario, robot_id: str, engine: str = "auto") -> SmvModel:
+def robot_model(
+    scenario: Scenario, robot_id: str, engine: str = "auto", weight: float = 1.0
+) -> SmvModel:
     """Return the NuSMV model a robot's plan comes from."""
     spec = robot_spec(scenario, robot_id, assignment_of(scenario))
     title = f"scenario {scenario.name}, robot {robot_id}"
-    return build_model(robot_system(scenario, robot_id), spec, engine, title)
+    return build_model(robot_system(scenario, robot_id), spec, engine, title, weight=weight)
 
 
 @dataclass(frozen=True)
@@ -189,17 +191,20 @@ def plan_scenario(
     engine: str = "auto",
     timeout: float | None = nusmv.DEFAULT_TIMEOUT,
     progress: Callable[[str], None] | None = None,
+    weight: float = 1.0,
 ) -> TeamPlan:
     """Plan for every robot of a scenario independently, all obstacles known.
 
     Parameters
     ----------
     scenario : Scenario
-    engine : {"auto", "ltl", "shortest"}
+    engine : {"auto", "ltl", "shortest", "optimal"}
     timeout : float or None
         Time limit of each robot's check, in seconds.
     progress : callable, optional
         Called with a short message before each robot is planned.
+    weight : float
+        Weight of a loop move in a plan's cost (see :func:`hri_formal.planning.plan`).
 
     Returns
     -------
@@ -214,9 +219,10 @@ def plan_scenario(
         title = f"scenario {scenario.name}, robot {robot.id}"
         if progress is not None:
             progress(f"planning {robot.id}: {spec}")
-        model = build_model(ts, spec, engine, title)
+        model = None
         try:
-            p = plan(ts, spec, engine, timeout, title, model=model)
+            model = build_model(ts, spec, engine, title, weight=weight)
+            p = plan(ts, spec, engine, timeout, title, model=model, weight=weight)
             outcomes[robot.id] = RobotOutcome(robot.id, spec, p, None, "planned", model)
         except NoPlanError as exc:
             outcomes[robot.id] = RobotOutcome(robot.id, spec, None, exc.reason, "no_plan", model)
