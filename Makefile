@@ -28,6 +28,7 @@ bench: setup
 	$(PY) benchmarks/bench_mapf.py
 	$(PY) benchmarks/bench_scaling.py
 	$(PY) benchmarks/bench_inputs.py
+	$(PY) benchmarks/bench_ltl.py
 
 clean:
 	rm -rf out .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -116,8 +116,11 @@ def main(argv: list[str] | None = None) -> int:
                 f"{min(ltl_ratio):.2f}-{max(ltl_ratio):.2f}x"
             )
     nusmv.shutdown()
-    print("costs equal to the optimum on every instance" if not mismatches else
-          f"{mismatches} instance(s) with a cost other than the optimum")
+    print(
+        "costs equal to the optimum on every instance"
+        if not mismatches
+        else f"{mismatches} instance(s) with a cost other than the optimum"
+    )
     return 1 if mismatches else 0
 
 

@@ -45,8 +45,8 @@ def test_final_goal_stays():
 def test_ltl_engine_plans_recurrence():
     ts = system(4, 3, [(1, 1)])
     spec = parse("G F x3y2 & G F x0y0 & G !obstacle")
-    assert choose_engine(ts, spec) == "ltl"
-    p = plan(ts, spec)
+    assert choose_engine(ts, spec) == "optimal"
+    p = plan(ts, spec, engine="ltl")
     assert p.engine == "ltl"
     loop = p.path[p.loop_start :]
     assert (3, 2) in loop and (0, 0) in loop

@@ -457,7 +457,7 @@ def optimal_model(
         raise ValueError("every automaton state needs a successor")
 
     def row(q: str) -> dict[str, Any]:
-        lits = [Prop(p) for p in sorted(automaton.positive[q])]
+        lits: list[Formula] = [Prop(p) for p in sorted(automaton.positive[q])]
         lits += [Not(Prop(p)) for p in sorted(automaton.negative[q])]
         return {
             "name": q,

@@ -26,8 +26,8 @@ from hri_formal.cli.common import (
 from hri_formal.core.files import staged_folder, write_json_atomic, write_text_atomic
 from hri_formal.core.messages import clip, excerpt
 from hri_formal.planning import ENGINES
-from hri_formal.planning.single import move_costs
 from hri_formal.planning.report import team_plan_json
+from hri_formal.planning.single import move_costs
 from hri_formal.planning.team import plan_scenario, robot_model
 from hri_formal.scenario import load_scenario
 

@@ -183,9 +183,7 @@ def _expand(formula: Nnf) -> list[_Node]:
     while todo:
         node = todo.pop()
         if not node.new:
-            twin = next(
-                (d for d in done if d.old == node.old and d.nxt == node.nxt), None
-            )
+            twin = next((d for d in done if d.old == node.old and d.nxt == node.nxt), None)
             if twin is not None:
                 twin.incoming |= node.incoming
                 continue
@@ -252,9 +250,7 @@ def buchi_automaton(formula: Formula) -> BuchiAutomaton:
     nodes = _expand(f)
     untils = _untils(f, [])
     # Acceptance set of a U b: the nodes that do not promise a U b, or that keep it by b.
-    acc_sets = [
-        {i for i, n in enumerate(nodes) if u not in n.old or u[2] in n.old} for u in untils
-    ]
+    acc_sets = [{i for i, n in enumerate(nodes) if u not in n.old or u[2] in n.old} for u in untils]
     k = max(1, len(acc_sets))
     if not acc_sets:
         acc_sets = [set(range(len(nodes)))]
@@ -276,7 +272,7 @@ def buchi_automaton(formula: Formula) -> BuchiAutomaton:
         return sum(1 << c for c in range(k) if node in acc_sets[c])
 
     def after(met: int, node: int) -> list[int]:
-        """The sets met in the round after ``node``: on from ``met``, or a fresh round."""
+        """Return the sets met in the round after ``node``: on from ``met``, or afresh."""
         fresh = sets_of(node)
         keep = (0 if met == full else met) | fresh
         return sorted({keep, fresh})
@@ -299,16 +295,50 @@ def buchi_automaton(formula: Formula) -> BuchiAutomaton:
                 seen.add(v)
                 order.append(v)
     accepting = {name(n, m) for n, m in order if m == full}
-    return _trimmed(
-        BuchiAutomaton(
-            states=tuple(name(n, m) for n, m in order),
-            initial=frozenset(name(*v) for v in start),
-            successors=succ,
-            positive={name(n, m): _literals(nodes[n], "p") for n, m in order},
-            negative={name(n, m): _literals(nodes[n], "np") for n, m in order},
-            accepting=frozenset(accepting),
-            formula=str(formula),
+    return _merged(
+        _trimmed(
+            BuchiAutomaton(
+                states=tuple(name(n, m) for n, m in order),
+                initial=frozenset(name(*v) for v in start),
+                successors=succ,
+                positive={name(n, m): _literals(nodes[n], "p") for n, m in order},
+                negative={name(n, m): _literals(nodes[n], "np") for n, m in order},
+                accepting=frozenset(accepting),
+                formula=str(formula),
+            )
         )
+    )
+
+
+def _merged(aut: BuchiAutomaton) -> BuchiAutomaton:
+    """Merge bisimilar states: same literals, same acceptance, successors in the same classes.
+
+    Merging bisimilar states keeps the language (each run of the merged automaton is the
+    image of a run of the original one, step by step, and the other way round) and makes
+    the product with a system smaller.
+    """
+    key = {q: (aut.positive[q], aut.negative[q], q in aut.accepting) for q in aut.states}
+    block = {q: sorted(set(key.values()), key=str).index(key[q]) for q in aut.states}
+    while True:
+        sig = {q: (block[q], frozenset(block[r] for r in aut.successors[q])) for q in aut.states}
+        ids = {v: i for i, v in enumerate(sorted(set(sig.values()), key=str))}
+        refined = {q: ids[sig[q]] for q in aut.states}
+        if len(set(refined.values())) == len(set(block.values())):
+            break
+        block = refined
+    first: dict[int, str] = {}
+    for q in aut.states:
+        first.setdefault(block[q], q)
+    rep = {q: first[block[q]] for q in aut.states}
+    states = tuple(q for q in aut.states if rep[q] == q)
+    return BuchiAutomaton(
+        states=states,
+        initial=frozenset(rep[q] for q in aut.initial),
+        successors={q: frozenset(rep[r] for r in aut.successors[q]) for q in states},
+        positive={q: aut.positive[q] for q in states},
+        negative={q: aut.negative[q] for q in states},
+        accepting=frozenset(rep[q] for q in aut.accepting),
+        formula=aut.formula,
     )
 
 

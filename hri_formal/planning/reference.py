@@ -347,8 +347,9 @@ def optimal_lasso(
         return out[::-1]
 
     best: tuple[Fraction, list[Any], int] | None = None
+    low = min(w, Fraction(1))
     for p in sorted((v for v in d0 if accepting(v[1])), key=lambda v: d0[v]):
-        if best is not None and min(w, 1) * d0[p] + w >= best[0]:
+        if best is not None and low * d0[p] + w >= best[0]:
             break
         dist_from, par_from = bfs(p, succ)  # d(p, e)
         dist_to, par_to = bfs(p, pred)  # d(e, p), parents point towards p

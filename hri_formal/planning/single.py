@@ -13,8 +13,9 @@ Engines:
   of the specification (:mod:`hri_formal.ltl.buchi`) searched breadth first for the lasso
   of least cost ``prefix moves + weight * loop moves`` whose loop passes through an
   accepting state (:func:`hri_formal.checker.nusmv.cheapest_lasso`).
-- ``"auto"``: ``"shortest"`` when the specification fits its pattern and ``weight >= 1``
-  (then a shortest plan that stays put is also a cheapest lasso), ``"optimal"`` otherwise.
+- ``"auto"``: ``"shortest"`` when the specification fits its pattern (its plan, which then
+  stays put, is also a cheapest lasso: every goal visited once stays visited, so a loop
+  of one move is the cheapest), ``"optimal"`` otherwise.
 
 Cost of a plan: ``prefix moves + weight * loop moves``, the loop counted with its move
 back to its first state (a plan that stays put in its last cell has a loop of one move).
@@ -30,8 +31,8 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Hashable
-from fractions import Fraction
 from dataclasses import dataclass
+from fractions import Fraction
 
 import networkx as nx
 
@@ -144,9 +145,7 @@ def move_costs(weight: float) -> tuple[int, int]:
     return ratio.numerator, ratio.denominator
 
 
-def choose_engine(
-    ts: TransitionSystem, spec: Formula, engine: str = "auto", weight: float = 1.0
-) -> str:
+def choose_engine(ts: TransitionSystem, spec: Formula, engine: str = "auto") -> str:
     """Resolve ``engine`` (one of :data:`ENGINES`) for a system and specification.
 
     Raises
@@ -170,7 +169,7 @@ def choose_engine(
         if not loops:
             raise SpecError("the shortest engine needs a self-loop (staying put) on every state")
         return "shortest"
-    return "shortest" if fits and loops and weight >= 1 else "optimal"
+    return "shortest" if fits and loops else "optimal"
 
 
 def build_model(
@@ -203,7 +202,7 @@ def build_model(
     """
     check_propositions(ts, spec)
     move_costs(weight)
-    chosen = choose_engine(ts, spec, "shortest" if reservations is not None else engine, weight)
+    chosen = choose_engine(ts, spec, "shortest" if reservations is not None else engine)
     if chosen == "shortest":
         parts = reach_avoid_parts(spec)
         assert parts is not None
@@ -252,7 +251,7 @@ def plan(
     weight : float
         Weight of a loop move against a prefix move in the plan's cost (LOMAP's weighting;
         positive, default 1). The optimal engine minimises ``prefix moves + weight * loop
-        moves``; ``auto`` takes it rather than the shortest engine when ``weight < 1``.
+        moves``.
 
     Returns
     -------
