@@ -5,6 +5,8 @@ The text comes from the Jinja2 templates in ``smv_templates/``:
 - ``ltl.smv.j2``: the general encoding, ``LTLSPEC !(spec)``;
 - ``shortest.smv.j2``: the shortest-plan encoding of a reach / avoid / final-goal
   specification (a visited flag per goal, ``INVAR`` for the invariants, ``INVARSPEC``);
+- ``optimal.smv.j2``: the product of the system with a Büchi automaton of the
+  specification, searched for the cheapest lasso;
 - ``_system.smv.j2``: the transition system, shared by both. A full grid is encoded with two
   integer variables ``x``, ``y`` and arithmetic moves; any other system with one enumerated
   ``state`` variable and a ``case`` transition relation (the "plain" encoding).
