@@ -9,6 +9,7 @@ from collections import deque
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from fractions import Fraction
+from itertools import product
 from typing import Any
 
 from hri_formal.core.reservations import Reservations
@@ -153,20 +154,21 @@ def optimal_timed_path(
     return None
 
 
-# -- cheapest lassos for LTL tasks: hand-made deterministic automata, explicit product ---------
+# -- cheapest lassos for LTL tasks: hand-made automata, explicit product -----------------------
 #
 # Each conjunct of a task of the families below gets a small deterministic automaton written
 # here (independent of the tableau translation the optimal engine uses). An automaton reads
 # the labels of one state per step; its state after reading says whether the conjunct's
-# acceptance condition is met there ("good") and None means the conjunct is violated.
+# acceptance condition is met there ("good") and None means the conjunct is violated (a
+# tuple of states: a choice).
 
 
 @dataclass(frozen=True)
 class _Monitor:
-    """A deterministic automaton of one conjunct: start state, step, good states."""
+    """An automaton of one conjunct: start state(s), step, good states."""
 
-    start: int
-    step: Callable[[int, frozenset[str]], int | None]
+    start: int | tuple[int, ...]
+    step: Callable[[int, frozenset[str]], int | None | tuple[int, ...]]
     good: Callable[[int], bool]
     recurrent: bool  # False: a safety conjunct (every state that is not violated is good)
 
@@ -191,16 +193,21 @@ def _monitor(f: Formula) -> _Monitor:
             and isinstance(resp.arg, Finally)
             and resp.arg.arg.is_propositional()
         ):
-            r = resp.arg.arg  # G (p -> X F r): 0 free, 1 waiting, 2 answered and waiting again
+            r = resp.arg.arg
+            # G (p -> X F r): the state is 2 * open + good, "open" an obligation left open
+            # after this letter, "good" no obligation was open before it or r answers it.
 
-            def respond(q: int, s: frozenset[str], t: Formula = trig) -> int:
-                if q == 0:
-                    return 1 if _sat(t, s) else 0
-                if _sat(r, s):
-                    return 2 if _sat(t, s) else 0
-                return 1
+            def respond(q: int, s: frozenset[str], t: Formula = trig) -> tuple[int, ...]:
+                was_open = q >= 2
+                answered = _sat(r, s)
+                still_open = _sat(t, s) or (was_open and not answered)
+                good = int(not was_open or answered)
+                # An obligation may also be opened without a trigger (it only makes
+                # acceptance harder), so that a loop can close where no trigger came yet.
+                return (2 + good,) if still_open else (good, 2 + good)
 
-            return _Monitor(0, respond, lambda q: q != 1, True)
+            # It may start with an obligation open as well (for the same reason).
+            return _Monitor((0, 2), respond, lambda q: q % 2 == 1, True)
     if isinstance(f, Until) and f.left.is_propositional() and f.right.is_propositional():
         p, r = f.left, f.right
 
@@ -264,17 +271,25 @@ class ReferenceLasso:
 def optimal_lasso(
     ts: TransitionSystem, spec: Formula, weight: float | Fraction = 1
 ) -> ReferenceLasso | None:
-    """Return a lasso of ``ts`` of least ``prefix moves + weight * loop moves`` satisfying ``spec``.
+    """Return a lasso of least ``prefix moves + weight * loop moves`` satisfying ``spec``.
 
-    ``spec`` is a conjunction of: ``G p``, ``G F p``, ``G (p -> X F r)``, ``p U r``, and
-    sequences ``F (a1 & F (a2 & ... F an))`` (``p``, ``r``, ``ai`` propositional). Each
-    conjunct has a deterministic automaton written here; their product, with a counter over
-    the conjuncts that need infinitely many good states (the set of those good in the
-    current round, which may start afresh at any step), is put in an explicit product with
-    ``ts``. For every accepting product state ``p``, in the order of its distance from the
-    start, breadth-first searches give the distances to and from ``p``; the lasso
-    start -> e -> p -> e costs ``d(start, e) + weight * (d(e, p) + d(p, e))`` (a shortest
-    cycle through ``p`` when ``e = p``). The least over ``p`` and ``e`` is returned.
+    The least over the lassos of the product of ``ts`` with an automaton of ``spec`` (the
+    optimum of LOMAP and P_MAS_TG, the loop entered at any product state). ``spec`` is a
+    conjunction of ``G p``, ``G F p``, ``G (p -> X F r)``, ``p U r`` and sequences
+    ``F (a1 & F (a2 & ... F an))`` (``p``, ``r``, ``ai`` propositional). Each conjunct has
+    an automaton written here (deterministic, except that the one of ``G (p -> X F r)`` may
+    open an obligation without a trigger); their product, with the set of recurrent
+    conjuncts met in the current round (which may start afresh at any step), is put in an
+    explicit product with ``ts``. For every accepting product state ``p``, in the order of
+    its distance from the start, breadth-first searches give the distances to and from
+    ``p``; the lasso start -> e -> p -> e costs ``d(start, e) + weight * (d(e, p) + d(p,
+    e))`` (a shortest cycle through ``p`` when ``e = p``). The least over ``p`` and ``e``
+    is returned.
+
+    Returns
+    -------
+    ReferenceLasso or None
+        None when no lasso satisfies ``spec``.
 
     Raises
     ------
@@ -290,21 +305,27 @@ def optimal_lasso(
     def read(q: tuple[int, ...], s: Hashable) -> list[tuple[int, ...]]:
         """Step every conjunct's automaton; the last entry: the good conjuncts this round."""
         letter = ts.labels(s)
-        comps = []
+        choices: list[list[int]] = [[]]
         for m, v in zip(mons, q[:-1], strict=True):
             nv = m.step(v, letter)
-            if nv is None:
-                return []
-            comps.append(nv)
-        now = sum(1 << b for b, i in enumerate(rec) if mons[i].good(comps[i]))
-        kept = (0 if q[-1] == full else q[-1]) | now
-        # A round may start afresh at any step (so a loop can close at any of its states).
-        return [(*comps, kept), (*comps, now)] if kept != now else [(*comps, now)]
+            options = () if nv is None else (nv,) if isinstance(nv, int) else nv
+            choices = [c + [o] for c in choices for o in options]
+        out = []
+        for comps in choices:
+            now = sum(1 << b for b, i in enumerate(rec) if mons[i].good(comps[i]))
+            kept = (0 if q[-1] == full else q[-1]) | now
+            # A round may start afresh at any step (so a loop can close at any of its states).
+            out += [(*comps, kept), (*comps, now)] if kept != now else [(*comps, now)]
+        return out
 
     def accepting(q: tuple[int, ...]) -> bool:
         return q[-1] == full  # every recurrent conjunct good once in this round
 
-    first = read((*(m.start for m in mons), 0), ts.initial)
+    first = [
+        q
+        for begin in product(*((m.start,) if isinstance(m.start, int) else m.start for m in mons))
+        for q in read((*begin, 0), ts.initial)
+    ]
     if not first:
         return None
     starts = [(ts.initial, q) for q in first]
