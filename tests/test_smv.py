@@ -9,6 +9,7 @@ from hri_formal.checker.smv import ltl_model, satisfying_states
 from hri_formal.core.transition import TransitionSystem, grid_transition_system
 from hri_formal.core.workspace import Workspace
 from hri_formal.ltl import parse
+from hri_formal.planning import build_model, plan
 from hri_formal.planning.team import robot_model
 from hri_formal.scenario import load_scenario
 
@@ -32,6 +33,9 @@ def cases():
         "demo_r1_shortest.smv": robot_model(load_scenario(SCENARIOS / "demo.yaml"), "r1").text,
         "enum_ltl.smv": ltl_model(
             _enum_system(), parse("G F sample & G F home"), "enumerated states"
+        ).text,
+        "enum_optimal.smv": build_model(
+            _enum_system(), parse("G F sample & G F home"), "optimal", "enumerated states"
         ).text,
     }
 
@@ -106,3 +110,11 @@ def test_shortest_model_comments_name_goals():
     assert "-- label x3y7: the cell [3, 7]" in text
     assert "must hold at every step: G (!obstacle & !x5y5)" in text
     assert "F G (x9y0)" in text
+
+
+def test_optimal_model_of_an_enumerated_system_plans_the_cheapest_patrol():
+    ts = _enum_system()
+    p = plan(ts, parse("G F sample & G F home"), "optimal")
+    assert p.model.text == cases()["enum_optimal.smv"].replace("enumerated states", "plan")
+    assert (p.prefix_moves, p.loop_moves) == (0, 4)
+    assert p.path == ("dock", "hall", "lab", "hall")

@@ -190,7 +190,8 @@ def _expand(formula: Nnf) -> list[_Node]:
             done.append(node)
             todo.append(_Node({len(done) - 1}, set(node.nxt), set(), set()))
             continue
-        eta = node.new.pop()
+        eta = min(node.new, key=repr)  # in a fixed order: the same automaton every run
+        node.new.discard(eta)
         kind = eta[0]
         if kind in ("true", "false", "p", "np"):
             if kind == "false" or _negated(eta) in node.old:
@@ -317,12 +318,17 @@ def _merged(aut: BuchiAutomaton) -> BuchiAutomaton:
     image of a run of the original one, step by step, and the other way round) and makes
     the product with a system smaller.
     """
-    key = {q: (aut.positive[q], aut.negative[q], q in aut.accepting) for q in aut.states}
-    block = {q: sorted(set(key.values()), key=str).index(key[q]) for q in aut.states}
+    key = {
+        q: (sorted(aut.positive[q]), sorted(aut.negative[q]), q in aut.accepting)
+        for q in aut.states
+    }
+    kinds = sorted({repr(v) for v in key.values()})
+    block = {q: kinds.index(repr(key[q])) for q in aut.states}
     while True:
-        sig = {q: (block[q], frozenset(block[r] for r in aut.successors[q])) for q in aut.states}
-        ids = {v: i for i, v in enumerate(sorted(set(sig.values()), key=str))}
-        refined = {q: ids[sig[q]] for q in aut.states}
+        sig = {q: (block[q], sorted({block[r] for r in aut.successors[q]})) for q in aut.states}
+        names = sorted({repr(v) for v in sig.values()})
+        ids = {v: i for i, v in enumerate(names)}
+        refined = {q: ids[repr(sig[q])] for q in aut.states}
         if len(set(refined.values())) == len(set(block.values())):
             break
         block = refined
