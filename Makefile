@@ -30,6 +30,7 @@ bench: setup
 	$(PY) benchmarks/bench_inputs.py
 	$(PY) benchmarks/bench_console.py
 	$(PY) benchmarks/bench_cli.py
+	$(PY) benchmarks/bench_ltl.py
 
 clean:
 	rm -rf out .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -101,17 +101,19 @@ def test_plan_reports_prefix_and_loop_moves(tmp_path):
     assert res.exit_code == 0, res.output
     entry = json.loads((tmp_path / "o" / "plan.json").read_text())["robots"]["r1"]
     path, k = [tuple(c) for c in entry["path"]], entry["loop_start"]
-    cycle = path[k:] + path[k : k + 1]
-    moving = sum(a != b for a, b in zip(cycle, cycle[1:], strict=False))
+    loop = len(path) - k  # the loop's moves, the one back to its first state included
     assert entry["moves"] == entry["prefix_moves"] == k
-    assert entry["loop_moves"] == moving and moving >= 6  # round the obstacle and back
-    assert f"r1: prefix {k} + loop {moving} moves (ltl" in res.output
+    assert entry["loop_moves"] == loop and loop >= 6  # round the obstacle and back
+    assert entry["cost"] == k + loop
+    assert f"r1: prefix {k} + loop {loop} moves, cost {k + loop} (ltl" in res.output
 
 
 def test_plan_that_stays_put_reports_plain_moves(tmp_path):
     res = hri("plan", SCENARIOS / "fig44.yaml", "-o", tmp_path, "--no-figures")
     entry = json.loads((tmp_path / "plan.json").read_text())["robots"]["r1"]
-    assert entry["loop_moves"] == 0 and "r1: 10 moves (shortest" in res.output
+    # the loop is the one stay in the last cell
+    assert entry["loop_moves"] == 1 and entry["path"][-1] == entry["path"][entry["loop_start"]]
+    assert "r1: 10 moves, cost 11 (shortest" in res.output
 
 
 def test_format_option(tmp_path):

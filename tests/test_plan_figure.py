@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from hri_formal.ltl import Lasso, holds, parse
-from hri_formal.planning.report import team_plan_json
+from hri_formal.planning.report import cell_changes, team_plan_json
 from hri_formal.planning.team import plan_scenario, robot_system
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.viz.grid import plan_figure
@@ -72,7 +72,8 @@ def test_loops_are_closed_and_shared_paths_drawn_apart(fig, doc):
     a, b = (np.round(ln.get_xydata(), 6) for ln in loops)
     assert not np.allclose(a[: min(len(a), len(b))], b[: min(len(a), len(b))])
     arrows = [p for p in ax.patches if type(p).__name__ == "FancyArrowPatch"]
-    assert len(arrows) >= sum(e["loop_moves"] for e in doc["robots"].values())
+    changes = sum(cell_changes(e["path"], e["loop_start"]) for e in doc["robots"].values())
+    assert len(arrows) >= changes
 
 
 def test_cell_labels_are_legible_and_never_on_obstacles_or_markers(fig, doc):

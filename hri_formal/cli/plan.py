@@ -21,6 +21,7 @@ from hri_formal.cli.common import (
     Progress,
     QuietOpt,
     ScenarioArg,
+    WeightOpt,
     check_out_dir,
     prepare_out_dir,
     reported_errors,
@@ -28,6 +29,15 @@ from hri_formal.cli.common import (
 )
 
 __all__ = ["plan", "smv"]
+
+
+def _check_weight(weight: float) -> None:
+    from hri_formal.planning.single import move_costs
+
+    try:
+        move_costs(weight)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--loop-weight") from None
 
 
 def plan(
@@ -38,6 +48,7 @@ def plan(
     quiet: QuietOpt = False,
     figures: FiguresOpt = True,
     fmt: FormatOpt = Format.png,
+    weight: WeightOpt = 1.0,
 ) -> None:
     """Plan for every robot of a scenario (all obstacles known).
 
@@ -51,12 +62,15 @@ def plan(
     from hri_formal.planning.team import plan_scenario
     from hri_formal.scenario.load import load_scenario
 
+    _check_weight(weight)
     progress = Progress(quiet)
     with reported_errors():
         check_out_dir(out)  # before the work: a bad --out fails at once
         with time_limit(timeout, "planning"):
             sc = load_scenario(scenario)
-            result = plan_scenario(sc, engine=engine.value, timeout=timeout, progress=progress)
+            result = plan_scenario(
+                sc, engine=engine.value, timeout=timeout, progress=progress, weight=weight
+            )
         if any(o.status == "error" for o in result.outcomes.values()):
             # a tool failure (NuSMV crashed or rejected a model): keep the previous outputs
             for rid, o in result.outcomes.items():
@@ -79,7 +93,8 @@ def plan(
         for rid, o in result.outcomes.items():
             if o.plan is not None:
                 text = moves_text(doc["robots"][rid])
-                progress(f"{rid}: {text} ({o.plan.engine}, {o.plan.seconds:.2f} s)")
+                how = f"{o.plan.engine}, {o.plan.seconds:.2f} s"
+                progress(f"{rid}: {text}, cost {o.plan.cost:g} ({how})")
             else:  # failures are reported even with --quiet
                 label = o.status.replace("_", " ")
                 typer.echo(f"error: {rid}: {label}: {clip(str(o.error))}", err=True)
@@ -100,13 +115,15 @@ def smv(
         typer.Option("--robot", metavar="ID", help="Robot id (default: the first robot)."),
     ] = None,
     engine: EngineOpt = Engine.auto,  # type: ignore[attr-defined]
+    weight: WeightOpt = 1.0,
 ) -> None:
     """Print the NuSMV model of a robot's plan (pipe it to NuSMV to rerun it by hand)."""
     from hri_formal.planning.team import robot_model
     from hri_formal.scenario.load import load_scenario
 
+    _check_weight(weight)
     with reported_errors():
         sc = load_scenario(scenario)
         rid = robot if robot is not None else sc.robots[0].id
         sc.robot(rid)
-        typer.echo(robot_model(sc, rid, engine.value).text, nl=False)
+        typer.echo(robot_model(sc, rid, engine.value, weight).text, nl=False)

@@ -7,7 +7,7 @@ from typing import Any
 
 from hri_formal.planning.team import TeamPlan
 
-__all__ = ["state_json", "team_plan_json", "loop_moves", "moves_text"]
+__all__ = ["state_json", "team_plan_json", "cell_changes", "moves_text"]
 
 
 def state_json(state: Hashable) -> Any:
@@ -15,16 +15,16 @@ def state_json(state: Hashable) -> Any:
     return list(state) if isinstance(state, tuple) else state
 
 
-def loop_moves(path: Sequence[Any], loop_start: int) -> int:
+def cell_changes(path: Sequence[Any], loop_start: int) -> int:
     """Return the moves of a lasso's loop that change the state (0 when it stays put).
 
     The loop is ``path[loop_start:]`` followed by ``path[loop_start]`` again.
 
     Examples
     --------
-    >>> loop_moves([(0, 0), (1, 0), (1, 1), (0, 1)], 0)
+    >>> cell_changes([(0, 0), (1, 0), (1, 1), (0, 1)], 0)
     4
-    >>> loop_moves([(0, 0), (1, 0)], 1)
+    >>> cell_changes([(0, 0), (1, 0)], 1)
     0
     """
     cycle = list(path[loop_start:])
@@ -35,10 +35,10 @@ def moves_text(entry: Mapping[str, Any]) -> str:
     """Return a robot's moves as a user reads them, from its ``plan.json`` entry.
 
     ``"prefix 7 + loop 28 moves"`` for a plan that goes round a loop for ever, ``"9 moves"``
-    for one that stays put at its end.
+    for one that stays put at its end (a loop of one state).
     """
     prefix, loop = entry["prefix_moves"], entry["loop_moves"]
-    if loop == 0:
+    if len(entry["path"]) - entry["loop_start"] == 1:
         return f"{prefix} move{'s' * (prefix != 1)}"
     return f"prefix {prefix} + loop {loop} move{'s' * (loop != 1)}"
 
@@ -48,11 +48,12 @@ def team_plan_json(result: TeamPlan) -> dict[str, Any]:
 
     Keys: ``scenario``, ``status`` (``planned``, ``no_plan``, ``timeout`` or ``error``),
     ``assignment`` (robot id to team goals), and per robot ``path``, ``loop_start``,
-    ``moves`` (the moves before the loop, as ``prefix_moves``), ``loop_moves`` (the moves
-    round the loop that change the cell, 0 when the plan stays put), ``engine``,
-    ``seconds``, ``smv`` (file name), ``spec``, ``status`` and, when there is no plan,
-    ``reason``; ``scenario_data``, the scenario as read from its file, so
-    the figures can be drawn again from ``plan.json`` alone.
+    ``moves`` (the moves before the loop, as ``prefix_moves``), ``loop_moves`` (the moves of
+    the loop, including the one back to its first state: 1 for a plan that stays put at its
+    end), ``cost`` (``prefix_moves + loop_weight * loop_moves``), ``loop_weight``,
+    ``engine``, ``seconds``, ``smv`` (file name), ``spec``, ``status`` and, when there is no
+    plan, ``reason``; ``scenario_data``, the scenario as read from its file, so the figures
+    can be drawn again from ``plan.json`` alone.
     """
     sc = result.scenario
     robots: dict[str, Any] = {}
@@ -67,8 +68,10 @@ def team_plan_json(result: TeamPlan) -> dict[str, Any]:
                 path=[state_json(s) for s in o.plan.path],
                 loop_start=o.plan.loop_start,
                 moves=o.plan.moves,
-                prefix_moves=o.plan.moves,
-                loop_moves=loop_moves(o.plan.path, o.plan.loop_start),
+                prefix_moves=o.plan.prefix_moves,
+                loop_moves=o.plan.loop_moves,
+                cost=o.plan.cost,
+                loop_weight=o.plan.weight,
                 engine=o.plan.engine,
                 seconds=round(o.plan.seconds, 4),
             )
