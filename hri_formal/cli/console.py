@@ -22,8 +22,6 @@ from hri_formal.cli.common import (
     reported_errors,
     whole_number,
 )
-from hri_formal.console.api import MAX_SPEED
-from hri_formal.scenario import load_scenario
 
 __all__ = ["console"]
 
@@ -89,6 +87,9 @@ def console(
     progress = Progress(quiet)
     if port > 65535:
         raise fail(f"--port: {port} is not a port (0 to 65535)")
+    from hri_formal.console.api import MAX_SPEED
+    from hri_formal.scenario.load import load_scenario
+
     if speed > MAX_SPEED:
         raise fail(f"--speed: {speed:g} is faster than {MAX_SPEED:g}")
     with reported_errors():

@@ -6,7 +6,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-import yaml
 
 from hri_formal.cli.common import (
     Progress,
@@ -23,7 +22,6 @@ from hri_formal.cli.common import (
 from hri_formal.cli.common import write_text_atomic as _write
 from hri_formal.core.files import staged_folder
 from hri_formal.errors import HriFormalError
-from hri_formal.scenario import load_scenario
 
 __all__ = ["fit_trust", "simulate_session"]
 
@@ -87,6 +85,8 @@ def fit_trust(
             f"{fit.overall.reports} trust reports\n# of {', '.join(report['fit']['sessions'])}."
             " The `trust:` block goes into a scenario as it is.\n"
         )
+        import yaml
+
         # staged, then moved into place together: a failure leaves earlier files intact
         with staged_folder(out_dir) as stage:
             _write(stage / out.name, header + yaml.safe_dump(report, sort_keys=False, width=100))
@@ -132,6 +132,7 @@ def simulate_session(
     experiment's pipeline before people take part.
     """
     from hri_formal.mission.simulated_session import simulate_session as simulate
+    from hri_formal.scenario.load import load_scenario
 
     progress = Progress(quiet)
     with reported_errors():
