@@ -13,25 +13,9 @@ def track(items: Sequence[T], description: str) -> Iterator[T]:
 
     The bar is removed when the loop ends, so the printed tables stay as they were.
     """
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+    from hri_formal.cli.common import rich_progress
 
-    columns = (
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TextColumn("eta"),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
+    with rich_progress(transient=True) as bar:
         yield from bar.track(items, total=len(items), description=description)
 
 

@@ -158,25 +158,7 @@ class Progress:
         if self.quiet:
             yield lambda *args, **kwargs: None
             return
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-        from rich.progress import Progress as RichProgress
-
-        columns = (
-            TextColumn("{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            TextColumn("eta"),
-            TimeRemainingColumn(),
-        )
-        with RichProgress(*columns, console=Console(stderr=True)) as bars:
+        with rich_progress() as bars:
             task = bars.add_task(description, total=total)
 
             def update(
@@ -185,6 +167,32 @@ class Progress:
                 bars.update(task, completed=completed, total=total, description=description)
 
             yield update
+
+
+def rich_progress(transient: bool = False) -> Any:
+    """Return a rich progress display on stderr: description, bar, n of m, elapsed, time left.
+
+    The one layout of progress bars, for the commands and the benchmark scripts.
+    """
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.progress import Progress as RichProgress
+
+    columns = (
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TextColumn("eta"),
+        TimeRemainingColumn(),
+    )
+    return RichProgress(*columns, console=Console(stderr=True), transient=transient)
 
 
 def prepare_out_dir(path: Path) -> Path:
