@@ -55,7 +55,11 @@ class PlanRobot(_Doc):
     loop_start: Count | None = Field(None, description="after the last state, path[loop_start]")
     moves: Count | None = Field(None, description="moves before the loop (= prefix_moves)")
     prefix_moves: Count | None = None
-    loop_moves: Count | None = Field(None, description="moves round the loop (0: stays put)")
+    loop_moves: Count | None = Field(
+        None, description="moves of the loop, the one back to path[loop_start] included"
+    )
+    cost: float | None = Field(None, description="prefix_moves + loop_weight * loop_moves")
+    loop_weight: float | None = Field(None, description="weight of a loop move")
     engine: str | None = None
     seconds: float | None = None
     reason: str | None = Field(None, description="why there is no plan")
@@ -147,6 +151,7 @@ class Assignment(_Doc):
 
     step: Count
     reason: str
+    candidate: str | None = Field(None, description="which candidate assignment this is")
     goals: dict[str, list[GoalJson]]
     verified: bool
     obligations: str
@@ -165,6 +170,16 @@ class RunResult(_Doc):
     spec_satisfied: bool
     missing_goals: list[GoalJson]
     violations: list[str]
+    verdict: Literal["satisfied", "violated", "unknown"]
+    truncated: bool = Field(description="stopped by max_steps")
+    unknown: list[str] = Field(description="liveness conjuncts undecided on a truncated run")
+    collision_term: dict[str, bool] = Field(description="G (c & o -> !u) per robot")
+    collision_term_steps: dict[str, list[int]] = Field(
+        description="per robot, the decision steps where c & o & u held"
+    )
+    illegal_moves: list[Any] = Field(
+        description="successive decision cells that are not moves of the transition system"
+    )
 
 
 class RecordedObstacle(_Doc):
@@ -194,6 +209,7 @@ class RunDoc(_Doc):
     decisions: Count
     steps_per_move: Annotated[int, Field(ge=1)]
     finished: bool
+    done_reason: str | None = None
     robots: dict[str, RunRobot]
     utilization: list[tuple[int, float]]
     events: list[Event]

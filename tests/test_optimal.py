@@ -145,7 +145,7 @@ def test_cli_plan_json_gives_prefix_loop_and_cost(tmp_path):
         'spec: "G F x4y3 & G F x0y3 & G !obstacle"\n'
     )
     runner = CliRunner()
-    res = runner.invoke(app, ["plan", str(sc), "--out", str(tmp_path / "o"), "--no-figure"])
+    res = runner.invoke(app, ["plan", str(sc), "--out", str(tmp_path / "o"), "--no-figures"])
     assert res.exit_code == 0, res.output
     entry = json.loads((tmp_path / "o" / "plan.json").read_text())["robots"]["r1"]
     assert entry["engine"] == "optimal"
@@ -155,7 +155,7 @@ def test_cli_plan_json_gives_prefix_loop_and_cost(tmp_path):
     assert len(entry["path"]) == entry["prefix_moves"] + entry["loop_moves"]
     assert "r1: prefix 3 + loop 8 moves, cost 11 (optimal" in res.output
     bad = runner.invoke(app, ["plan", str(sc), "--out", str(tmp_path / "p"), "--loop-weight", "0"])
-    assert bad.exit_code == 2 and "loop weight must be a positive number" in bad.output
+    assert bad.exit_code == 2 and "--loop-weight" in bad.output and "above 0" in bad.output
     assert not (tmp_path / "p").exists()
 
 

@@ -276,7 +276,7 @@ def test_cli_simulate_session_then_fit(tmp_path):
     assert session.of_type("request") and session.of_type("answer")
     assert session.header["source"] == "simulated" and session.header["scenario_sha256"]
     res = cli.invoke(app, ["fit-trust", str(log), "--out", str(tmp_path / "t.yaml"),
-                           "--free", "A,B1,D1", "--no-figure", "--quiet"])
+                           "--free", "A,B1,D1", "--no-figures", "--quiet"])
     assert res.exit_code == 0, res.output
     doc = yaml.safe_load((tmp_path / "t.yaml").read_text())
     assert doc["fit"]["fitted"] == ["A", "B1", "D1"] and doc["fit"]["overall"]["rmse"] < 0.05

@@ -335,6 +335,8 @@ WeightOpt = Annotated[
     float,
     typer.Option(
         "--loop-weight",
+        parser=finite_float(0.0, strictly_above=True),
+        metavar="W",
         help="Weight of a loop move against a prefix move in a plan's cost (positive).",
     ),
 ]

@@ -49,7 +49,7 @@ def fit_trust(
         ),
     ] = False,
     figure: Annotated[
-        bool, typer.Option("--figure/--no-figure", help="Save trust_fit.png beside OUT.")
+        bool, typer.Option("--figures/--no-figures", help="Save trust_fit.png beside OUT.")
     ] = True,
     quiet: QuietOpt = False,
 ) -> None:
