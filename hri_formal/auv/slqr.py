@@ -300,7 +300,7 @@ class RedundancyTester:
     def certificate(
         self, p0: np.ndarray, others: Sequence[np.ndarray], eps: float
     ) -> np.ndarray | None:
-        r"""Return the weights :math:`\lambda` proving ``p0`` eps-redundant, or None."""
+        r"""Return the weights :math:`\lambda` proving ``p0`` eps-redundant (shape (k,)), or None."""
         if self.margin(p0, others, eps) < -self.tol:
             return None
         _, _, _, lam = self._problem(p0.shape[0], len(others))
