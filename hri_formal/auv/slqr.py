@@ -297,15 +297,6 @@ class RedundancyTester:
         """Whether ``p0`` is eps-redundant with respect to ``others`` (decided by SDP)."""
         return self.margin(p0, others, eps) >= -self.tol
 
-    def certificate(
-        self, p0: np.ndarray, others: Sequence[np.ndarray], eps: float
-    ) -> np.ndarray | None:
-        r"""Return the weights :math:`\lambda` proving ``p0`` eps-redundant (shape (k,)), or None."""
-        if self.margin(p0, others, eps) < -self.tol:
-            return None
-        _, _, _, lam = self._problem(p0.shape[0], len(others))
-        return np.asarray(lam.value, dtype=float)
-
 
 def _sample_bank(n: int, count: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
@@ -408,17 +399,10 @@ def prune(
     vals = np.einsum("si,kij,sj->ks", zs, mats, zs)  # (K, S)
     znorm2 = np.einsum("si,si->s", zs, zs)
     alive = np.ones(k, dtype=bool)
-    # With eps > 0 a removal is only within eps of the matrices its certificate uses; were
-    # one of those removed later, the errors would add up along the chain. The matrices a
-    # certificate uses are therefore kept for good, so every removed matrix is within eps of
-    # the final set and the bound above holds. (With eps = 0 removals change nothing.)
-    protected = np.zeros(k, dtype=bool)
     if order is None:
         order = np.argsort(-np.trace(mats, axis1=1, axis2=2))
     eye = np.eye(n)
     for i in order:
-        if protected[i]:
-            continue
         others = np.flatnonzero(alive)
         others = others[others != i]
         if others.size == 0:
@@ -431,17 +415,11 @@ def prune(
         diffs = mats[i][None] + eps * eye[None] - mats[others]
         mins = np.linalg.eigvalsh(diffs)[:, 0]
         scale = np.abs(mats[i]).max()
-        dominating = np.flatnonzero(mins >= -1e-12 * scale)
-        if dominating.size:
+        if np.any(mins >= -1e-12 * scale):
             alive[i] = False
-            if eps > 0:
-                protected[others[dominating[0]]] = True
             continue
-        lam = tester.certificate(mats[i], list(mats[others]), eps)
-        if lam is not None:
+        if tester.is_redundant(mats[i], list(mats[others]), eps):
             alive[i] = False
-            if eps > 0:
-                protected[others[lam > 1e-9]] = True
     return np.flatnonzero(alive)
 
 
