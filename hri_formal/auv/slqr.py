@@ -352,12 +352,17 @@ def prune(
     each is removed if it is eps-redundant with respect to the matrices still kept.
 
     ``scaling="none"`` (default) is the test as the thesis states it:
-    :math:`P_i + \\varepsilon I \\succeq \\sum_j \\lambda_j P_j`, which guarantees, for
-    every z,
+    :math:`P_i + \\varepsilon I \\succeq \\sum_j \\lambda_j P_j`. Each removal raises
+    the value function by at most :math:`\\varepsilon \\lVert z \\rVert^2` over the set
+    it was tested against, and a matrix used in one certificate may be removed later, so
+    with :math:`r` removals, for every z,
 
     .. math::
 
-        \\min_{kept} z^T P z \\le \\min_{all} z^T P z + \\varepsilon \\lVert z \\rVert^2 .
+        \\min_{kept} z^T P z \\le \\min_{all} z^T P z + r \\varepsilon \\lVert z \\rVert^2 ,
+
+    and usually much closer (a bound of :math:`\\varepsilon` alone does not hold in general:
+    chains of removals add up).
 
     ``scaling="diagonal"`` (an option) applies epsilon in scaled coordinates: with
     :math:`D = \\operatorname{diag}(d)` from :func:`prune_scale` the matrices are tested as

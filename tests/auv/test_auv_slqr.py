@@ -91,7 +91,9 @@ def test_pruning_keeps_value_within_epsilon(data, eps, scaling):
     z = rng.standard_normal((500, mats.shape[1]))
     v_all = np.einsum("si,kij,sj->ks", z, mats, z).min(axis=0)
     v_keep = np.einsum("si,kij,sj->ks", z, mats[keep], z).min(axis=0)
-    bound = eps * np.einsum("si,i,si->s", z, d, z)
+    # each of the r removals adds at most eps z'Dz (they can chain, see prune's docstring)
+    removed = len(mats) - len(keep)
+    bound = removed * eps * np.einsum("si,i,si->s", z, d, z)
     assert np.all(v_keep >= v_all - 1e-9 * np.abs(v_all))
     assert np.all(v_keep <= v_all + bound + 1e-6 * np.abs(v_all))
 
