@@ -126,5 +126,5 @@ def test_python_dash_m_entry_point(tmp_path):
         timeout=120,
     )
     assert done.returncode == 0, done.stderr
-    assert "r1: prefix 10 + loop 1 moves, cost 11 (shortest" in done.stderr
+    assert "r1: 10 moves, cost 11 (shortest" in done.stderr
     assert json.loads((tmp_path / "plan.json").read_text())["robots"]["r1"]["moves"] == 10

@@ -97,7 +97,8 @@ def test_hri_run_prints_what_failed(tmp_path):
     short.write_text(text)
     args = ["run", str(short), "-o", str(tmp_path / "o"), "-q", "--no-figures"]
     res = CliRunner().invoke(app, args)
-    assert res.exit_code == 1
-    assert "r1 did not end at its final goal [6, 3]" in res.output
-    assert "r2 did not end at its final goal [3, 6]" in res.output
+    # a run stopped by max_steps leaves its final goals (F G) undecided: exit 3, said so
+    assert res.exit_code == 3
+    assert "stopped by max_steps" in res.output
+    assert "F G" in res.output
     assert "{" not in res.output  # sentences, not a Python dict
