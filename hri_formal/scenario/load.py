@@ -33,9 +33,10 @@ obstacle, two robots in one start cell, an LTL syntax error, ...) raises
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from pydantic import ValidationError
 from shapely.geometry import Polygon
@@ -144,6 +145,27 @@ def _text_problem(text: str, limit: int) -> str | None:
             "control character is allowed"
         )
     return None
+
+
+_P = TypeVar("_P")
+
+
+def _params(cls: type[_P], values: Mapping[str, Any], **given: Any) -> _P:
+    """Build a parameter dataclass from its validated schema values (``given`` take precedence).
+
+    Each field is converted as the dataclass declares it (``float``, a tuple), so a new
+    parameter needs only its field in :mod:`~hri_formal.scenario.model` and its key in the
+    schema, not a line here.
+    """
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        value = given[f.name] if f.name in given else values[f.name]
+        if value is not None and f.type == "float":
+            value = float(value)
+        elif value is not None and str(f.type).startswith("tuple"):
+            value = tuple(value)
+        out[f.name] = value
+    return cls(**out)
 
 
 class _Builder:
@@ -341,39 +363,14 @@ class _Builder:
             source=self.source,
             description=r.description,
             obstacles_known=r.obstacles_known,
-            trust=TrustParams(**{k: float(v) for k, v in r.trust.model_dump().items()}),
-            operator=OperatorParams(
-                consent_threshold=float(r.operator.consent_threshold),
-                tau=float(r.operator.tau),
-                release_distance=float(r.operator.release_distance),
-                clearance=float(r.operator.clearance),
-                min_gain=r.operator.min_gain,
-                response_budget=r.operator.response_budget,
-                model=r.operator.model,
-                reaction_time=float(r.operator.reaction_time),
-                reaction_spread=float(r.operator.reaction_spread),
-                path_time=float(r.operator.path_time),
-                path_spread=float(r.operator.path_spread),
-                path_noise=float(r.operator.path_noise),
-                decline_rate=float(r.operator.decline_rate),
-            ),
-            protocol=ProtocolParams(
+            trust=_params(TrustParams, r.trust.model_dump()),
+            operator=_params(OperatorParams, r.operator.model_dump()),
+            protocol=_params(
+                ProtocolParams,
+                r.protocol.model_dump(),
                 min_separation=float(r.protocol.min_separation)
                 if r.protocol.min_separation is not None
                 else 0.5 * ws.cell_size,
-                wait_bound=r.protocol.wait_bound,
-                replan_bound=r.protocol.replan_bound,
-                local_margin=r.protocol.local_margin,
-                steps_per_move=r.protocol.steps_per_move,
-                planning_rounds=r.protocol.planning_rounds,
-                lookahead=r.protocol.lookahead,
-                retry_after=r.protocol.retry_after,
-                blocked_patience=r.protocol.blocked_patience,
-                conflict_limit=r.protocol.conflict_limit,
-                supervisor_reach=r.protocol.supervisor_reach,
-                supervisor_margins=tuple(r.protocol.supervisor_margins),
-                supervisor_full_map=r.protocol.supervisor_full_map,
-                supervisor_timeout=float(r.protocol.supervisor_timeout),
             ),
             max_steps=r.max_steps,
             dt=float(r.dt),
