@@ -824,24 +824,62 @@ def _preload() -> None:
         importlib.import_module(name)
 
 
+def _standby_child(inbox: Connection, outbox: Connection) -> tuple[int, Connection, Connection]:
+    """Fork the process that will run the next job, ready before the job arrives.
+
+    Returns its pid, the pipe the job goes to and the pipe its answer comes back on. The
+    child waits for one job, runs it, answers with its own processor time and peak memory
+    (so the worker can forward the answer before the child has exited), and exits.
+    """
+    import resource
+
+    job_r, job_w = os.pipe()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the job's own process
+        _die_with_parent()  # the worker forked it from its main thread
+        os.close(job_w)
+        os.close(r)
+        inbox.close()
+        outbox.close()  # only the worker answers the caller: if it dies, the caller sees EOF
+        try:
+            job = Connection(job_r, writable=False).recv()
+        except EOFError:  # the worker is shutting down
+            os._exit(0)
+        cpu = int(_job_limit(job) + 2 * _GRACE) + 1
+        with contextlib.suppress(ValueError, OSError):
+            resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
+        result = _run_in_thread(job)
+        usage = resource.getrusage(resource.RUSAGE_SELF)
+        result["peak_kb"] = usage.ru_maxrss
+        result["cpu_seconds"] = usage.ru_utime + usage.ru_stime
+        Connection(w, readable=False).send(result)
+        os._exit(0)
+    os.close(job_r)
+    os.close(w)
+    return pid, Connection(job_w, readable=False), Connection(r, writable=False)
+
+
 def _worker_entry(
     read_fd: int, write_fd: int, parent_pid: int = 0, pdeathsig: bool = False
 ) -> None:
     """Serve jobs from the caller until it sends None or closes the pipe (worker side).
 
-    The worker imports pynusmv once, then forks a fresh child for every job: NuSMV's
+    The worker imports pynusmv once, then runs every job in a fresh forked child: NuSMV's
     global state never carries over from one job to the next (repeated jobs in one
     process were seen to slow down by two orders of magnitude), and a crash of NuSMV
     kills only that child, which the worker reports. Every pynusmv module is imported and
     NuSMV is initialised here once, before any model is read, so every child starts from
     the same initialised, empty state without paying for it (nor for tearing it down: the
-    child exits right after answering). That is about a third of a small job's time.
+    child exits right after answering). That is about a third of a small job's time. The
+    child for the next job is forked while the caller is busy with the last answer, and a
+    finished child is reaped after its answer has been forwarded, so neither the fork nor
+    the exit (about 10 ms each on a loaded machine) is on a small job's critical path.
     """
     if pdeathsig:
         _die_with_parent()
     if parent_pid and os.getppid() != parent_pid:
         return  # the caller died before the parent-death signal was armed
-    import resource
 
     from pynusmv.init import init_nusmv
 
@@ -851,31 +889,31 @@ def _worker_entry(
     inbox = Connection(read_fd, writable=False)
     outbox = Connection(write_fd, readable=False)
     threading.stack_size(_STACK_BYTES)
+    pid, job_pipe, reply = _standby_child(inbox, outbox)
     while True:
         try:
             job = inbox.recv()
         except EOFError:
-            return
+            job = None
         if job is None:
+            job_pipe.close()  # the standby child reads end of file and exits
+            os.waitpid(pid, 0)
             return
-        r, w = os.pipe()
-        pid = os.fork()
-        if pid == 0:  # the job's own process
-            _die_with_parent()  # the worker forked it from its main thread
-            os.close(r)
-            inbox.close()
-            outbox.close()  # only the worker answers the caller: if it dies, the caller sees EOF
-            cpu = int(_job_limit(job) + 2 * _GRACE) + 1
-            with contextlib.suppress(ValueError, OSError):
-                resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
-            Connection(w, readable=False).send(_run_in_thread(job))
-            os._exit(0)
-        os.close(w)
-        reply = Connection(r, writable=False)
+        try:
+            job_pipe.send(job)
+        except (BrokenPipeError, OSError):
+            pass  # the standby child died; its status is reported below
+        job_pipe.close()
         answer = _wait_reply(reply, inbox, pid, _job_limit(job))
         reply.close()
-        _, status, usage = os.wait4(pid, 0)
         result: dict[str, Any] | None = answer if isinstance(answer, dict) else None
+        if result is not None:
+            outbox.send(result)
+            done = pid
+            pid, job_pipe, reply = _standby_child(inbox, outbox)
+            os.waitpid(done, 0)
+            continue
+        _, status, usage = os.wait4(pid, 0)
         if answer == "timeout":
             limit = _job_limit(job)
             result = {
@@ -884,7 +922,7 @@ def _worker_entry(
                 "timeout": limit,
                 "error": f"NuSMV did not finish within {limit:g} s",
             }
-        elif result is None:
+        else:
             sig = os.WTERMSIG(status) if os.WIFSIGNALED(status) else None
             code = os.WEXITSTATUS(status) if os.WIFEXITED(status) else None
             how = f"signal {sig}" if sig is not None else f"exit code {code}"
@@ -892,6 +930,7 @@ def _worker_entry(
         result["peak_kb"] = usage.ru_maxrss  # the job process's peak resident memory
         result["cpu_seconds"] = usage.ru_utime + usage.ru_stime
         outbox.send(result)
+        pid, job_pipe, reply = _standby_child(inbox, outbox)
 
 
 # ------------------------------------------------------------------------------------------
