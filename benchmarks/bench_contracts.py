@@ -7,8 +7,9 @@ Families, for n propositions p1..pn:
 
 Each implication is checked for validity by hri-formal (NuSMV in-process through pynusmv,
 in a persistent worker: the portfolio of a quick falsification by SAT-based bounded model
-checking with a growing bound, then the complete BDD-based LTL check with dynamic
-reordering; the column "by" says which engine decided) and, when the ``chase_cps`` package
+checking with a growing bound, then the complete BDD check of the formula's symbolic
+tableau, emptiness of its initial fair states; the column "by" says which engine decided)
+and, when the ``chase_cps`` package
 is installed, by chase-cps (one NuSMV subprocess per query, bounded model checking first,
 then BDDs with ``-dynamic -coi``), on the same formulas. chase-cps is never a dependency:
 install it into the environment for the comparison (``.venv/bin/pip install chase-cps``).

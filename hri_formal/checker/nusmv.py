@@ -62,6 +62,7 @@ __all__ = [
     "bmc_lassos",
     "LassoResult",
     "check_ltl",
+    "fair_emptiness",
     "cheapest_lasso",
     "shortest_path_to",
     "shutdown",
@@ -88,8 +89,9 @@ class LtlResult:
     ----------
     spec : str
         The specification as NuSMV printed it.
-    holds : bool
-        True when every path of the model satisfies it.
+    holds : bool or None
+        True when every path of the model satisfies it; None when left undecided (a
+        bounded search alone, ``check_ltl(..., bdd=False)``, that found no counterexample).
     states : tuple of dict, optional
         When violated: the counterexample's states (variable name to value text), prefix
         then loop, without the repeated closing state.
@@ -111,7 +113,7 @@ class LtlResult:
     """
 
     spec: str
-    holds: bool
+    holds: bool | None
     states: tuple[dict[str, str], ...] | None
     loop_start: int | None
     seconds: float
@@ -163,7 +165,7 @@ def _load(model: str, reorder: bool) -> Any:
 
 
 def _job_ltl(
-    model: str, reorder: bool, bmc_bound: int = 0, bmc_budget: float = 0.0
+    model: str, reorder: bool, bmc_bound: int = 0, bmc_budget: float = 0.0, bdd: bool = True
 ) -> list[dict[str, Any]]:
     from pynusmv import dd, glob, prop
 
@@ -180,6 +182,21 @@ def _job_ltl(
         found = falsified.get(i)
         if found is not None and found["states"] is not None:
             out.append({"spec": str(p.expr), **found})
+            continue
+        if not bdd:  # bounded search only: undecided
+            bmc_seconds = found["bmc_seconds"] if found is not None else 0.0
+            out.append(
+                {
+                    "spec": str(p.expr),
+                    "holds": None,
+                    "states": None,
+                    "loop_start": None,
+                    "seconds": bmc_seconds,
+                    "method": "bmc",
+                    "bound": None,
+                    "bmc_seconds": bmc_seconds,
+                }
+            )
             continue
         if not built:  # the BDD model, only when some specification needs it
             glob.compute_model()
@@ -202,6 +219,58 @@ def _job_ltl(
             }
         )
     return out
+
+
+def _fair_one(model: str, reorder: bool) -> dict[str, Any]:
+    from pynusmv import dd, glob
+
+    t0 = time.perf_counter()
+    glob.load_from_string(model)
+    glob.compute_model()
+    if reorder:
+        dd.enable_dynamic_reordering()
+    fsm = glob.prop_database().master.bddFsm
+    empty = (fsm.init & fsm.fair_states).is_false()
+    return {"empty": bool(empty), "seconds": time.perf_counter() - t0}
+
+
+def _job_fair(models: list[str], reorder: bool) -> list[dict[str, Any]]:
+    """Decide, per model, whether no fair path starts in an initial state (worker side).
+
+    Every model but the last is read in a forked process (cheaper than resetting NuSMV).
+    """
+    out = []
+    for i, model in enumerate(models):
+        if i == len(models) - 1:
+            out.append(_fair_one(model, reorder))
+            continue
+        res = _in_fork(lambda m=model: _fair_one(m, reorder))
+        if res is None:
+            raise RuntimeError(f"NuSMV crashed on tableau model {i + 1} of {len(models)}")
+        out.append(res)
+    return out
+
+
+def _in_fork(fn: Any) -> Any:
+    """Return ``fn()`` computed in a forked process; None when that process dies (worker side)."""
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(r)
+        _die_with_parent()
+        try:
+            Connection(w, readable=False).send(fn())
+        finally:
+            os._exit(0)
+    os.close(w)
+    conn = Connection(r, writable=False)
+    try:
+        value = conn.recv()
+    except EOFError:
+        value = None
+    conn.close()
+    os.waitpid(pid, 0)
+    return value
 
 
 def _falsify_all(max_bound: int, budget: float) -> dict[int, dict[str, Any]]:
@@ -706,12 +775,16 @@ def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
         try:
             if job["kind"] == "ltl":
                 payload: Any = _job_ltl(
-                    job["model"], reorder, job.get("bmc_bound", 0), job.get("bmc_budget", 0.0)
+                    job["model"],
+                    reorder,
+                    job.get("bmc_bound", 0),
+                    job.get("bmc_budget", 0.0),
+                    job.get("bdd", True),
                 )
             elif job["kind"] == "reach":
-                payload = _job_reach(
-                    job["model"], job["target"], reorder, job.get("interleave")
-                )
+                payload = _job_reach(job["model"], job["target"], reorder, job.get("interleave"))
+            elif job["kind"] == "fair":
+                payload = _job_fair(job["models"], reorder)
             elif job["kind"] == "lasso":
                 payload = _job_lasso(job["model"], job["target"], job["a"], job["b"], reorder)
             else:
@@ -764,7 +837,9 @@ def _job_limit(job: dict[str, Any]) -> float:
     return float(limit) if limit is not None else JOB_TIME_LIMIT
 
 
-def _wait_reply(reply: Connection, inbox: Connection, pid: int, limit: float) -> Any:
+def _wait_reply(
+    reply: Connection, inbox: Connection, pid: int, limit: float, standby: int = 0
+) -> Any:
     """Wait for a job's answer; kill the job on its time limit or when the caller is gone.
 
     Returns the answer, None when the job died without one, or the string "timeout".
@@ -787,9 +862,10 @@ def _wait_reply(reply: Connection, inbox: Connection, pid: int, limit: float) ->
         if inbox.fileno() in ready:
             # The caller sends nothing while a job runs: the pipe is readable because the
             # caller is gone (end of file). Kill the job and leave.
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGKILL)
-            os.waitpid(pid, 0)
+            for child in (pid, standby) if standby else (pid,):
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(child, signal.SIGKILL)
+                os.waitpid(child, 0)
             os._exit(0)
 
 
@@ -851,8 +927,10 @@ def _standby_child(inbox: Connection, outbox: Connection) -> tuple[int, Connecti
             resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
         result = _run_in_thread(job)
         usage = resource.getrusage(resource.RUSAGE_SELF)
-        result["peak_kb"] = usage.ru_maxrss
-        result["cpu_seconds"] = usage.ru_utime + usage.ru_stime
+        forks = resource.getrusage(resource.RUSAGE_CHILDREN)  # forked parts of the job
+        result["peak_kb"] = max(usage.ru_maxrss, forks.ru_maxrss)
+        seconds = usage.ru_utime + usage.ru_stime + forks.ru_utime + forks.ru_stime
+        result["cpu_seconds"] = seconds
         Connection(w, readable=False).send(result)
         os._exit(0)
     os.close(job_r)
@@ -872,9 +950,10 @@ def _worker_entry(
     NuSMV is initialised here once, before any model is read, so every child starts from
     the same initialised, empty state without paying for it (nor for tearing it down: the
     child exits right after answering). That is about a third of a small job's time. The
-    child for the next job is forked while the caller is busy with the last answer, and a
-    finished child is reaped after its answer has been forwarded, so neither the fork nor
-    the exit (about 10 ms each on a loaded machine) is on a small job's critical path.
+    child for the next job is forked as soon as a job has been handed to its child, while
+    that job runs, and a finished child is reaped after its answer has been forwarded, so
+    neither the fork nor the exit (about 10 ms each on a loaded machine) is on the
+    critical path of back-to-back small jobs.
     """
     if pdeathsig:
         _die_with_parent()
@@ -904,16 +983,17 @@ def _worker_entry(
         except (BrokenPipeError, OSError):
             pass  # the standby child died; its status is reported below
         job_pipe.close()
-        answer = _wait_reply(reply, inbox, pid, _job_limit(job))
-        reply.close()
+        running, running_reply = pid, reply
+        # The next job's process is forked while this one runs (on another core).
+        pid, job_pipe, reply = _standby_child(inbox, outbox)
+        answer = _wait_reply(running_reply, inbox, running, _job_limit(job), standby=pid)
+        running_reply.close()
         result: dict[str, Any] | None = answer if isinstance(answer, dict) else None
         if result is not None:
             outbox.send(result)
-            done = pid
-            pid, job_pipe, reply = _standby_child(inbox, outbox)
-            os.waitpid(done, 0)
+            os.waitpid(running, 0)
             continue
-        _, status, usage = os.wait4(pid, 0)
+        _, status, usage = os.wait4(running, 0)
         if answer == "timeout":
             limit = _job_limit(job)
             result = {
@@ -930,7 +1010,6 @@ def _worker_entry(
         result["peak_kb"] = usage.ru_maxrss  # the job process's peak resident memory
         result["cpu_seconds"] = usage.ru_utime + usage.ru_stime
         outbox.send(result)
-        pid, job_pipe, reply = _standby_child(inbox, outbox)
 
 
 # ------------------------------------------------------------------------------------------
@@ -1117,6 +1196,7 @@ def check_ltl(
     reorder: bool = True,
     bmc_bound: int = 0,
     bmc_budget: float = 0.5,
+    bdd: bool = True,
 ) -> list[LtlResult]:
     """Check every ``LTLSPEC`` of an SMV model.
 
@@ -1136,6 +1216,9 @@ def check_ltl(
     bmc_budget : float
         Seconds of bounded model checking per specification before giving up on it
         (checked before each bound).
+    bdd : bool
+        Whether a specification the bounded search does not falsify goes on to the
+        complete BDD check. When False it is left undecided (``holds`` None).
 
     Returns
     -------
@@ -1157,7 +1240,10 @@ def check_ltl(
         "reorder": reorder,
         "bmc_bound": bmc_bound,
         "bmc_budget": bmc_budget,
+        "bdd": bdd,
     }
+    if not bdd and bmc_bound == 0:
+        raise ValueError("bdd=False needs a positive bmc_bound")
     t0 = time.perf_counter()
     try:
         res = _WORKER.run(job, timeout)
@@ -1169,7 +1255,7 @@ def check_ltl(
         if bmc_bound == 0 or "crashed" not in str(exc):
             raise
         left = None if timeout is None else max(0.1, timeout - (time.perf_counter() - t0))
-        res = _WORKER.run({**job, "bmc_bound": 0}, left)
+        res = _WORKER.run({**job, "bmc_bound": 0, "bdd": True}, left)
     return [
         LtlResult(
             spec=r["spec"],
@@ -1183,6 +1269,41 @@ def check_ltl(
         )
         for r in res["payload"]
     ]
+
+
+def fair_emptiness(
+    models: Sequence[str], timeout: float | None = DEFAULT_TIMEOUT, reorder: bool = False
+) -> list[tuple[bool, float]]:
+    """Decide, for each model, whether no path from an initial state is fair.
+
+    The complete BDD-based check behind the tableau encoding of
+    :mod:`hri_formal.checker.tableau`: NuSMV builds the model (in the order its variables
+    are declared) and computes its fair states, the states from which some path meets
+    every ``JUSTICE`` constraint infinitely often.
+
+    Parameters
+    ----------
+    models : sequence of str
+        NuSMV model texts, each with its ``JUSTICE`` constraints.
+    timeout : float or None
+        Time limit in seconds for all of them together (None: :data:`JOB_TIME_LIMIT`).
+    reorder : bool
+        Enable dynamic BDD variable reordering (sifting).
+
+    Returns
+    -------
+    list of (bool, float)
+        Per model: True when ``init & fair states`` is empty, and the seconds it took.
+
+    Raises
+    ------
+    CheckTimeout, ModelCheckerError
+        As :func:`check_ltl`.
+    """
+    if not models:
+        return []
+    res = _WORKER.run({"kind": "fair", "models": list(models), "reorder": reorder}, timeout)
+    return [(r["empty"], r["seconds"]) for r in res["payload"]]
 
 
 def bmc_lassos(result: LtlResult) -> list[tuple[tuple[dict[str, str], ...], int]]:

@@ -13,14 +13,17 @@ propositions, and one ``LTLSPEC`` per query:
 
 Each query is a portfolio: first a quick falsification by NuSMV's SAT-based bounded model
 checking with a small, growing bound (most refutations are short lassos, found in
-milliseconds); then, when that finds nothing, NuSMV's complete BDD-based LTL algorithm
-(tableau and fair-cycle detection). A bounded search that finds no counterexample proves
-nothing, so "holds" only ever comes from the complete check, and is a proof. It runs through
-:func:`hri_formal.checker.nusmv.check_ltl`, in NuSMV's worker process, with dynamic BDD variable
-reordering on. Every counterexample and witness is re-checked with the independent lasso
-evaluator :func:`hri_formal.ltl.holds`; a disagreement raises
-:class:`~hri_formal.errors.ModelCheckerError`. A time-out gives ``holds=None`` (unknown) for
-every query of the batch, never True.
+milliseconds); then, when that finds nothing, a complete BDD-based check: the symbolic
+tableau of the negated specification (:mod:`hri_formal.checker.tableau`, with its
+variables in an order that follows the formula) and the emptiness of its initial fair
+states (:func:`hri_formal.checker.nusmv.fair_emptiness`). A bounded search that finds no
+counterexample proves nothing, so "holds" only ever comes from the complete check, and is
+a proof. A query the tableau refutes without a bounded trace gets its trace from NuSMV's
+own LTL algorithm (:func:`hri_formal.checker.nusmv.check_ltl`), which must agree. Every
+counterexample and witness is re-checked with the independent lasso evaluator
+:func:`hri_formal.ltl.holds`; a disagreement raises
+:class:`~hri_formal.errors.ModelCheckerError`. A time-out gives ``holds=None`` (unknown)
+for every query of the batch, never True.
 
 Part of the word may be fixed: with ``fixed`` (a lasso of sets of propositions) the
 propositions in ``fixed_props`` follow that lasso and only the others are free. This checks
@@ -32,11 +35,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 from hri_formal.checker import nusmv
 from hri_formal.checker.smv import render
+from hri_formal.checker.tableau import tableau
 from hri_formal.contracts.result import CheckResult
 from hri_formal.errors import CheckTimeout, ModelCheckerError
 from hri_formal.ltl.ast import (
@@ -117,32 +121,10 @@ def _steps_expr(steps: Sequence[int]) -> str:
     return "hri_step in {" + ", ".join(str(s) for s in steps) + "}"
 
 
-def free_model(
-    queries: Sequence[Query],
-    fixed: Lasso | None = None,
-    fixed_props: Iterable[str] = (),
-    title: str = "contract check",
-) -> tuple[str, dict[str, str]]:
-    """Return the NuSMV model of a batch of queries and its variable-to-proposition map.
-
-    Parameters
-    ----------
-    queries : sequence of Query
-    fixed : Lasso, optional
-        A fixed path for the propositions of ``fixed_props``.
-    fixed_props : iterable of str
-        Propositions that follow ``fixed`` (their value at step ``k`` is membership in
-        ``fixed.states[k]``); every other proposition is free.
-    title : str
-        Shown in the model's header comment.
-
-    Returns
-    -------
-    text : str
-        The model.
-    names : dict of str to str
-        SMV name of each proposition to the proposition.
-    """
+def _context(
+    queries: Sequence[Query], fixed: Lasso | None, fixed_props: Iterable[str]
+) -> tuple[dict[str, str], dict[str, str], list[dict[str, str]], dict[str, object] | None]:
+    """Return the names, free variables and fixed word shared by the models of a batch."""
     fixed_set = frozenset(fixed_props) if fixed is not None else frozenset()
     props = sorted(set().union(*(q.formula.propositions() for q in queries)) | fixed_set)
     to_smv = {p: smv_name(p) for p in props}
@@ -173,6 +155,67 @@ def free_model(
             "labels": labels,
             "comment": f"{len(fixed.states)} steps, loop from step {fixed.loop_start}",
         }
+    return to_smv, names, variables, word
+
+
+def _spec(q: Query) -> Formula:
+    """Return the formula whose validity on the model answers the query."""
+    return q.formula if q.kind == "validity" else Not(q.formula)
+
+
+def tableau_model(
+    q: Query,
+    fixed: Lasso | None = None,
+    fixed_props: Iterable[str] = (),
+    title: str = "contract check",
+) -> str:
+    """Return the tableau model of one query (template ``tableau_ltl.smv.j2``).
+
+    The model's initial fair states are empty exactly when the query's specification
+    (:func:`free_model`'s ``LTLSPEC``) holds: it is the tableau of the negated
+    specification (:mod:`hri_formal.checker.tableau`), over the same free and fixed
+    propositions as :func:`free_model`.
+    """
+    to_smv, _, _, word = _context([q], fixed, fixed_props)
+    fixed_set = frozenset(fixed_props) if fixed is not None else frozenset()
+    tab = tableau(rename(Not(_spec(q)), to_smv), defined=frozenset(to_smv[p] for p in fixed_set))
+    meaning = (
+        "empty: valid; not empty: not valid"
+        if q.kind == "validity"
+        else "empty: unsatisfiable; not empty: satisfiable"
+    )
+    return render(
+        "tableau_ltl.smv.j2", title=title, question=q.text(), meaning=meaning, word=word, tab=tab
+    )
+
+
+def free_model(
+    queries: Sequence[Query],
+    fixed: Lasso | None = None,
+    fixed_props: Iterable[str] = (),
+    title: str = "contract check",
+) -> tuple[str, dict[str, str]]:
+    """Return the NuSMV model of a batch of queries and its variable-to-proposition map.
+
+    Parameters
+    ----------
+    queries : sequence of Query
+    fixed : Lasso, optional
+        A fixed path for the propositions of ``fixed_props``.
+    fixed_props : iterable of str
+        Propositions that follow ``fixed`` (their value at step ``k`` is membership in
+        ``fixed.states[k]``); every other proposition is free.
+    title : str
+        Shown in the model's header comment.
+
+    Returns
+    -------
+    text : str
+        The model.
+    names : dict of str to str
+        SMV name of each proposition to the proposition.
+    """
+    to_smv, names, variables, word = _context(queries, fixed, fixed_props)
     specs = []
     for q in queries:
         f = rename(q.formula, to_smv)
@@ -288,9 +331,7 @@ def check(
     text, names = free_model(queries, fixed, fixed_set, title)
     t0 = time.perf_counter()
     try:
-        raw = nusmv.check_ltl(
-            text, timeout=timeout, reorder=True, bmc_bound=bmc_bound, bmc_budget=bmc_budget
-        )
+        raw = _decide(queries, text, fixed, fixed_set, title, timeout, bmc_bound, bmc_budget)
     except CheckTimeout as exc:
         wall = time.perf_counter() - t0
         return [
@@ -322,18 +363,102 @@ def check(
         if q.kind == "validity":
             out.append(
                 CheckResult(
-                    q.text(), r.holds, seconds, props, counterexample=word, message=message,
+                    q.text(),
+                    r.holds,
+                    seconds,
+                    props,
+                    counterexample=word,
+                    message=message,
                     method=r.method,
                 )
             )
         else:
             out.append(
                 CheckResult(
-                    q.text(), not r.holds, seconds, props, witness=word, message=message,
+                    q.text(),
+                    not r.holds,
+                    seconds,
+                    props,
+                    witness=word,
+                    message=message,
                     method=r.method,
                 )
             )
     return out
+
+
+def _left(timeout: float | None, t0: float) -> float | None:
+    if timeout is None:
+        return None
+    left = timeout - (time.perf_counter() - t0)
+    if left <= 0:
+        raise CheckTimeout(f"the contract check did not finish within {timeout:g} s")
+    return left
+
+
+def _decide(
+    queries: Sequence[Query],
+    text: str,
+    fixed: Lasso | None,
+    fixed_set: frozenset[str],
+    title: str,
+    timeout: float | None,
+    bmc_bound: int,
+    bmc_budget: float,
+) -> list[nusmv.LtlResult]:
+    """Return NuSMV's verdict on each query's specification: the portfolio of :func:`check`.
+
+    1. Bounded model checking of the batch model (``text``) with a small, growing bound:
+       a counterexample found so settles its query.
+    2. Every other query: the tableau of its negated specification, and the emptiness of
+       its initial fair states (:func:`hri_formal.checker.nusmv.fair_emptiness`), a
+       complete BDD-based check. Empty means the specification holds: a proof.
+    3. A query whose tableau is not empty has a counterexample, but no short one: NuSMV's
+       own LTL algorithm finds it on the batch model (it must agree, or this is a bug).
+    """
+    t0 = time.perf_counter()
+    if bmc_bound > 0:
+        raw = nusmv.check_ltl(
+            text,
+            timeout=timeout,
+            reorder=True,
+            bmc_bound=bmc_bound,
+            bmc_budget=bmc_budget,
+            bdd=False,
+        )
+    else:
+        raw = [
+            nusmv.LtlResult(spec="", holds=None, states=None, loop_start=None, seconds=0.0)
+            for _ in queries
+        ]
+    if len(raw) != len(queries):
+        raise ModelCheckerError(f"NuSMV checked {len(raw)} specifications, {len(queries)} expected")
+    open_ = [i for i, r in enumerate(raw) if r.holds is None]
+    models = [tableau_model(queries[i], fixed, fixed_set, title) for i in open_]
+    refuted = []
+    for i, (empty, seconds) in zip(
+        open_, nusmv.fair_emptiness(models, timeout=_left(timeout, t0)), strict=True
+    ):
+        raw[i] = replace(
+            raw[i],
+            holds=True if empty else None,
+            seconds=seconds + raw[i].bmc_seconds,
+            method="bdd",
+        )
+        if not empty:
+            refuted.append(i)
+    if refuted:
+        batch = [queries[i] for i in refuted]
+        sub, _ = free_model(batch, fixed, fixed_set, title)
+        traces = nusmv.check_ltl(sub, timeout=_left(timeout, t0), reorder=True)
+        for i, r in zip(refuted, traces, strict=True):
+            if r.holds:
+                raise ModelCheckerError(
+                    f"the tableau check and NuSMV's LTL check disagree on "
+                    f"'{queries[i].text()}' (a bug)"
+                )
+            raw[i] = replace(r, seconds=r.seconds + raw[i].seconds, bmc_seconds=raw[i].bmc_seconds)
+    return raw
 
 
 def _refutation(
@@ -368,8 +493,7 @@ def _refutation(
     role = "witness" if expected else "counterexample"
     shown = f"{[sorted(s) for s in word.states]}, loop from {word.loop_start}" if word else "none"
     raise ModelCheckerError(
-        f"NuSMV's {role} ({r.method}) for '{q.text()}' does not pass the evaluator (a bug): "
-        f"{shown}"
+        f"NuSMV's {role} ({r.method}) for '{q.text()}' does not pass the evaluator (a bug): {shown}"
     )
 
 
