@@ -430,6 +430,7 @@ def optimal_model(
     automaton: BuchiAutomaton,
     weight: float = 1.0,
     title: str = "plan",
+    initial: Iterable[str] | None = None,
 ) -> SmvModel:
     """Return the cheapest-lasso model: the system times a Büchi automaton of ``spec``.
 
@@ -445,6 +446,11 @@ def optimal_model(
         Weight of a loop move against a prefix move (for the header comment).
     title : str
         Shown in the model's header comment.
+    initial : iterable of str, optional
+        Automaton states to start in instead of its initial states: those a run may be
+        in after the cells a robot has already been through
+        (:func:`hri_formal.ltl.buchi.run_states`), so a plan from the robot's cell carries
+        on with the task part-way done (a sequence does not restart).
 
     Returns
     -------
@@ -452,6 +458,8 @@ def optimal_model(
         With ``target`` naming the DEFINE of the accepting automaton states
         (``hri_accepting``); the automaton's state is the variable ``hri_q``.
     """
+    if initial is not None:
+        automaton = automaton.with_initial(initial)
     if not automaton.states:
         raise ValueError("the automaton has no state (the specification is unsatisfiable)")
     ctx = _common(ts, spec, title)

@@ -31,7 +31,8 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Hashable, Iterable
+import dataclasses
 from dataclasses import dataclass
 
 import networkx as nx
@@ -51,7 +52,15 @@ from hri_formal.ltl.ast import (
     Until,
 )
 
-__all__ = ["BuchiAutomaton", "buchi_automaton", "nnf"]
+__all__ = [
+    "BuchiAutomaton",
+    "buchi_automaton",
+    "nnf",
+    "advance",
+    "run_states",
+    "conjunction",
+    "first_round",
+]
 
 # Formulas in negation normal form, as nested tuples (hashable, cheap to compare):
 # ("true",), ("false",), ("p", name), ("np", name), ("and", f, g), ("or", f, g),
@@ -88,6 +97,23 @@ class BuchiAutomaton:
         """Return True when ``letter`` (the propositions that hold) fits ``state``'s literals."""
         true = set(letter)
         return self.positive[state] <= true and not (self.negative[state] & true)
+
+    def with_initial(self, states: Iterable[str]) -> BuchiAutomaton:
+        """Return the automaton started in ``states`` instead of its initial states.
+
+        With the states a run may be in after a word ``u`` (:func:`run_states`), the result
+        accepts the words ``w`` such that ``u w`` is accepted: the task part-way done.
+
+        Raises
+        ------
+        ValueError
+            When a state is not one of the automaton's.
+        """
+        chosen = frozenset(states)
+        unknown = sorted(chosen - set(self.states))
+        if unknown:
+            raise ValueError(f"not states of the automaton: {', '.join(unknown)}")
+        return _trimmed(dataclasses.replace(self, initial=chosen))
 
     def accepts_lasso(self, prefix: list[frozenset[str]], loop: list[frozenset[str]]) -> bool:
         """Return True when the automaton accepts ``prefix loop loop ...`` (explicit search).
@@ -381,4 +407,142 @@ def _trimmed(aut: BuchiAutomaton) -> BuchiAutomaton:
         negative={q: aut.negative[q] for q in states},
         accepting=frozenset(accepting),
         formula=aut.formula,
+    )
+
+
+def advance(aut: BuchiAutomaton, states: Iterable[str], letter: Iterable[str]) -> frozenset[str]:
+    """Return the states a run may be in after ``states`` read ``letter``.
+
+    Parameters
+    ----------
+    aut : BuchiAutomaton
+    states : iterable of str
+        The states that read the letter (those whose literals it must fit).
+    letter : iterable of str
+        The propositions true in the letter (the labels of a cell).
+
+    Returns
+    -------
+    frozenset of str
+        The successors of the states whose literals ``letter`` fits: the states that read
+        the next letter. Empty when no run survives (the word so far violates the formula
+        for good).
+    """
+    true = frozenset(letter)
+    return frozenset(r for q in states if aut.allows(q, true) for r in aut.successors[q])
+
+
+def run_states(aut: BuchiAutomaton, word: Iterable[Iterable[str]]) -> frozenset[str]:
+    """Return the states that may read the letter after ``word`` (from the initial states)."""
+    states = aut.initial
+    for letter in word:
+        states = advance(aut, states, letter)
+    return states
+
+
+def _named(
+    order: list[Hashable],
+    initial: Iterable[Hashable],
+    succ: dict[Hashable, set[Hashable]],
+    positive: dict[Hashable, frozenset[str]],
+    negative: dict[Hashable, frozenset[str]],
+    accepting: Iterable[Hashable],
+    formula: str,
+) -> BuchiAutomaton:
+    """Build an automaton from states of any kind, named ``q0``, ``q1``, ... in ``order``."""
+    name = {v: f"q{i}" for i, v in enumerate(order)}
+    return _merged(
+        _trimmed(
+            BuchiAutomaton(
+                states=tuple(name[v] for v in order),
+                initial=frozenset(name[v] for v in initial),
+                successors={name[v]: frozenset(name[r] for r in succ[v]) for v in order},
+                positive={name[v]: positive[v] for v in order},
+                negative={name[v]: negative[v] for v in order},
+                accepting=frozenset(name[v] for v in accepting),
+                formula=formula,
+            )
+        )
+    )
+
+
+def conjunction(a: BuchiAutomaton, b: BuchiAutomaton) -> BuchiAutomaton:
+    """Return an automaton of the words both ``a`` and ``b`` accept (their product).
+
+    A state pairs a state of each, with the union of their literals (pairs whose literals
+    contradict are left out), and records which of the two acceptance conditions the run
+    has met in the current round, degeneralized as in :func:`buchi_automaton` (a round may
+    start afresh at any step, so a loop of a product closes at any of its states).
+    """
+
+    def fits(p: str, q: str) -> bool:
+        return not (a.positive[p] & b.negative[q]) and not (a.negative[p] & b.positive[q])
+
+    def sets_of(p: str, q: str) -> int:
+        return (1 if p in a.accepting else 0) | (2 if q in b.accepting else 0)
+
+    start = [(p, q, sets_of(p, q)) for p in sorted(a.initial) for q in sorted(b.initial)]
+    start = [v for v in start if fits(v[0], v[1])]
+    seen, order = set(start), list(start)
+    succ: dict[Hashable, set[Hashable]] = {}
+    i = 0
+    while i < len(order):
+        p, q, met = order[i]
+        i += 1
+        out: set[Hashable] = set()
+        for r in sorted(a.successors[p]):
+            for t in sorted(b.successors[q]):
+                if not fits(r, t):
+                    continue
+                fresh = sets_of(r, t)
+                for m in sorted({(0 if met == 3 else met) | fresh, fresh}):
+                    v = (r, t, m)
+                    out.add(v)
+                    if v not in seen:
+                        seen.add(v)
+                        order.append(v)
+        succ[(p, q, met)] = out
+    return _named(
+        list(order),
+        start,
+        succ,
+        {v: a.positive[v[0]] | b.positive[v[1]] for v in order},
+        {v: a.negative[v[0]] | b.negative[v[1]] for v in order},
+        [v for v in order if v[2] == 3],
+        f"({a.formula}) & ({b.formula})",
+    )
+
+
+def first_round(aut: BuchiAutomaton) -> BuchiAutomaton:
+    """Return ``aut`` whose runs must meet an accepting state before their loop may start.
+
+    A state is a state of ``aut`` and a flag: still before the first accepting state, or
+    past it; only states past it accept. The language is the same; a lasso of a product
+    with it has an accepting state on its prefix, so the cheapest such lasso completes the
+    round the run is in (the progress it has made) before settling into its loop: a patrol
+    planned again half way goes on to the region it was heading for.
+    """
+    start = [(q, 0) for q in sorted(aut.initial)]
+    order = list(start)
+    seen = set(order)
+    succ: dict[Hashable, set[Hashable]] = {}
+    i = 0
+    while i < len(order):
+        q, past = order[i]
+        i += 1
+        flag = 1 if past or q in aut.accepting else 0
+        out = {(r, flag) for r in aut.successors[q]}
+        succ[(q, past)] = out
+        for v in sorted(out):
+            if v not in seen:
+                seen.add(v)
+                order.append(v)
+    return _named(
+        order,
+        start,
+        succ,
+        {v: aut.positive[v[0]] for v in order},
+        {v: aut.negative[v[0]] for v in order},
+        [v for v in order if v[1] == 1 and v[0] in aut.accepting],
+        aut.formula,
     )

@@ -28,6 +28,7 @@ lasso of labels satisfies the specification by the independent evaluator of
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Hashable
@@ -49,7 +50,13 @@ from hri_formal.core.reservations import Reservations, violations
 from hri_formal.core.transition import TransitionSystem
 from hri_formal.errors import NoPlanError, PlanVerificationError, SpecError
 from hri_formal.ltl.ast import TRUE, Formula, Not, Prop, conj
-from hri_formal.ltl.buchi import buchi_automaton
+from hri_formal.ltl.buchi import (
+    BuchiAutomaton,
+    buchi_automaton,
+    conjunction,
+    first_round,
+    run_states,
+)
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
 from hri_formal.planning.engines import ENGINES
@@ -57,6 +64,8 @@ from hri_formal.planning.engines import ENGINES
 __all__ = [
     "ENGINES",
     "Plan",
+    "TaskProgress",
+    "task_automaton",
     "plan",
     "build_model",
     "choose_engine",
@@ -65,6 +74,43 @@ __all__ = [
     "explain_no_plan",
 ]
 
+
+
+@functools.lru_cache(maxsize=128)
+def task_automaton(formula: Formula) -> BuchiAutomaton:
+    """Return the Büchi automaton of a task (:func:`~hri_formal.ltl.buchi.buchi_automaton`, cached).
+
+    The translation is deterministic, so the states a mission tracks along a robot's
+    cells name the states of the automaton its plans are made with.
+    """
+    return buchi_automaton(formula)
+
+
+@dataclass(frozen=True)
+class TaskProgress:
+    """An LTL task part-way done: the formula and the labels of the cells already visited.
+
+    Attributes
+    ----------
+    formula : Formula
+        The task, over the whole run (from the robot's first cell).
+    history : tuple of frozenset of str
+        The labels of the cells the robot has been through before its current cell, in
+        order (the word read so far).
+    states : frozenset of str, optional
+        The states of :func:`task_automaton` that may read the current cell, as the caller
+        tracked them; by default :func:`~hri_formal.ltl.buchi.run_states` of ``history``.
+    """
+
+    formula: Formula
+    history: tuple[frozenset[str], ...] = ()
+    states: frozenset[str] | None = None
+
+    def automaton_states(self) -> frozenset[str]:
+        """Return :attr:`states`, or the states after :attr:`history` when it is None."""
+        if self.states is not None:
+            return self.states
+        return run_states(task_automaton(self.formula), self.history)
 
 
 @dataclass(frozen=True)
@@ -88,6 +134,9 @@ class Plan:
         The NuSMV model that produced the plan.
     weight : float
         Weight of a loop move in :attr:`cost`.
+    task : TaskProgress or None
+        The task part-way done the plan carries on (its history followed by the plan
+        satisfies the task), when there is one.
     """
 
     path: tuple[Hashable, ...]
@@ -97,6 +146,7 @@ class Plan:
     seconds: float
     model: SmvModel
     weight: float = 1.0
+    task: TaskProgress | None = None
 
     @property
     def moves(self) -> int:
@@ -179,6 +229,7 @@ def build_model(
     title: str = "plan",
     reservations: Reservations | None = None,
     weight: float = 1.0,
+    task: TaskProgress | None = None,
 ) -> SmvModel:
     """Return the NuSMV model that :func:`plan` would check.
 
@@ -193,6 +244,8 @@ def build_model(
         See :func:`plan`; needs the shortest engine.
     weight : float
         See :func:`plan`.
+    task : TaskProgress, optional
+        See :func:`plan`; needs the optimal engine.
 
     Raises
     ------
@@ -202,6 +255,8 @@ def build_model(
     """
     check_propositions(ts, spec)
     move_costs(weight)
+    if task is not None:
+        return _task_model(ts, spec, task, engine, title, reservations, weight)
     chosen = choose_engine(ts, spec, "shortest" if reservations is not None else engine)
     if chosen == "shortest":
         parts = reach_avoid_parts(spec)
@@ -215,6 +270,37 @@ def build_model(
     return ltl_model(ts, spec, title)
 
 
+def _task_model(
+    ts: TransitionSystem,
+    spec: Formula,
+    task: TaskProgress,
+    engine: str,
+    title: str,
+    reservations: Reservations | None,
+    weight: float,
+) -> SmvModel:
+    """The optimal model of ``spec`` and of a task carried on from its progress."""
+    if engine not in ("auto", "optimal") or reservations is not None:
+        raise SpecError("a task part-way done needs the optimal engine, without reservations")
+    check_propositions(ts, task.formula)
+    states = task.automaton_states()
+    resumed = task_automaton(task.formula).with_initial(states)
+    if not resumed.states:
+        raise NoPlanError(
+            f"the cells visited so far violate {task.formula} for good: no continuation "
+            "satisfies it"
+        )
+    automaton = first_round(conjunction(buchi_automaton(spec), resumed))
+    if not automaton.states or not automaton.accepting:
+        raise NoPlanError(f"{spec} and the rest of {task.formula} cannot both be satisfied")
+    where = ", ".join(sorted(states)[:8]) + (", ..." if len(states) > 8 else "")
+    note = (
+        f"{title}; task {task.formula} carried on after {len(task.history)} cell(s), "
+        f"from automaton state(s) {where}"
+    )
+    return optimal_model(ts, conj([spec, task.formula]), automaton, weight, note)
+
+
 def plan(
     ts: TransitionSystem,
     spec: Formula,
@@ -224,6 +310,7 @@ def plan(
     model: SmvModel | None = None,
     reservations: Reservations | None = None,
     weight: float = 1.0,
+    task: TaskProgress | None = None,
 ) -> Plan:
     """Synthesize a plan for ``ts`` that satisfies ``spec`` by model checking.
 
@@ -252,6 +339,13 @@ def plan(
         Weight of a loop move against a prefix move in the plan's cost (LOMAP's weighting;
         positive, default 1). The optimal engine minimises ``prefix moves + weight * loop
         moves``.
+    task : TaskProgress, optional
+        An LTL task part-way done, conjoined to ``spec``: the plan is the cheapest lasso
+        from the automaton states the task has reached (not from its start), which meets
+        an accepting state before its loop (:func:`~hri_formal.ltl.buchi.first_round`:
+        it completes the round it is in). The history followed by the plan satisfies the
+        task (checked by the evaluator); ``spec`` is checked on the plan alone. Needs
+        the optimal engine (``auto`` chooses it).
 
     Returns
     -------
@@ -280,7 +374,7 @@ def plan(
     """
     t0 = time.perf_counter()
     if model is None:
-        model = build_model(ts, spec, engine, title, reservations, weight)
+        model = build_model(ts, spec, engine, title, reservations, weight, task)
     if model.encoding == "optimal":
         assert model.target is not None
         loop_cost, prefix_cost = move_costs(weight)
@@ -310,7 +404,8 @@ def plan(
         assert result.states is not None and result.loop_start is not None
         path = tuple(model.decode(s) for s in result.states)
         loop_start = result.loop_start
-    out = Plan(path, loop_start, model.encoding, spec, time.perf_counter() - t0, model, weight)
+    seconds = time.perf_counter() - t0
+    out = Plan(path, loop_start, model.encoding, spec, seconds, model, weight, task)
     verify_plan(ts, out)
     if reservations is not None:
         broken = violations(out.path, reservations)
@@ -324,7 +419,8 @@ def verify_plan(ts: TransitionSystem, p: Plan) -> None:
 
     Checks that the path starts in the initial state, that every step (including the one
     from the last state back to ``path[loop_start]``) is a transition, and that the lasso
-    of labels satisfies ``p.spec`` by :func:`hri_formal.ltl.holds`.
+    of labels satisfies ``p.spec`` by :func:`hri_formal.ltl.holds` (and, for a plan that
+    carries a task on, that the task's history followed by the plan satisfies the task).
 
     Raises
     ------
@@ -342,6 +438,14 @@ def verify_plan(ts: TransitionSystem, p: Plan) -> None:
         raise PlanVerificationError(
             f"plan {list(p.path)} (loop from {p.loop_start}) violates {p.spec}"
         )
+    if p.task is not None:
+        word = p.lasso(ts)
+        whole = Lasso(p.task.history + word.states, len(p.task.history) + word.loop_start)
+        if not holds(p.task.formula, whole):
+            raise PlanVerificationError(
+                f"plan {list(p.path)} (loop from {p.loop_start}) after {len(p.task.history)} "
+                f"cell(s) of history violates the task {p.task.formula}"
+            )
 
 
 def _fmt(state: Hashable) -> str:

@@ -19,11 +19,13 @@ A scenario names a workspace, the robots and what they must achieve::
         start: [0, 0]
         goals: [[9, 9]]           # optional: goals fixed for this robot (cells or regions)
         final_goals: [[9, 0]]     # optional
+        spec: "G F goal_a & G F dock"   # optional: its own LTL task over the labels
     goals: [[3, 7], goal_a]       # goals for the team (one robot per goal)
     final_goals: []
     assignment: {r1: [[3, 7]]}    # optional: which robot takes which team goals
     spec: "G !(x5y5)"             # optional extra LTL over the labels, conjoined
     seed: 0
+    horizon: 3                    # optional: loop repetitions of a patrol in a mission
 
 Every error (unknown key, wrong type, a cell off the grid, a start or goal inside an
 obstacle, two robots in one start cell, an LTL syntax error, ...) raises
@@ -58,7 +60,7 @@ from hri_formal.scenario.model import (
 )
 from hri_formal.scenario.schema import PolygonIn, ScenarioIn
 
-__all__ = ["load_scenario", "scenario_from_dict"]
+__all__ = ["load_scenario", "scenario_from_dict", "with_horizon"]
 
 def _loc(loc: Sequence[Any]) -> str:
     out = ""
@@ -134,6 +136,27 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     return _Builder(raw, source, data).build()
 
 
+def with_horizon(scenario: Scenario, horizon: int) -> Scenario:
+    """Return ``scenario`` with its ``horizon`` key set (``hri run --horizon`` overrides it).
+
+    The scenario's data is changed too, so a snapshot or ``run.json`` records the horizon
+    used.
+
+    Raises
+    ------
+    ScenarioError
+        When ``horizon`` is not a positive integer.
+    """
+    if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
+        raise ScenarioError(
+            f"the horizon must be a positive number of loops, got {horizon!r}",
+            scenario.source,
+            "horizon",
+        )
+    raw = {**dict(scenario.raw), "horizon": horizon} if scenario.raw else {}
+    return dataclasses.replace(scenario, horizon=horizon, raw=raw)
+
+
 def _text_problem(text: str, limit: int) -> str | None:
     """Say what is wrong with a one-line text (a scenario name), or return None."""
     if len(text) > limit:
@@ -196,6 +219,24 @@ class _Builder:
             key, f"polygon {excerpt(points)} is not a valid simple polygon with an area"
         )
         return poly
+
+    def spec(self, key: str, text: str | None, ws: Workspace) -> Formula:
+        """Parse an LTL specification of the file and check its propositions are labels."""
+        if text is None:
+            return TRUE
+        try:
+            spec = parse(text)
+        except SpecSyntaxError as exc:
+            raise self.fail(key, str(exc)) from None
+        unknown = sorted(p for p in spec.propositions() if not ws.known_label(p))
+        if unknown:
+            raise self.fail(
+                key,
+                f"unknown proposition(s) {clip(', '.join(unknown), 200)} in "
+                f"{excerpt(text)} (labels: "
+                "cells x<column>y<row> on the grid, obstacle, risky, and the regions)",
+            )
+        return spec
 
     def build(self) -> Scenario:
         r = self.raw
@@ -305,6 +346,8 @@ class _Builder:
                     comm_range=comm,
                     priority=rb.priority if rb.priority is not None else len(r.robots) - i,
                     initial_trust=float(rb.initial_trust),
+                    spec=self.spec(key + ".spec", rb.spec, ws),
+                    spec_text=rb.spec,
                 )
             )
         goals = tuple(goal(f"goals[{j}]", g) for j, g in enumerate(r.goals))
@@ -335,20 +378,7 @@ class _Builder:
                     got.append(gg)
                 assignment[rid] = tuple(got)
 
-        spec: Formula = TRUE
-        if r.spec is not None:
-            try:
-                spec = parse(r.spec)
-            except SpecSyntaxError as exc:
-                raise self.fail("spec", str(exc)) from None
-            unknown = sorted(p for p in spec.propositions() if not ws.known_label(p))
-            if unknown:
-                raise self.fail(
-                    "spec",
-                    f"unknown proposition(s) {clip(', '.join(unknown), 200)} in "
-                    f"{excerpt(r.spec)} (labels: "
-                    "cells x<column>y<row> on the grid, obstacle, risky, and the regions)",
-                )
+        spec = self.spec("spec", r.spec, ws)
         return Scenario(
             name=r.name,
             workspace=ws,
@@ -374,5 +404,6 @@ class _Builder:
             ),
             max_steps=r.max_steps,
             dt=float(r.dt),
+            horizon=r.horizon,
             raw=dict(self.data),
         )

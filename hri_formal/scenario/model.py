@@ -67,6 +67,11 @@ class Robot:
         higher.
     initial_trust : float
         The operator's trust in the robot at step 0, in [0, 1].
+    spec : Formula
+        The robot's own LTL task over the labels (a patrol ``G F a & G F b``, a sequence
+        ``F (a & F b)``, ...), conjoined to its goals (``true`` when absent).
+    spec_text : str or None
+        ``spec`` as written in the file.
     """
 
     id: str
@@ -77,6 +82,8 @@ class Robot:
     comm_range: float = 3.0
     priority: int = 0
     initial_trust: float = 0.5
+    spec: Formula = TRUE
+    spec_text: str | None = None
 
 
 @dataclass(frozen=True)
@@ -251,6 +258,9 @@ class Scenario:
         Simulation steps after which a mission stops.
     dt : float
         Simulation time step, seconds.
+    horizon : int or None
+        Loop repetitions after which a robot's recurrent task (a patrol) counts as done
+        in a mission (None: it patrols until ``max_steps``).
     """
 
     name: str
@@ -271,6 +281,7 @@ class Scenario:
     protocol: ProtocolParams = ProtocolParams()
     max_steps: int = 5000
     dt: float = 0.1
+    horizon: int | None = None
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
 
     def robot(self, robot_id: str) -> Robot:

@@ -57,6 +57,7 @@ class _RobotIn(_Strict):
     comm_range: Annotated[_Num, Field(gt=0)] | None = None
     priority: StrictInt | None = None
     initial_trust: Annotated[_Num, Field(ge=0, le=1)] = _R.initial_trust
+    spec: str | None = None
 
 
 class _TrustIn(_Strict):
@@ -123,6 +124,7 @@ class _ScenarioIn(_Strict):
     protocol: _ProtocolIn = _ProtocolIn()
     max_steps: Annotated[StrictInt, Field(ge=1)] = _S.max_steps
     dt: Annotated[_Num, Field(gt=0, le=10)] = _S.dt
+    horizon: Annotated[StrictInt, Field(ge=1)] | None = None
 
 
 ScenarioIn = _ScenarioIn
