@@ -16,7 +16,7 @@ Propositions of the team are robot-indexed: ``r1_region4`` is "robot ``r1`` is i
 
 - robot :math:`i` gets the contract :math:`C_i = (A_i, G_i)`: it guarantees
   :math:`G_i` = ``F g`` for each of its goals, ``F G f`` for each of its final goals,
-  ``G !obstacle`` and the extra ``spec`` (its plan's specification
+  ``G !obstacle``, its own task and the extra ``spec`` (its plan's specification
   :func:`hri_formal.planning.team.robot_spec`, over its own indexed propositions), and its
   part of the team's protocol: ``F G !f`` for every final goal ``f`` of another robot
   that shares no cell with its own final goals (it does not park for good where another
@@ -123,8 +123,8 @@ def team_spec(scenario: Scenario) -> Formula:
 
     Every team goal is reached by some robot (``F (r1_g | r2_g | ...)``), every final
     team goal is kept by some robot from some step on (``F G (r1_f | ...)``), no robot
-    enters an obstacle (``G !(r1_obstacle | ...)``); each robot reaches its own goals and
-    satisfies the scenario's extra ``spec``.
+    enters an obstacle (``G !(r1_obstacle | ...)``); each robot reaches its own goals,
+    carries out its own task (``spec``) and satisfies the scenario's extra ``spec``.
 
     Parameters
     ----------
@@ -143,6 +143,7 @@ def team_spec(scenario: Scenario) -> Formula:
         parts.extend(Finally(Prop(robot_prop(r.id, g.prop))) for g in r.goals)
         parts.extend(Finally(Globally(Prop(robot_prop(r.id, g.prop)))) for g in r.final_goals)
     parts.append(Globally(Not(_some_robot(scenario, OBSTACLE))))
+    parts.extend(localize(r.spec, r.id) for r in scenario.robots)
     parts.extend(localize(scenario.spec, r.id) for r in scenario.robots)
     return conj(parts)
 

@@ -33,7 +33,7 @@ from hri_formal.ltl.ast import (
     Until,
 )
 
-__all__ = ["Lasso", "evaluate", "holds", "lasso_from_path"]
+__all__ = ["Lasso", "evaluate", "holds", "lasso_from_path", "evaluate_prefix"]
 
 
 @dataclass(frozen=True)
@@ -160,3 +160,92 @@ def holds(formula: Formula, lasso: Lasso) -> bool:
     True
     """
     return evaluate(formula, lasso)[0]
+
+
+def _and3(values: Iterable[bool | None]) -> bool | None:
+    out: bool | None = True
+    for v in values:
+        if v is False:
+            return False
+        if v is None:
+            out = None
+    return out
+
+
+def _not3(v: bool | None) -> bool | None:
+    return None if v is None else not v
+
+
+def evaluate_prefix(formula: Formula, states: Sequence[frozenset[str]]) -> list[bool | None]:
+    """Judge ``formula`` on a finite word, in three values, at every position.
+
+    The word is the prefix of runs not known beyond its end: entry ``i`` is True when
+    every infinite continuation satisfies the formula from position ``i`` (a *good
+    prefix*), False when none does (a *bad prefix*), and None when this evaluation cannot
+    tell. Kleene's three-valued logic, bottom up, with every subformula unknown past the
+    end (``X f`` at the last position, an until not yet fulfilled): sound, not complete
+    (``F a | F !a`` is left None).
+
+    Parameters
+    ----------
+    formula : Formula
+    states : sequence of frozenset of str
+        The propositions true at each position.
+
+    Returns
+    -------
+    list of (bool or None), length ``len(states)``
+
+    Examples
+    --------
+    >>> from hri_formal.ltl import parse
+    >>> word = [frozenset({"a"}), frozenset(), frozenset({"b"})]
+    >>> evaluate_prefix(parse("F (a & F b)"), word)[0], evaluate_prefix(parse("G F a"), word)[0]
+    (True, None)
+    >>> evaluate_prefix(parse("!b U a"), [frozenset({"b"})])[0]
+    False
+    """
+    n = len(states)
+    values: dict[Formula, list[bool | None]] = {}
+
+    def until(a: list[bool | None], b: list[bool | None]) -> list[bool | None]:
+        u: list[bool | None] = [None] * n
+        nxt: bool | None = None  # past the end
+        for i in reversed(range(n)):
+            u[i] = _not3(_and3([_not3(b[i]), _not3(_and3([a[i], nxt]))]))
+            nxt = u[i]
+        return u
+
+    for f in formula.subformulas():
+        v: list[bool | None]
+        if isinstance(f, Const):
+            v = [f.value] * n
+        elif isinstance(f, Prop):
+            v = [f.name in s for s in states]
+        elif isinstance(f, Not):
+            v = [_not3(x) for x in values[f.arg]]
+        elif isinstance(f, And):
+            cols = [values[a] for a in f.args]
+            v = [_and3(c[i] for c in cols) for i in range(n)]
+        elif isinstance(f, Or):
+            cols = [values[a] for a in f.args]
+            v = [_not3(_and3(_not3(c[i]) for c in cols)) for i in range(n)]
+        elif isinstance(f, Implies):
+            a, b = values[f.left], values[f.right]
+            v = [_not3(_and3([a[i], _not3(b[i])])) for i in range(n)]
+        elif isinstance(f, Iff):
+            a, b = values[f.left], values[f.right]
+            v = [None if a[i] is None or b[i] is None else a[i] == b[i] for i in range(n)]
+        elif isinstance(f, Next):
+            a = values[f.arg]
+            v = [a[i + 1] if i + 1 < n else None for i in range(n)]
+        elif isinstance(f, Finally):
+            v = until([True] * n, values[f.arg])
+        elif isinstance(f, Globally):
+            v = [_not3(x) for x in until([True] * n, [_not3(x) for x in values[f.arg]])]
+        elif isinstance(f, Until):
+            v = until(values[f.left], values[f.right])
+        else:  # pragma: no cover - every node type is handled above
+            raise TypeError(f"unknown formula node {type(f).__name__}")
+        values[f] = v
+    return values[formula] if n else []

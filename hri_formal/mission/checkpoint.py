@@ -29,7 +29,9 @@ from hri_formal.mission.state import (
     Pending,
     PlanState,
     RobotState,
+    TaskState,
 )
+from hri_formal.mission.tasks import task_parts
 from hri_formal.mission.trust import TrustModel, TrustState
 from hri_formal.scenario.model import Goal, Scenario
 
@@ -78,6 +80,18 @@ def _robot_data(rb: RobotState) -> dict[str, Any]:
             "around_others": ps.around_others,
             "retry_at": ps.retry_at,
             "group": sorted(ps.group),
+            "loop": [list(c) for c in ps.loop],
+            "loop_left": ps.loop_left,
+            "loop_since": ps.loop_since,
+            "parked": ps.parked,
+        },
+        "task": None
+        if rb.task is None
+        else {
+            "formula": str(rb.task.formula),
+            "states": sorted(rb.task.states),
+            "read": rb.task.read,
+            "loops": rb.task.loops,
         },
         "goals": {
             "team_goals": [g.prop for g in rb.goals.team_goals],
@@ -93,7 +107,9 @@ def _robot_data(rb: RobotState) -> dict[str, Any]:
     }
 
 
-def _robot_from(spec: Any, d: dict[str, Any], goals: dict[str, Goal]) -> RobotState:
+def _robot_from(
+    spec: Any, d: dict[str, Any], goals: dict[str, Goal], sc: Scenario
+) -> RobotState:
     mo, ps = d["motion"], d["plan"]
     h = mo["human"]
     human = (
@@ -124,6 +140,18 @@ def _robot_from(spec: Any, d: dict[str, Any], goals: dict[str, Goal]) -> RobotSt
             around_others=ps["around_others"],
             retry_at=ps["retry_at"],
             group=frozenset(ps["group"]),
+            loop=[_cell(c) for c in ps["loop"]],
+            loop_left=ps["loop_left"],
+            loop_since=ps["loop_since"],
+            parked=ps["parked"],
+        ),
+        task=None
+        if d["task"] is None
+        else TaskState(
+            task_parts(sc, spec)[1],
+            frozenset(d["task"]["states"]),
+            int(d["task"]["read"]),
+            int(d["task"]["loops"]),
         ),
         goals=GoalState(
             team_goals=[goals[p] for p in d["goals"]["team_goals"]],
@@ -195,7 +223,7 @@ def state_from_data(
         raise ValueError(
             f"the snapshot's robots {list(data['robots'])} are not the scenario's {list(specs)}"
         )
-    robots = {rid: _robot_from(specs[rid], d, goals) for rid, d in data["robots"].items()}
+    robots = {rid: _robot_from(specs[rid], d, goals, scenario) for rid, d in data["robots"].items()}
     trust = TrustModel(scenario.trust, {r.id: r.initial_trust for r in scenario.robots})
     for rid, s in data["trust"].items():
         trust.states[rid] = TrustState(**s)

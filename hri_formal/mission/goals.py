@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from hri_formal.core.workspace import Cell
 from hri_formal.mission.knowledge import known_of
 from hri_formal.mission.state import MissionState, RobotState
+from hri_formal.mission.tasks import task_done, task_target
 from hri_formal.scenario.model import Goal
 
 __all__ = [
@@ -69,8 +70,9 @@ def give_up_unreachable(m: MissionState, rb: RobotState) -> bool:
 
 
 def settled(m: MissionState, rb: RobotState) -> bool:
-    """Return True when ``rb`` has nothing left to reach and is in all its final goals."""
-    if reach_goals(m, rb):
+    """Return True when ``rb`` has nothing left to reach, is in all its final goals and
+    its own task is done (:func:`~hri_formal.mission.tasks.task_done`)."""
+    if reach_goals(m, rb) or not task_done(m, rb):
         return False
     return all(rb.motion.cell in g.cells for g in final_goals(m, rb))
 
@@ -141,13 +143,17 @@ def planning_cell(rb: RobotState) -> Cell:
 
 
 def next_goal_cell(m: MissionState, rb: RobotState) -> tuple[Goal, Cell, int] | None:
-    """Return the next goal on ``rb``'s plan, the cell where it reaches it, and the moves."""
+    """Return the next goal on ``rb``'s plan, the cell where it reaches it, and the moves.
+
+    A robot with no goal on its plan heads for the next cell where its own task
+    advances (:func:`~hri_formal.mission.tasks.task_target`).
+    """
     goals = reach_goals(m, rb)
     for i, c in enumerate(rb.plan.cells):
         for g in goals:
             if c in g.cells:
                 return g, c, i + 1
-    return None
+    return task_target(m, rb)
 
 
 def anticipated_goal(m: MissionState, rb: RobotState) -> tuple[Cell, int] | None:

@@ -18,8 +18,9 @@ set of goals in a workspace whose obstacles they discover as they go. Time advan
    re-assigned after a fault (:mod:`.assignment`).
 
 Goals are assigned by trust at the start. The mission is done when every goal has been
-reached (or given up as unreachable) and every robot with final goals is in them, or after
-``max_steps`` simulation steps. Its only randomness is the simulated operator's human model
+reached (or given up as unreachable), every robot with final goals is in them and every
+robot's own LTL task is done (:mod:`.tasks`: ``horizon`` loops of a patrol, a sequence
+completed), or after ``max_steps`` simulation steps. Its only randomness is the simulated operator's human model
 (:class:`~hri_formal.mission.operator.HumanModel`), seeded by ``seed``: the same seed gives
 the same run.
 """
@@ -49,6 +50,7 @@ from hri_formal.mission.replanning import plan_round
 from hri_formal.mission.sensing import obstacles_of
 from hri_formal.mission.state import Knowledge, MissionState, Motion, RobotState
 from hri_formal.mission.supervisor import answer_arbitrate
+from hri_formal.mission.tasks import check_tasks, start_task
 from hri_formal.mission.trust import TrustModel, utilization
 from hri_formal.mission.view import Snapshot, snapshot_of
 from hri_formal.scenario.load import scenario_from_dict
@@ -59,7 +61,7 @@ __all__ = ["Mission", "run_mission", "SNAPSHOT_FORMAT"]
 SNAPSHOT_FORMAT = "hri-formal mission snapshot 1"
 """The ``format`` of :meth:`Mission.snapshot`'s data."""
 
-DONE_REASONS = ("all goals reached", "nothing left to do", "max_steps")
+DONE_REASONS = ("all goals reached", "nothing left to do", "max_steps", "all tasks done")
 """The values of :attr:`Mission.done_reason`."""
 
 PROGRESS_EVERY = 50
@@ -96,7 +98,8 @@ class Mission:
     Raises
     ------
     ScenarioError
-        When the scenario cannot be run as a mission (e.g. 8-connectivity).
+        When the scenario cannot be run as a mission (e.g. 8-connectivity, a task the
+        mission cannot carry out: :func:`~hri_formal.mission.tasks.check_tasks`).
 
     Examples
     --------
@@ -124,6 +127,8 @@ class Mission:
                 "workspace.connectivity",
             )
         self.scenario = scenario
+        if _state is None:
+            check_tasks(scenario, timeout)
         if operator is None:
             operator = simulated_operator(scenario, seed)
         if _state is not None:
@@ -172,6 +177,7 @@ class Mission:
             log.trajectory.append([0.0, float(rb.motion.pos[0]), float(rb.motion.pos[1])])
             log.trust.append([0, round(m.trust.trust(rid), 6)])
             m.set_mode(rb, "robot")
+            start_task(m, rb)
         sense_and_share(m)
         assign(m, "start")
         for rb in m.robots.values():
@@ -181,7 +187,9 @@ class Mission:
         m = self.state
         max_decisions = max(1, m.scenario.max_steps // m.scenario.protocol.steps_per_move)
         if all_done(m):
-            self._done_reason = DONE_REASONS[0] if all_reached(m) else DONE_REASONS[1]
+            tasks = any(rb.task is not None for rb in m.robots.values())
+            reached = DONE_REASONS[3] if tasks else DONE_REASONS[0]
+            self._done_reason = reached if all_reached(m) else DONE_REASONS[1]
         elif m.k >= max_decisions:
             self._done_reason = DONE_REASONS[2]
         if self._done_reason is not None:
@@ -195,7 +203,8 @@ class Mission:
 
     @property
     def done_reason(self) -> str | None:
-        """``all goals reached``, ``nothing left to do`` (goals given up) or ``max_steps``."""
+        """``all goals reached``, ``all tasks done`` (goals reached and every robot's own
+        task done), ``nothing left to do`` (goals given up) or ``max_steps``."""
         return self._done_reason
 
     @property

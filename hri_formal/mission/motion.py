@@ -28,6 +28,7 @@ from hri_formal.mission.knowledge import known_map
 from hri_formal.mission.protocol import Intent
 from hri_formal.mission.replanning import dissolve
 from hri_formal.mission.state import MissionState, RobotState
+from hri_formal.mission.tasks import advance_task, popped
 
 __all__ = [
     "Move",
@@ -230,10 +231,12 @@ def _after_move(m: MissionState, rb: RobotState, mv: Move, released: bool) -> No
         plan = rb.plan.cells
         if plan and plan[0] == mo.cell:  # a move made, or a wait the plan named
             plan.pop(0)
+            popped(m, rb)
         group = rb.plan.group
         if group and not any(m.robots[r].plan.cells for r in group):
             dissolve(m, group)
     check_goals(m, rb)
+    advance_task(m, rb)
 
 
 def _back_to_robot(m: MissionState, rb: RobotState) -> None:

@@ -35,6 +35,7 @@ from hri_formal.mission.goals import (
 )
 from hri_formal.mission.knowledge import in_range, known_map, known_of
 from hri_formal.mission.state import MissionState, PlanState, RobotState
+from hri_formal.mission.tasks import follow_lasso, task_cells, task_parts, task_progress
 from hri_formal.planning.single import plan
 
 __all__ = [
@@ -49,7 +50,11 @@ __all__ = [
 
 
 def spec_for(m: MissionState, rb: RobotState, blocked: frozenset[Cell] = frozenset()) -> Formula:
-    """Return eq. 4.2 for ``rb``'s goals left, avoiding ``blocked`` cells, with the extra spec."""
+    """Return eq. 4.2 for ``rb``'s goals left, avoiding ``blocked`` cells, with the invariants.
+
+    The invariants ``G p`` of the robot's and the scenario's ``spec``; the rest of them,
+    the robot's task, is carried on from its progress (:mod:`.tasks`).
+    """
     extra = [Not(Prop(cell_prop(c))) for c in sorted(blocked) if m.ws.contains(c)]
     return conj(
         [
@@ -59,7 +64,7 @@ def spec_for(m: MissionState, rb: RobotState, blocked: frozenset[Cell] = frozens
                 obstacles=[OBSTACLE],
             ),
             *[Globally(e) for e in extra],
-            m.scenario.spec,
+            task_parts(m.scenario, rb.spec)[0],
         ]
     )
 
@@ -141,12 +146,14 @@ def replan(
     full = m.maps.grid(known, rb.motion.cell)
     around = [c for g in reach_goals(m, rb) + final_goals(m, rb) for c in g.cells]
     around += [c for i in rb.knowledge.known for c in m.truth[i].cells]
+    around += task_cells(m, rb)
     local = local_subsystem(full, around, m.scenario.protocol.local_margin)
     systems = [local, full] if local is not full else [full]
     res, plain = reservations_for(m, rb, wary)
     spec = spec_for(m, rb)
     attempts: list[tuple[TransitionSystem, Formula, Reservations | None]] = []
-    if res and reach_avoid_parts(spec) is not None:
+    task = task_progress(m, rb) if rb.task is not None else None
+    if res and reach_avoid_parts(spec) is not None and task is None:
         attempts += [(ts, spec, res) for ts in systems]
         if plain != res:  # without the goals of the robots yet to plan
             attempts.append((full, spec, plain))
@@ -162,15 +169,19 @@ def replan(
                 m.timeout,
                 title=f"mission {m.scenario.name}, {rb.id}",
                 reservations=r,
+                task=task,
             )
         except NoPlanError as exc:
             if r is None:  # the reason without reservations is the one to report
                 error = exc.reason
             continue
         cells = [cast(Cell, c) for c in p.path]
-        ps.cells = cells[1 : p.loop_start + 1] if p.loop_start > 0 else []
-        if p.loop_start + 1 < len(cells):  # an LTL loop: go round it once, then replan
+        if task is not None:  # the prefix, then the loop for as long as the task goes on
+            follow_lasso(m, rb, cells, p.loop_start)
+        elif p.loop_start + 1 < len(cells):  # an LTL loop: go round it once, then replan
             ps.cells = cells[1:]
+        else:
+            ps.cells = cells[1 : p.loop_start + 1] if p.loop_start > 0 else []
         ps.needs_plan = False
         ps.no_plan_reason = None
         ps.around_others = r is not None or not res

@@ -7,8 +7,11 @@ controller's own flags:
   last assigned to (``assignments``), and every robot's own goals on its own;
 - ``spec_satisfied``: the LTL evaluator on each robot's executed cells (a lasso that stays
   in its last cell) for eq. 4.2: ``F g`` of each team goal and ``F G f`` of each final
-  goal by the robot assigned to it, each robot's own goals and the scenario's extra
-  ``spec``, and
+  goal by the robot assigned to it, each robot's own goals; each robot's own task and
+  the scenario's extra ``spec``, conjunct by conjunct (``tasks``, judged as
+  :mod:`hri_formal.mission.judge` says: on the prefix, as safety, over the ``horizon``
+  loops completed, or on the finished run; ``unknown`` for a liveness conjunct on a
+  truncated run), and
   ``G !(obstacle & !risky)`` for every robot: robots never enter a cell an obstacle blocks
   without free passage (under human plans they may cross ``risky`` cells, between
   obstacles; the continuous check below guards those);
@@ -46,6 +49,7 @@ from hri_formal.core.workspace import OBSTACLE, RISKY, Cell
 from hri_formal.ltl.ast import And, Finally, Formula, Globally, Not, Prop
 from hri_formal.ltl.evaluator import Lasso, evaluate, holds
 from hri_formal.ltl.patterns import collision_avoidance
+from hri_formal.mission.judge import judge_tasks
 from hri_formal.mission.log import MissionLog
 from hri_formal.mission.sensing import Obstacle, obstacles_of, touching
 
@@ -194,6 +198,7 @@ def check_log(log: MissionLog) -> dict[str, Any]:
             ok = False
             missing.append(g.to_json())
     safe: Formula = Globally(Not(And((Prop(OBSTACLE), Not(Prop(RISKY))))))
+    tasks = judge_tasks(log, tracks, truncated)
     spec_ok = True
     violations: list[str] = []
     term_steps: dict[str, list[int]] = {}
@@ -206,10 +211,15 @@ def check_log(log: MissionLog) -> dict[str, Any]:
             if live(formula, goal.prop, [r.id], reach) is not True:
                 ok = False
                 missing.append(goal.to_json())
-        for name, check in (("safety", safe), ("spec", sc.spec)):
-            if not holds(check, lassos[r.id]):
+        if not holds(safe, lassos[r.id]):
+            spec_ok = False
+            violations.append(f"{r.id} violates safety: {safe}")
+        for row in tasks.get(r.id, []):
+            if row["verdict"] == "violated":
                 spec_ok = False
-                violations.append(f"{r.id} violates {name}: {check}")
+                violations.append(f"{r.id} violates spec: {row['conjunct']} ({row['detail']})")
+            elif row["verdict"] == "unknown":
+                unknown.append(f"{row['conjunct']} ({r.id})")
         term_steps[r.id] = collision_term_steps(log, r.id)
         if term_steps[r.id]:
             spec_ok = False
@@ -269,6 +279,7 @@ def check_log(log: MissionLog) -> dict[str, Any]:
         "spec_satisfied": verdict == "satisfied",
         "missing_goals": missing,
         "violations": violations,
+        "tasks": tasks,
     }
 
 

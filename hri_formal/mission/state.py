@@ -4,7 +4,8 @@ One :class:`RobotState` per robot gathers its records: :class:`Motion` (pose, mo
 the human path it follows), :class:`PlanState` (its plan and why it has one),
 :class:`GoalState` (the team goals assigned to it and those it gave up),
 :class:`Knowledge` (the obstacles it knows), :class:`HumanChannel` (what it has asked the
-operator) and :class:`Counters` (the totals trust and the protocol count).
+operator), :class:`Counters` (the totals trust and the protocol count) and, for a robot
+with its own LTL task, :class:`TaskState` (how far the task has got).
 :class:`MissionState` holds the robots and the mission-wide state (time, trust, the
 operator's pairing, requests in flight, the log), and the values derived from the
 scenario that never change (the true obstacles, the LQR law, the cached maps).
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from hri_formal.core.workspace import Cell, Workspace
+from hri_formal.ltl.ast import Formula
 from hri_formal.mission.human import HumanPath
 from hri_formal.mission.kinematics import LqrLaw
 from hri_formal.mission.log import MissionLog
@@ -40,6 +42,7 @@ __all__ = [
     "Knowledge",
     "HumanChannel",
     "Counters",
+    "TaskState",
     "RobotState",
     "Pending",
     "MissionState",
@@ -110,6 +113,17 @@ class PlanState:
         The decision step from which a robot without a plan tries again.
     group : frozenset of str
         The robots of the supervisor's joint plan it follows (empty when none).
+    loop : list of Cell
+        For a robot with an LTL task: one repetition of its plan's loop (the cells from
+        the loop's first cell on), appended to ``cells`` each time it comes round; empty
+        when the plan ends staying in its last cell.
+    loop_left : int or None
+        Cells of ``cells`` to go until the robot next arrives at the loop's first cell
+        (None: no loop is being followed).
+    loop_since : int or None
+        The decision step at which the repetition under way began (None before the loop).
+    parked : bool
+        Whether its task plan ends staying in its last cell for ever.
     """
 
     cells: list[Cell] = field(default_factory=list)
@@ -118,6 +132,10 @@ class PlanState:
     around_others: bool = True
     retry_at: int = 0
     group: frozenset[str] = frozenset()
+    loop: list[Cell] = field(default_factory=list)
+    loop_left: int | None = None
+    loop_since: int | None = None
+    parked: bool = False
 
 
 @dataclass
@@ -191,6 +209,30 @@ class Counters:
 
 
 @dataclass
+class TaskState:
+    """A robot's own LTL task and how far it has got (:mod:`.tasks`).
+
+    Attributes
+    ----------
+    formula : Formula
+        The task tracked along the run (the robot's ``spec`` and the scenario's, less the
+        invariants ``G p``, which every plan keeps afresh).
+    states : frozenset of str
+        The states of its automaton (:func:`~hri_formal.planning.single.task_automaton`)
+        that may read the robot's current decision cell: the progress so far.
+    read : int
+        Decision cells read so far (the current cell is decision cell ``read``).
+    loops : int
+        Repetitions of a plan's loop completed (``loop_completed`` events).
+    """
+
+    formula: Formula
+    states: frozenset[str]
+    read: int = 0
+    loops: int = 0
+
+
+@dataclass
 class RobotState:
     """Every record of one robot."""
 
@@ -201,6 +243,7 @@ class RobotState:
     knowledge: Knowledge = field(default_factory=Knowledge)
     human: HumanChannel = field(default_factory=HumanChannel)
     counters: Counters = field(default_factory=Counters)
+    task: TaskState | None = None
 
     @property
     def id(self) -> str:

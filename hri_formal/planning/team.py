@@ -117,6 +117,7 @@ def robot_spec(
                 final_goals=[g.prop for g in final],
                 obstacles=[OBSTACLE],
             ),
+            scenario.robot(robot_id).spec,
             scenario.spec,
         ]
     )
