@@ -157,6 +157,16 @@ class Assignment(_Doc):
     obligations: str
 
 
+class TaskVerdict(_Doc):
+    """One conjunct of a robot's task, judged on the run's record (``mission.judge``)."""
+
+    conjunct: str
+    verdict: Literal["satisfied", "violated", "unknown"]
+    judged: Literal["prefix", "safety", "loops", "final cell", "undecided"]
+    loops: Count = Field(description="repetitions of the plan's loop the robot completed")
+    detail: str
+
+
 class RunResult(_Doc):
     """The independent check of the run's record."""
 
@@ -179,6 +189,10 @@ class RunResult(_Doc):
     )
     illegal_moves: list[Any] = Field(
         description="successive decision cells that are not moves of the transition system"
+    )
+    tasks: dict[str, list[TaskVerdict]] = Field(
+        default_factory=dict,
+        description="per robot with an LTL task (its spec and the scenario's), each conjunct's verdict",
     )
 
 

@@ -22,6 +22,7 @@ GOLDEN = DATA / "golden_runs"
 CASES = json.loads((GOLDEN / "cases.json").read_text())
 ADDED = ("operator_log", "obstacles", "scenario_data")  # run.json fields added since
 ADDED_TO_EVENTS = {"replan": ("plan",), "supervisor": ("plans",)}  # event fields added since
+ADDED_TO_RESULT = ("tasks",)  # result fields added since (issue 13: per-conjunct task verdicts)
 SLOW = {name for name, case in CASES.items() if "movingai" in case}
 
 
@@ -43,6 +44,7 @@ def recorded_text(doc):
         for e in doc["events"]
     ]
     kept = {k: (events if k == "events" else v) for k, v in doc.items() if k not in ADDED}
+    kept["result"] = {k: v for k, v in doc["result"].items() if k not in ADDED_TO_RESULT}
     return dumps_json(kept) + "\n"
 
 
@@ -53,6 +55,7 @@ def test_run_json_as_recorded(name):
     log = run_mission(case_scenario(name))
     doc = run_json(log, check_log(log))
     assert set(ADDED) <= set(doc)  # the new fields are there
+    assert set(ADDED_TO_RESULT) <= set(doc["result"])
     for e in doc["events"]:
         assert set(ADDED_TO_EVENTS.get(e["type"], ())) <= set(e) or e.get("outcome") == "no_plan"
     text = recorded_text(doc)

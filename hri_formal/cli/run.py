@@ -89,6 +89,17 @@ def _session_seed(replay: Path, scenario: Path, seed: int | None, progress: Prog
     return seed
 
 
+def _loops_text(mission: Any) -> str:
+    """Return the loops each robot with a task has completed (``r1 2/3 loops``), if any."""
+    horizon = mission.scenario.horizon
+    parts = [
+        f"{rid} {rb.task.loops}" + (f"/{horizon}" if horizon else "") + " loops"
+        for rid, rb in mission.state.robots.items()
+        if rb.task is not None
+    ]
+    return ", ".join(parts)
+
+
 def run(
     scenario: ScenarioArg,
     out: OutOpt,
@@ -116,6 +127,17 @@ def run(
             show_default=False,
         ),
     ] = None,
+    horizon: Annotated[
+        int | None,
+        typer.Option(
+            "--horizon",
+            parser=whole_number(1),
+            metavar="N",
+            help="Loop repetitions after which a robot's patrol (a recurrent LTL task) is "
+            "done; overrides the scenario's horizon (default: patrol until max_steps).",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Run the multi-robot mission of a scenario (unknown obstacles, trust, operator).
 
@@ -123,18 +145,21 @@ def run(
     --no-figures, paths.png, trust.png, snapshots.png (or .svg, .pdf) and run.gif in the
     --out folder; with --report also report.html. Exit 0 when the independent check finds
     eq. 4.2 satisfied (every goal reached, the collision term, moves of the transition
-    system, no collision, no contact), 1 when it is violated (what failed is printed: which
-    robot, which conjunct, at which step), 3 when the run was stopped by max_steps with
-    liveness conjuncts undecided.
+    system, no collision, no contact, every robot's own task), 1 when it is violated (what
+    failed is printed: which robot, which conjunct, at which step), 3 when the run was
+    stopped by max_steps with liveness conjuncts undecided. A task the mission cannot
+    carry out is refused before the run (exit 2).
     """
     from hri_formal.mission import Mission, ReplayOperator, check_log, run_json
     from hri_formal.mission.explain import failure_sentences
-    from hri_formal.scenario.load import load_scenario
+    from hri_formal.scenario.load import load_scenario, with_horizon
 
     progress = Progress(quiet)
     with reported_errors():
         check_out_dir(out)  # before the work: a bad --out fails at once
         sc = load_scenario(scenario)
+        if horizon is not None:
+            sc = with_horizon(sc, horizon)
         operator = None
         if replay is not None:
             operator = ReplayOperator.from_file(replay)
@@ -144,6 +169,8 @@ def run(
             while not mission.done:  # run_mission's loop, with a progress bar
                 view = mission.step()
                 goals = f"{view.team_goals_reached}/{view.team_goals} goals"
+                loops = _loops_text(mission)
+                goals += f", {loops}" if loops else ""
                 update(view.step, description=f"{sc.name}: {goals}, step")
             update(mission.log.steps, total=mission.log.steps)
         log = mission.log

@@ -516,13 +516,14 @@ def conjunction(a: BuchiAutomaton, b: BuchiAutomaton) -> BuchiAutomaton:
 def first_round(aut: BuchiAutomaton) -> BuchiAutomaton:
     """Return ``aut`` whose runs must meet an accepting state before their loop may start.
 
-    A state is a state of ``aut`` and a flag: still before the first accepting state, or
-    past it; only states past it accept. The language is the same; a lasso of a product
-    with it has an accepting state on its prefix, so the cheapest such lasso completes the
-    round the run is in (the progress it has made) before settling into its loop: a patrol
-    planned again half way goes on to the region it was heading for.
+    A state is a state of ``aut`` and a flag: whether the run has met an accepting state
+    (this one included). Flags never go back, so a loop lies where the flag is set: a
+    lasso of a product with it meets an accepting state before its loop starts (or where
+    it starts), and the cheapest such lasso completes the round the run is in (the
+    progress it has made) before settling into its loop: a patrol planned again half way
+    goes on to the region it was heading for. The language is the same.
     """
-    start = [(q, 0) for q in sorted(aut.initial)]
+    start = [(q, 1 if q in aut.accepting else 0) for q in sorted(aut.initial)]
     order = list(start)
     seen = set(order)
     succ: dict[Hashable, set[Hashable]] = {}
@@ -530,8 +531,7 @@ def first_round(aut: BuchiAutomaton) -> BuchiAutomaton:
     while i < len(order):
         q, past = order[i]
         i += 1
-        flag = 1 if past or q in aut.accepting else 0
-        out = {(r, flag) for r in aut.successors[q]}
+        out = {(r, 1 if past or r in aut.accepting else 0) for r in aut.successors[q]}
         succ[(q, past)] = out
         for v in sorted(out):
             if v not in seen:

@@ -97,7 +97,7 @@ def check_tasks(scenario: Scenario, timeout: float | None = 60.0) -> None:
         not supported.
     """
     for robot in scenario.robots:
-        _, task = task_parts(scenario, robot)
+        keep, task = task_parts(scenario, robot)
         if task == TRUE:
             continue
         for part in conjuncts(task):
@@ -121,17 +121,23 @@ def check_tasks(scenario: Scenario, timeout: float | None = 60.0) -> None:
                     key,
                 )
         key = _key(scenario, robot, task)
-        if not task_automaton(task).accepting:
+        whole = conj([keep, task])
+        if not task_automaton(whole).accepting:
             raise ScenarioError(
-                f"robot {robot.id}'s task {task} is unsatisfiable: no run satisfies it",
+                f"robot {robot.id}'s task {whole} is unsatisfiable: no run satisfies it",
                 scenario.source,
                 key,
             )
-        _check_start_map(scenario, robot, task, key, timeout)
+        _check_start_map(scenario, robot, keep, task, key, timeout)
 
 
 def _check_start_map(
-    scenario: Scenario, robot: Robot, task: Formula, key: str, timeout: float | None
+    scenario: Scenario,
+    robot: Robot,
+    keep: Formula,
+    task: Formula,
+    key: str,
+    timeout: float | None,
 ) -> None:
     ws = scenario.workspace
     if not scenario.obstacles_known:
@@ -140,7 +146,7 @@ def _check_start_map(
     try:
         plan(
             ts,
-            Globally(Not(Prop(OBSTACLE))),
+            conj([Globally(Not(Prop(OBSTACLE))), keep]),
             "auto",
             timeout,
             title=f"mission {scenario.name}, {robot.id}: can the task be carried out",
@@ -149,7 +155,8 @@ def _check_start_map(
     except NoPlanError as exc:
         known = "all obstacles known" if scenario.obstacles_known else "no obstacle known yet"
         raise ScenarioError(
-            f"robot {robot.id}'s task {task} cannot be carried out: no path of its grid "
+            f"robot {robot.id}'s task {conj([keep, task])} cannot be carried out: no path "
+            "of its grid "
             f"from {list(robot.start)} satisfies it on the map it starts with ({known}): "
             f"{exc.reason}",
             scenario.source,
@@ -307,18 +314,23 @@ def _goal_of(m: MissionState, prop: str) -> Goal:
 def task_target(m: MissionState, rb: RobotState) -> tuple[Goal, Cell, int] | None:
     """Return the next cell on ``rb``'s plan where its task advances, as a goal, and the moves.
 
-    That is the first cell of the plan where one of the task's propositions holds that
-    does not hold where the robot is (the human planning switch's next goal).
+    That is the first cell of the plan whose task propositions change the automaton's
+    step (reading it without them would leave other states): a region that counts now,
+    not one passed over early (the human planning switch's next goal).
     """
     task = rb.task
     if task is None:
         return None
+    _catch_up(m, task, rb.id)
+    aut = task_automaton(task.formula)
     props = _props(task)
-    here = m.ws.labels(rb.motion.cell)
+    states = advance(aut, task.states, m.ws.labels(rb.motion.cell))
     for i, c in enumerate(rb.plan.cells):
-        new = sorted((m.ws.labels(c) - here) & props)
-        if new:
-            return _goal_of(m, new[0]), c, i + 1
+        labels = m.ws.labels(c)
+        after = advance(aut, states, labels)
+        if labels & props and after != advance(aut, states, labels - props):
+            return _goal_of(m, sorted(labels & props)[0]), c, i + 1
+        states = after
     return None
 
 

@@ -380,7 +380,13 @@ def plan(
         loop_cost, prefix_cost = move_costs(weight)
         lasso = nusmv.cheapest_lasso(model.text, model.target, loop_cost, prefix_cost, timeout)
         if not lasso.found:
-            raise NoPlanError(explain_no_plan(ts, spec))
+            if task is None or not task.history:
+                whole = spec if task is None else conj([spec, task.formula])
+                raise NoPlanError(explain_no_plan(ts, whole))
+            raise NoPlanError(
+                f"no path of the transition system satisfies {spec} and carries on "
+                f"{task.formula} after the {len(task.history)} cell(s) visited"
+            )
         path = tuple(model.decode(s) for s in lasso.states)
         loop_start = lasso.loop_start
         claimed = lasso.cost
