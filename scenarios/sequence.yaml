@@ -17,7 +17,7 @@ workspace:
   regions:
     pickup: [[7, 0]]
     dropoff: [[7, 5]]
-    home: [[4, 5]]
+    home: [[3, 0]]
 robots:
   - id: r1
     start: [3, 1]

@@ -448,10 +448,15 @@ def _named(
     negative: dict[Hashable, frozenset[str]],
     accepting: Iterable[Hashable],
     formula: str,
+    merge: bool = True,
 ) -> BuchiAutomaton:
-    """Build an automaton from states of any kind, named ``q0``, ``q1``, ... in ``order``."""
+    """Build an automaton from states of any kind, named ``q0``, ``q1``, ... in ``order``.
+
+    Trimmed, and with bisimilar states merged when ``merge`` (which keeps the language,
+    not the shape of the runs).
+    """
     name = {v: f"q{i}" for i, v in enumerate(order)}
-    return _merged(
+    return (_merged if merge else _same)(
         _trimmed(
             BuchiAutomaton(
                 states=tuple(name[v] for v in order),
@@ -545,4 +550,9 @@ def first_round(aut: BuchiAutomaton) -> BuchiAutomaton:
         {v: aut.negative[v[0]] for v in order},
         [v for v in order if v[1] == 1 and v[0] in aut.accepting],
         aut.formula,
+        merge=False,  # merging would join the flags' two copies: the language is the same
     )
+
+
+def _same(aut: BuchiAutomaton) -> BuchiAutomaton:
+    return aut

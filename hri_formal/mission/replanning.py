@@ -35,7 +35,13 @@ from hri_formal.mission.goals import (
 )
 from hri_formal.mission.knowledge import in_range, known_map, known_of
 from hri_formal.mission.state import MissionState, PlanState, RobotState
-from hri_formal.mission.tasks import follow_lasso, task_cells, task_parts, task_progress
+from hri_formal.mission.tasks import (
+    follow_lasso,
+    heading,
+    task_cells,
+    task_parts,
+    task_progress,
+)
 from hri_formal.planning.single import plan
 
 __all__ = [
@@ -158,6 +164,9 @@ def replan(
         if plain != res:  # without the goals of the robots yet to plan
             attempts.append((full, spec, plain))
     spec_blocked = spec_for(m, rb, blocked)
+    ahead = heading(m, rb) if task is not None else None
+    if ahead is not None:  # a task robot keeps its order: the region it was heading for first
+        attempts += [(ts, conj([spec_blocked, ahead]), None) for ts in systems]
     attempts += [(ts, spec_blocked, None) for ts in systems]
     error: str | None = None
     for ts, f, r in attempts:

@@ -10,8 +10,9 @@ invariants ``G p`` (``p`` propositional) are kept afresh by every plan, as the g
   (:func:`advance_task`, with :func:`hri_formal.ltl.buchi.advance`);
 - every plan carries the task on from there (:func:`task_progress`,
   :class:`~hri_formal.planning.single.TaskProgress`): replanning after an obstacle, a
-  conflict or a human path keeps the task's progress, so a sequence does not restart
-  and a patrol goes on to the region it was heading for;
+  conflict or a human path keeps the task's progress, so a sequence does not restart;
+  and a replan first tries to head for the region the old plan was heading for
+  (:func:`heading`), so a patrol keeps its order (which ``G F a & G F b`` leaves open);
 - the robot follows its plan's lasso (:func:`follow_lasso`): the prefix, then the loop
   again and again; each time it comes round to the loop's first cell it has completed
   one repetition (``loop_completed``), and after ``horizon`` repetitions (the scenario
@@ -37,7 +38,7 @@ from typing import cast
 from hri_formal.core.transition import grid_transition_system
 from hri_formal.core.workspace import OBSTACLE, RISKY, Cell
 from hri_formal.errors import CheckTimeout, NoPlanError, ScenarioError
-from hri_formal.ltl.ast import TRUE, And, Formula, Globally, Next, Not, Prop, conj
+from hri_formal.ltl.ast import TRUE, And, Formula, Globally, Next, Not, Prop, Until, conj, disj
 from hri_formal.ltl.buchi import advance
 from hri_formal.mission.state import MissionState, RobotState, TaskState
 from hri_formal.planning.single import TaskProgress, plan, task_automaton
@@ -54,6 +55,7 @@ __all__ = [
     "popped",
     "task_done",
     "task_target",
+    "heading",
     "task_cells",
 ]
 
@@ -247,6 +249,8 @@ def follow_lasso(m: MissionState, rb: RobotState, path: list[Cell], loop_start: 
     if len(loop) == 1 or done:
         ps.cells = list(path[1 : loop_start + 1])
         ps.loop, ps.loop_left, ps.loop_since, ps.parked = [], None, None, True
+        if not ps.cells:  # already where it stays
+            m.event(rb.id, "task_done", how="parked", loops=task.loops, cell=list(path[0]))
         return
     ps.cells = list(path[1:]) + loop
     ps.loop, ps.parked = loop, False
@@ -314,24 +318,39 @@ def _goal_of(m: MissionState, prop: str) -> Goal:
 def task_target(m: MissionState, rb: RobotState) -> tuple[Goal, Cell, int] | None:
     """Return the next cell on ``rb``'s plan where its task advances, as a goal, and the moves.
 
-    That is the first cell of the plan whose task propositions change the automaton's
-    step (reading it without them would leave other states): a region that counts now,
-    not one passed over early (the human planning switch's next goal).
+    That is the first cell of the plan where one of the task's propositions holds that
+    does not hold where the robot is (the human planning switch's next goal). The plan
+    carries the task's progress on, so this is where it is heading next (the tracked
+    automaton states cannot tell: the translation's runs may also count a visit later).
     """
     task = rb.task
     if task is None:
         return None
-    _catch_up(m, task, rb.id)
-    aut = task_automaton(task.formula)
     props = _props(task)
-    states = advance(aut, task.states, m.ws.labels(rb.motion.cell))
+    here = m.ws.labels(rb.motion.cell)
     for i, c in enumerate(rb.plan.cells):
-        labels = m.ws.labels(c)
-        after = advance(aut, states, labels)
-        if labels & props and after != advance(aut, states, labels - props):
-            return _goal_of(m, sorted(labels & props)[0]), c, i + 1
-        states = after
+        new = sorted((m.ws.labels(c) - here) & props)
+        if new:
+            return _goal_of(m, new[0]), c, i + 1
     return None
+
+
+def heading(m: MissionState, rb: RobotState) -> Formula | None:
+    """Return "the region it was heading for first", for a robot about to replan, or None.
+
+    That is ``!(o1 | o2 | ...) U t``: the next cell of its plan where its task advances
+    (:func:`task_target`) holds ``t``, and the robot enters no cell of its task's other
+    propositions ``o1, o2, ...`` before it. A replan tries this first, so a patrol keeps
+    its order (LTL's ``G F a & G F b`` leaves the order open, and from a point half way
+    the cheapest plan may go back to the region just visited).
+    """
+    target = task_target(m, rb) if rb.plan.cells and not rb.plan.group else None
+    if target is None:
+        return None
+    goal = target[0]
+    assert rb.task is not None
+    others = sorted(_props(rb.task) - {goal.prop})
+    return Until(Not(disj([Prop(o) for o in others])), Prop(goal.prop))
 
 
 def task_cells(m: MissionState, rb: RobotState) -> list[Cell]:
