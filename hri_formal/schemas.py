@@ -192,7 +192,8 @@ class RunResult(_Doc):
     )
     tasks: dict[str, list[TaskVerdict]] = Field(
         default_factory=dict,
-        description="per robot with an LTL task (its spec and the scenario's), each conjunct's verdict",
+        description="per robot with an LTL task (its spec and the scenario's), "
+        "each conjunct's verdict",
     )
 
 

@@ -7,9 +7,9 @@ import json
 import random
 
 import pytest
+from _support import SCENARIOS
 from typer.testing import CliRunner
 
-from _support import SCENARIOS
 from hri_formal import Workspace, grid_transition_system, parse
 from hri_formal.checker.smv import optimal_model
 from hri_formal.cli import app
@@ -45,7 +45,8 @@ def test_conjunction_and_first_round_keep_the_language(task, other):
         for _ in range(300):
             word = _letters(rng, rng.randint(1, 5))
             loop = rng.randrange(len(word))
-            assert aut.accepts_lasso(word[:loop], word[loop:]) == holds(both, Lasso(tuple(word), loop))
+            want = holds(both, Lasso(tuple(word), loop))
+            assert aut.accepts_lasso(word[:loop], word[loop:]) == want
 
 
 def test_an_automaton_started_part_way_accepts_the_rest_of_the_words():

@@ -31,8 +31,8 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Iterable
 import dataclasses
+from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass
 
 import networkx as nx
@@ -441,7 +441,7 @@ def run_states(aut: BuchiAutomaton, word: Iterable[Iterable[str]]) -> frozenset[
 
 
 def _named(
-    order: list[Hashable],
+    order: Sequence[Hashable],
     initial: Iterable[Hashable],
     succ: dict[Hashable, set[Hashable]],
     positive: dict[Hashable, frozenset[str]],
@@ -537,7 +537,7 @@ def first_round(aut: BuchiAutomaton) -> BuchiAutomaton:
         q, past = order[i]
         i += 1
         out = {(r, 1 if past or r in aut.accepting else 0) for r in aut.successors[q]}
-        succ[(q, past)] = out
+        succ[(q, past)] = set(out)
         for v in sorted(out):
             if v not in seen:
                 seen.add(v)

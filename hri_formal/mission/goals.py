@@ -70,8 +70,11 @@ def give_up_unreachable(m: MissionState, rb: RobotState) -> bool:
 
 
 def settled(m: MissionState, rb: RobotState) -> bool:
-    """Return True when ``rb`` has nothing left to reach, is in all its final goals and
-    its own task is done (:func:`~hri_formal.mission.tasks.task_done`)."""
+    """Return True when ``rb`` has nothing left to do.
+
+    That is: no goal left to reach, in all its final goals, and its own task done
+    (:func:`~hri_formal.mission.tasks.task_done`).
+    """
     if reach_goals(m, rb) or not task_done(m, rb):
         return False
     return all(rb.motion.cell in g.cells for g in final_goals(m, rb))

@@ -20,9 +20,9 @@ set of goals in a workspace whose obstacles they discover as they go. Time advan
 Goals are assigned by trust at the start. The mission is done when every goal has been
 reached (or given up as unreachable), every robot with final goals is in them and every
 robot's own LTL task is done (:mod:`.tasks`: ``horizon`` loops of a patrol, a sequence
-completed), or after ``max_steps`` simulation steps. Its only randomness is the simulated operator's human model
-(:class:`~hri_formal.mission.operator.HumanModel`), seeded by ``seed``: the same seed gives
-the same run.
+completed), or after ``max_steps`` simulation steps. Its only randomness is the
+simulated operator's human model (:class:`~hri_formal.mission.operator.HumanModel`),
+seeded by ``seed``: the same seed gives the same run.
 """
 
 from __future__ import annotations
@@ -203,8 +203,11 @@ class Mission:
 
     @property
     def done_reason(self) -> str | None:
-        """``all goals reached``, ``all tasks done`` (goals reached and every robot's own
-        task done), ``nothing left to do`` (goals given up) or ``max_steps``."""
+        """Return why the mission finished, or None.
+
+        ``all goals reached``, ``all tasks done`` (goals reached and every robot's own
+        task done), ``nothing left to do`` (goals given up) or ``max_steps``.
+        """
         return self._done_reason
 
     @property

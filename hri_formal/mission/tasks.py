@@ -185,7 +185,7 @@ def _props(task: TaskState) -> frozenset[str]:
 
 
 def _current(m: MissionState) -> int:
-    """The index of the last decision cell recorded (the robots' current cells)."""
+    """Return the index of the last decision cell recorded (the robots' current cells)."""
     return m.step // m.scenario.protocol.steps_per_move
 
 

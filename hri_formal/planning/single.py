@@ -279,7 +279,7 @@ def _task_model(
     reservations: Reservations | None,
     weight: float,
 ) -> SmvModel:
-    """The optimal model of ``spec`` and of a task carried on from its progress."""
+    """Return the optimal model of ``spec`` and of a task carried on from its progress."""
     if engine not in ("auto", "optimal") or reservations is not None:
         raise SpecError("a task part-way done needs the optimal engine, without reservations")
     check_propositions(ts, task.formula)
