@@ -14,6 +14,8 @@ demo: setup
 	$(HRI) plan scenarios/fig44.yaml --out out/fig44
 	$(HRI) verify scenarios/fig43.yaml --out out/fig43
 	$(HRI) run scenarios/isr.yaml --out out/isr-run
+	$(HRI) run scenarios/patrol.yaml --out out/patrol-run
+	$(HRI) run scenarios/sequence.yaml --out out/sequence-run
 
 test: setup
 	$(PY) -m pytest -q -n 2

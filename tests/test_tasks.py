@@ -18,8 +18,9 @@ from hri_formal.errors import ScenarioError
 from hri_formal.ltl.buchi import buchi_automaton, conjunction, first_round, run_states
 from hri_formal.ltl.evaluator import Lasso, evaluate_prefix, holds
 from hri_formal.mission import Mission, check_log, run_mission
+from hri_formal.mission.explain import failure_sentences
 from hri_formal.mission.judge import is_safety
-from hri_formal.mission.report import decision_cells
+from hri_formal.mission.report import decision_cells, run_json
 from hri_formal.planning.single import TaskProgress, plan, verify_plan
 from hri_formal.scenario import load_scenario, scenario_from_dict, with_horizon
 
@@ -225,6 +226,8 @@ def test_the_judgement_fails_a_loop_that_misses_a_region_and_a_cut_off_sequence(
     result = check_log(log)
     verdicts = {r["conjunct"]: r["verdict"] for r in result["tasks"]["r1"]}
     assert verdicts["G F a"] == "violated" and result["verdict"] == "violated"
+    sentences = failure_sentences(run_json(log, result), log.scenario)
+    assert any("breaks the conjunct G F a of its task: loop 1" in s for s in sentences)
     cut = run_mission(scenario(robot={"spec": "F (a & F b)"}, max_steps=30))
     result = check_log(cut)
     assert result["truncated"] and result["verdict"] == "unknown"

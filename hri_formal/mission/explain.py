@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from hri_formal.core.workspace import OBSTACLE, RISKY, Cell
-from hri_formal.ltl.ast import And, Finally, Formula, Globally, Prop
+from hri_formal.ltl.ast import TRUE, And, Finally, Formula, Globally, Prop
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.mission.sensing import obstacles_of, touching
 from hri_formal.scenario.model import Scenario
@@ -87,25 +87,36 @@ def _spec_sentences(doc: Mapping[str, Any], sc: Scenario) -> list[str]:
                     f"step {k} (simulation step {step}), breaking G !(obstacle & !risky)"
                 )
                 break
-        for part in _conjuncts(sc.spec):
-            if holds(part, Lasso(tuple(labels), len(labels) - 1)):
+        rows = doc["result"].get("tasks")  # the judgement of run.json, when it has one
+        own = _conjuncts(r.spec)
+        for part in own + _conjuncts(sc.spec):
+            if part == TRUE:
                 continue
-            if isinstance(part, Globally):
+            whose = "its task" if part in own else "the scenario's spec"
+            detail = ""
+            if rows is not None:
+                row = next((x for x in rows.get(r.id, []) if x["conjunct"] == str(part)), None)
+                if row is None or row["verdict"] != "violated":
+                    continue
+                detail = row["detail"]
+            elif holds(part, Lasso(tuple(labels), len(labels) - 1)):
+                continue
+            if isinstance(part, Globally) and part.arg.is_propositional():
                 at = _first_failure(part.arg, labels)
                 if at is not None:
                     step, cell = track[at]
                     out.append(
-                        f"{r.id} breaks the conjunct {part} of the scenario's spec at decision "
+                        f"{r.id} breaks the conjunct {part} of {whose} at decision "
                         f"step {at} (simulation step {step}, cell {list(cell)})"
                     )
                     continue
             if isinstance(part, Finally) and isinstance(part.arg, Prop):
                 out.append(
-                    f"{r.id} breaks the conjunct {part} of the scenario's spec: "
+                    f"{r.id} breaks the conjunct {part} of {whose}: "
                     f"{part.arg} never holds on its run"
                 )
                 continue
-            out.append(f"{r.id} breaks the conjunct {part} of the scenario's spec")
+            out.append(f"{r.id} breaks the conjunct {part} of {whose}: {detail}".rstrip(": "))
     return out
 
 
