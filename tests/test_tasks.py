@@ -294,6 +294,8 @@ def test_sequence_scenario_runs_to_the_end_in_order_with_the_operator_helping():
     assert [p for _, p in _visits(log, "r1")] == [["pickup"], ["dropoff"], ["home"]]
     helped = [e["goal"] for e in log.events if e["type"] == "human_plan_start"]
     assert helped == ["dropoff", "home"]
+    trust = log.robots["r1"].trust
+    assert trust[-1][1] > trust[0][1]  # task visits count as goals reached for trust
 
 
 def test_an_obstacle_found_mid_sequence_does_not_restart_it():

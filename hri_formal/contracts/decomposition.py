@@ -403,6 +403,8 @@ def _implementation(dec: Decomposition, rid: str, timeout: float | None) -> Obli
     )
     seconds = res.seconds + unconditional.seconds + p.seconds
     moves = f"{p.moves} moves" if p.moves != 1 else "1 move"
+    if p.loop_moves > 1:  # a lasso that goes round a loop (a patrol)
+        moves = f"prefix {p.prefix_moves} + loop {p.loop_moves} moves"
     detail = f"plan of {moves} ({p.engine} engine), checked against A -> G for every environment"
     if res.holds and unconditional.holds is not True:
         # Obligations 2 and 3 use G unconditionally; a plan that needs A for G would make

@@ -87,7 +87,7 @@ def _spec_sentences(doc: Mapping[str, Any], sc: Scenario) -> list[str]:
                     f"step {k} (simulation step {step}), breaking G !(obstacle & !risky)"
                 )
                 break
-        rows = doc["result"].get("tasks")  # the judgement of run.json, when it has one
+        rows = doc["result"].get("tasks", {}).get(r.id)  # run.json's judgement, if any
         own = _conjuncts(r.spec)
         for part in own + _conjuncts(sc.spec):
             if part == TRUE:
@@ -95,7 +95,7 @@ def _spec_sentences(doc: Mapping[str, Any], sc: Scenario) -> list[str]:
             whose = "its task" if part in own else "the scenario's spec"
             detail = ""
             if rows is not None:
-                row = next((x for x in rows.get(r.id, []) if x["conjunct"] == str(part)), None)
+                row = next((x for x in rows if x["conjunct"] == str(part)), None)
                 if row is None or row["verdict"] != "violated":
                     continue
                 detail = row["detail"]

@@ -88,7 +88,9 @@ def _text(value: Any) -> str:
 def _scenario_summary(data: Mapping[str, Any]) -> dict[str, str]:
     ws = data.get("workspace", {})
     robots = ", ".join(
-        f"{r.get('id')} at {r.get('start')}" for r in data.get("robots", []) if isinstance(r, dict)
+        f"{r.get('id')} at {r.get('start')}" + (f" (task {r['spec']})" if r.get("spec") else "")
+        for r in data.get("robots", [])
+        if isinstance(r, dict)
     )
     return {
         "name": str(data.get("name", "")),
@@ -175,6 +177,11 @@ def _run_section(doc: Mapping[str, Any]) -> dict[str, Any]:
         value = result.get(key)
         good = value is True or value == 0
         rows.append((key.replace("_", " "), value, "ok" if good else "bad"))
+    for rid, conjuncts in result.get("tasks", {}).items():  # robots' own tasks, per conjunct
+        for c in conjuncts:
+            css = {"satisfied": "ok", "violated": "bad"}.get(c["verdict"], "")
+            text = f"{c['verdict']} ({c['judged']}: {c['detail']})"
+            rows.append((f"{rid}: {c['conjunct']}", text, css))
     rows.append(("minimum distance between robots (m)", result.get("min_distance_m"), ""))
     rows.append(("simulation steps", doc.get("steps"), ""))
     rows.append(("seed", doc.get("seed"), ""))
