@@ -16,7 +16,7 @@ median times of the optimal engine, of the reference and of the plain LTLSPEC en
 `ltl` engine's cost relative to the optimum. Exits 1 if any cost differs.
 
 Usage: .venv/bin/python benchmarks/bench_ltl.py [--sizes 10 20 40 60] [--seeds 3]
-       [--weight 1]
+       [--weight 1] [--families sequencing until patrolling response]
 """
 
 from __future__ import annotations
@@ -73,6 +73,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 40, 60])
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--weight", type=float, default=1.0, help="loop-move weight")
+    ap.add_argument(
+        "--families", nargs="+", choices=sorted(FAMILIES), default=list(FAMILIES),
+        help="task families to run (default: all)",
+    )
     args = ap.parse_args(argv)
     loop_cost, prefix_cost = move_costs(args.weight)
     weight = Fraction(loop_cost, prefix_cost)
@@ -84,8 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(header)
     mismatches = 0
-    for family, text in FAMILIES.items():
-        spec = parse(text)
+    for family in args.families:
+        spec = parse(FAMILIES[family])
         for n in args.sizes:
             costs, optima, t_opt, t_ref, t_ltl, ltl_ratio = [], [], [], [], [], []
             equal = 0
