@@ -3,6 +3,7 @@ mission following lassos loop by loop, the judgement of the record, refusals and
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import random
 
@@ -228,6 +229,12 @@ def test_the_judgement_fails_a_loop_that_misses_a_region_and_a_cut_off_sequence(
     assert verdicts["G F a"] == "violated" and result["verdict"] == "violated"
     sentences = failure_sentences(run_json(log, result), log.scenario)
     assert any("breaks the conjunct G F a of its task: loop 1" in s for s in sentences)
+    again = run_mission(scenario(robot={"spec": "G F a & G F b"}, horizon=1))
+    (loop,) = [e for e in again.events if e["type"] == "loop_completed"]
+    again.events.append(dict(loop))  # one good loop recorded twice does not make two
+    again.scenario = dataclasses.replace(again.scenario, horizon=2)
+    rows = check_log(again)["tasks"]["r1"]
+    assert all(r["verdict"] == "violated" and "overlaps" in r["detail"] for r in rows)
     cut = run_mission(scenario(robot={"spec": "F (a & F b)"}, max_steps=30))
     result = check_log(cut)
     assert result["truncated"] and result["verdict"] == "unknown"

@@ -140,13 +140,13 @@ def _robot_from(
             around_others=ps["around_others"],
             retry_at=ps["retry_at"],
             group=frozenset(ps["group"]),
-            loop=[_cell(c) for c in ps["loop"]],
-            loop_left=ps["loop_left"],
-            loop_since=ps["loop_since"],
-            parked=ps["parked"],
+            loop=[_cell(c) for c in ps.get("loop", [])],  # absent from snapshots before tasks
+            loop_left=ps.get("loop_left"),
+            loop_since=ps.get("loop_since"),
+            parked=ps.get("parked", False),
         ),
         task=None
-        if d["task"] is None
+        if d.get("task") is None
         else TaskState(
             task_parts(sc, spec)[1],
             frozenset(d["task"]["states"]),

@@ -11,9 +11,10 @@ nothing here asks the planner or its automata):
 2. ``safety``: a conjunct that only forbids (no ``F`` or ``U`` to fulfil) and that the
    cells executed do not violate is ``satisfied`` on them;
 3. ``loops``: a robot that completed ``horizon`` repetitions of its plan's loop (the
-   ``loop_completed`` events give the decision steps each spans) satisfies a recurrent
-   conjunct such as ``G F a`` *for the executed part* when every repetition, repeated for
-   ever, satisfies it (each visits ``a``); one that does not is ``violated``;
+   ``loop_completed`` events give the decision steps each spans; the spans must follow
+   one another without overlapping, within the run) satisfies a recurrent conjunct such
+   as ``G F a`` *for the executed part* when every repetition, repeated for ever,
+   satisfies it (each visits ``a``); one that does not is ``violated``;
 4. ``final cell``: on a run that ended because nothing was left to do (not cut off by
    ``max_steps``), the robot stays in its last cell for ever: the conjunct is judged on
    that lasso;
@@ -105,7 +106,15 @@ def _judge(
     if is_safety(part):
         return "satisfied", "safety", "a safety conjunct the cells executed do not violate"
     if horizon is not None and len(spans) >= horizon:
-        for j, (a, b) in enumerate(spans, 1):
+        ends = [0] + [b for _, b in spans[:-1]]
+        for j, ((a, b), before) in enumerate(zip(spans, ends, strict=True), 1):
+            if not before <= a < b <= len(word):
+                return (
+                    "violated",
+                    "loops",
+                    f"loop {j} (decision steps {a} to {b}) overlaps another or lies outside "
+                    "the run",
+                )
             segment = word[a:b]
             if not segment or not holds(part, Lasso(tuple(segment), 0)):
                 return (
