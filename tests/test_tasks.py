@@ -363,3 +363,25 @@ def test_contracts_with_patrols_hold_and_fail_where_a_patrol_meets_a_final_goal(
     (failed,) = v.failed()
     assert failed.kind == "implementation" and failed.robot == "r1"
     assert "G F b" in failed.detail and "F G !x0y3" in failed.detail
+
+
+def test_team_goals_keep_their_assignment_next_to_a_patrol():
+    data = {
+        "name": "mixed",
+        "workspace": {"cols": 6, "rows": 5, "obstacles": [[2, 2], [3, 2]],
+                      "regions": {"a": [[0, 0]], "b": [[5, 4]]}},
+        "robots": [{"id": "r1", "start": [1, 1], "spec": "G F a & G F b"},
+                   {"id": "r2", "start": [4, 1]}],
+        "goals": [[0, 4], [5, 0]],
+        "horizon": 2,
+        "operator": {"model": "ideal"},
+    }
+    log = run_mission(scenario_from_dict(data))
+    result = check_log(log)
+    assert result["verdict"] == "satisfied" and result["all_goals_reached"]
+    (first,) = log.assignments
+    assert first["verified"] and all(first["goals"][r] for r in ("r1", "r2"))
+    owner = {json.dumps(g): rid for rid, gs in first["goals"].items() for g in gs}
+    for rid in ("r1", "r2"):  # each team goal reached by the robot it was assigned to
+        assert {owner[json.dumps(g)] for g in log.robots[rid].goals_reached} == {rid}
+    assert len([e for e in log.events if e["type"] == "loop_completed"]) == 2
