@@ -22,6 +22,7 @@ from hri_formal.mission import Mission, check_log, run_mission
 from hri_formal.mission.explain import failure_sentences
 from hri_formal.mission.judge import is_safety
 from hri_formal.mission.report import decision_cells, run_json
+from hri_formal.mission.tasks import heading
 from hri_formal.planning.single import TaskProgress, plan, verify_plan
 from hri_formal.scenario import load_scenario, scenario_from_dict, with_horizon
 
@@ -151,6 +152,8 @@ def test_scenario_keys_for_tasks_and_horizons():
         scenario(robot={"spec": "G F dock"})
     with pytest.raises(ScenarioError, match="horizon"):
         scenario(horizon=0)
+    with pytest.raises(ScenarioError, match=r"robots\[0\]\.spec"):
+        scenario(robot={"spec": "G F (a &"})
     assert with_horizon(sc, 5).raw["horizon"] == 5
 
 
@@ -235,6 +238,9 @@ def test_the_judgement_fails_a_loop_that_misses_a_region_and_a_cut_off_sequence(
     again.scenario = dataclasses.replace(again.scenario, horizon=2)
     rows = check_log(again)["tasks"]["r1"]
     assert all(r["verdict"] == "violated" and "overlaps" in r["detail"] for r in rows)
+    parked = check_log(run_mission(scenario(robot={"spec": "F G a & G !x1y1"})))
+    judged = {r["conjunct"]: (r["judged"], r["verdict"]) for r in parked["tasks"]["r1"]}
+    assert judged == {"F G a": ("final cell", "satisfied"), "G !x1y1": ("safety", "satisfied")}
     cut = run_mission(scenario(robot={"spec": "F (a & F b)"}, max_steps=30))
     result = check_log(cut)
     assert result["truncated"] and result["verdict"] == "unknown"
@@ -284,6 +290,11 @@ def test_a_patrol_keeps_its_order_when_an_obstacle_makes_it_replan():
     replans = [e for e in log.events if e["type"] == "replan"
                and e["reason"] == "obstacle on the plan" and first_b < e["decision"] <= first_a]
     assert replans  # the obstacle was found on the way from b to a
+    m = Mission(sc)  # half way from b to a, the region it is heading for comes first
+    while not any(e["type"] == "task_visit" for e in m.log.events):
+        m.step()
+    m.step()
+    assert str(heading(m.state, m.state.robots["r1"])) == "!b U a"
     k = replans[0]["decision"]
     cell = decision_cells(log, "r1")[k - 1]
     known = sc.workspace  # the obstacle is known by then; a plan from scratch goes back to b
@@ -293,7 +304,11 @@ def test_a_patrol_keeps_its_order_when_an_obstacle_makes_it_replan():
 
 
 def test_sequence_scenario_runs_to_the_end_in_order_with_the_operator_helping():
-    log = run_mission(load_scenario(SCENARIOS / "sequence.yaml"))
+    m = Mission(load_scenario(SCENARIOS / "sequence.yaml"))
+    while not m.done:
+        m.step()
+    log = m.log
+    assert m.state.robots["r1"].counters.goals_reached == 3  # each task visit counts (N_G)
     result = check_log(log)
     assert log.done_reason == "all tasks done" and result["verdict"] == "satisfied"
     (row,) = result["tasks"]["r1"]
