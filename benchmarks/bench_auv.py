@@ -149,7 +149,7 @@ def bench_sweep(design, out: dict, quick: bool) -> None:
     if quick:
         cases = cases[::5][:6]
     for workers in (1, 2):
-        res = run_sweep(scn, workers=workers, progress=False, design=design, cases=cases)
+        res = run_sweep(scn, workers=workers, design=design, cases=cases)
         out[f"sweep_{workers}_workers"] = {
             "runs": len(res.runs),
             "wall_s": round(res.wall_time_s, 2),

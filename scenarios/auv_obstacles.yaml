@@ -26,7 +26,7 @@ control:
   engagement_weight: 200.0  # per-sample cost of calling the operator (not in the thesis)
   sensor_range_m: 25.0
   clearance_m: 10.0       # distance the operator keeps from obstacles
-  planning_time_s: 10.0   # time the operator needs to send a new path
+  planning_time_s: 5.0    # time the operator needs to send a new path (the vehicle coasts meanwhile)
   epsilon: 0.1
   hold_steps: 100
   max_riccati_steps: 300

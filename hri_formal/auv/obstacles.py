@@ -21,12 +21,16 @@ with it the request happens where the autonomy's expected cost of closing in exc
 cost of a request.
 
 Algorithm 2: with no (unhandled) obstacle in range the autonomous LQR (:math:`Q_X, R_2`)
-follows the route; with one in range the switched policy decides each sample. Mode 1 stops
-the vehicle (propeller reversed until it is at rest, a manoeuvre outside the cruise input
-limits) and requests a path update; the simulated operator plans a detour with shapely
-(shortest path through the corners of the obstacles grown by a clearance, a visibility
-graph) from where the vehicle stopped to the active route waypoint, after a planning time;
-the obstacle counts as handled until that route waypoint is reached.
+follows the route; with one in range the switched policy decides each sample. Mode 1 is
+eq. 3.9's :math:`U = 0` with a path request: the propeller off (0 rpm, the lower end of
+its 0-2400 rpm range: it cannot reverse) and the fins at their trim, so the vehicle coasts
+and its drag slows it; every input stays within the vehicle's limits. After a planning
+time the simulated operator's path arrives: a detour planned with shapely (shortest path
+through the corners of the obstacles grown by a clearance, a visibility graph) from where
+the vehicle is then to the active route waypoint; the obstacle counts as handled until
+that route waypoint is reached. (With quadratic drag only, coasting from 2 m/s to rest
+takes minutes, so the vehicle does not wait for rest: it is still moving slowly when the
+path arrives, ``speed_at_answer_mps`` in the record.)
 
 Convergence of the offline recursion (measured, not assumed): unlike chapter 2, the pruned
 set of this problem does not settle. It enters a cycle of 6 backward steps (3 to 5
@@ -276,7 +280,7 @@ class ObstacleConfig:
     engagement_weight: float = 200.0
     sensor_range_m: float = 25.0
     clearance_m: float = 10.0
-    planning_time_s: float = 10.0
+    planning_time_s: float = 5.0
     epsilon: float = 0.1
     scaling: str = "diagonal"
     hold_steps: int = 100
@@ -355,9 +359,14 @@ class PathRequest:
     distance_m : float
         Sensor distance to the obstacle at the request.
     stop_distance_m : float
-        Distance to the obstacle once stopped.
+        Distance to the obstacle when the operator's path arrives (the vehicle has coasted
+        with the propeller off since the request).
     detour : tuple of tuple of float
         Waypoints supplied by the operator (x, y).
+    speed_at_answer_mps : float
+        Surge speed when the path arrives.
+    answer_position : tuple of float, shape (2,)
+        Where the vehicle was when the path arrived (the detour starts there).
     """
 
     time_s: float
@@ -366,6 +375,8 @@ class PathRequest:
     distance_m: float
     stop_distance_m: float
     detour: tuple[tuple[float, float], ...]
+    speed_at_answer_mps: float = 0.0
+    answer_position: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -419,6 +430,8 @@ class ObstacleResult:
                 "distance_m": round(r.distance_m, 2),
                 "stop_distance_m": round(r.stop_distance_m, 2),
                 "detour": [[round(a, 2), round(b, 2)] for a, b in r.detour],
+                "speed_at_answer_mps": round(r.speed_at_answer_mps, 3),
+                "answer_position": [round(r.answer_position[0], 2), round(r.answer_position[1], 2)],
             }
             for r in self.requests
         ]
@@ -489,7 +502,7 @@ def simulate_obstacle_mission(
     z[9] = 1.0
     sigma = 2
     step = 0
-    stop_limits = (params.fin_max, -params.rpm_max)
+    stop_inputs = saturate(params, np.array([trim.alpha0, 0.0, 0.0]))
     for step in range(n_steps + 1):
         x, y, zz, psi = float(state[0]), float(state[1]), float(state[2]), float(state[5])
         clear = min((ob.distance(x, y) for ob in obstacles), default=math.inf)
@@ -509,14 +522,12 @@ def simulate_obstacle_mission(
         target = detour[0] if detour else wps[k_route]
         dist, idx = forward_range(x, y, psi, obstacles, r_s, frozenset(handled))
         if stopping is not None:
+            # eq. 3.9: U = 0 while the operator plans, read as the propeller off (the
+            # vehicle's propeller cannot reverse) with the fins at their trim; the vehicle
+            # coasts, slowed by its drag
             sigma = 1
-            u_cmd = np.array([trim.alpha0, 0.0, stop_limits[1] if state[6] > 0.05 else 0.0])
-            u_sat = np.clip(
-                u_cmd,
-                [-params.fin_max, -params.fin_max, stop_limits[1]],
-                [params.fin_max, params.fin_max, params.rpm_max],
-            )
-            if step * dt >= stopping["until"] and state[6] <= 0.05:
+            u_sat = stop_inputs
+            if step * dt >= stopping["until"]:
                 ob = int(stopping["obstacle"])
                 goal = (float(wps[k_route][0]), float(wps[k_route][1]))
                 path = plan_detour((x, y), goal, obstacles, cfg.clearance_m)
@@ -530,6 +541,8 @@ def simulate_obstacle_mission(
                         distance_m=stopping["dist"],
                         stop_distance_m=obstacles[ob].distance(x, y),
                         detour=tuple(path),
+                        speed_at_answer_mps=float(state[6]),
+                        answer_position=(x, y),
                     )
                 )
                 stopping = None
@@ -555,23 +568,15 @@ def simulate_obstacle_mission(
                         "y": y,
                         "dist": dist,
                     }
-                    u_cmd = np.array([trim.alpha0, 0.0, stop_limits[1]])
-            u_sat = (
-                saturate(params, u_cmd)
-                if sigma == 2
-                else np.clip(
-                    u_cmd,
-                    [-params.fin_max] * 2 + [stop_limits[1]],
-                    [params.fin_max] * 2 + [params.rpm_max],
-                )
-            )
+                    u_cmd = stop_inputs
+            u_sat = saturate(params, u_cmd)
         if step % record_every == 0:
             rec["t"].append(step * dt)
             rec["s"].append(state.copy())
             rec["u"].append(u_sat)
             rec["m"].append(sigma)
             rec["r"].append(-dist)
-        state = rk4_step(params, state, u_sat, dt, clip=False)
+        state = rk4_step(params, state, u_sat, dt)
     return ObstacleResult(
         t=np.array(rec["t"]),
         states=np.array(rec["s"]),

@@ -173,7 +173,7 @@ class ObstacleControlSpec(_Strict):
     engagement_weight: Annotated[float, Field(ge=0)] = 200.0
     sensor_range_m: Pos = 25.0
     clearance_m: Pos = 10.0
-    planning_time_s: Annotated[float, Field(ge=0)] = 10.0
+    planning_time_s: Annotated[float, Field(ge=0)] = 5.0
     epsilon: Annotated[float, Field(ge=0)] = 0.1
     scaling: Literal["none", "diagonal"] = "diagonal"
     hold_steps: Annotated[int, Field(ge=1)] = 100

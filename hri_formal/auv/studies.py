@@ -34,6 +34,7 @@ from hri_formal.auv.obstacles import (
     design_obstacle_controller,
     simulate_obstacle_mission,
 )
+from hri_formal.auv.parallel import ProgressFn, map_tasks
 from hri_formal.auv.scenario import (
     CrosscurrentScenario,
     Figure8Scenario,
@@ -278,7 +279,7 @@ def run_sweep(
     scn: SweepScenario,
     scheduler: str | None = None,
     workers: int = 2,
-    progress: bool = True,
+    progress: ProgressFn | None = None,
     design: ControlDesign | None = None,
     cases: list[tuple[float, float, float]] | None = None,
     riccati: RiccatiSupplier | None = None,
@@ -286,7 +287,8 @@ def run_sweep(
     """Run the sweep on Dask: a local cluster, or the cluster at ``scheduler``.
 
     The controller design (including the switched Riccati set) is computed once here and
-    scattered to the workers; each run is an independent task.
+    scattered to the workers; each run is an independent task
+    (:func:`~hri_formal.auv.parallel.map_tasks`; ``workers=1`` runs them in this process).
 
     Parameters
     ----------
@@ -295,54 +297,26 @@ def run_sweep(
         Address of an existing Dask scheduler (``tcp://host:8786``).
     workers : int
         Worker processes of the local cluster (ignored with ``scheduler``).
-    progress : bool
-        Show a tqdm progress bar (stderr).
+    progress : callable, optional
+        ``progress(done, total)`` after each run (the CLI draws a rich progress bar).
     design : ControlDesign, optional
     cases : list of (width, centre, strength), optional
         Subset of the grid (default: the whole grid).
+    riccati : callable, optional
+        Supplier of the switched Riccati set (e.g. the cache).
 
     Returns
     -------
     SweepResult
     """
-    from dask.distributed import Client, LocalCluster, as_completed
-    from tqdm import tqdm
-
     if workers < 1:
         raise ScenarioError(f"workers must be >= 1, got {workers}", key="workers")
     t0 = time.perf_counter()
     if design is None:
         design = design_for(scn, scn.mode == "collaborative", riccati)
     grid = cases if cases is not None else sweep_cases(scn)
-    cluster = None
-    try:
-        if scheduler:
-            client = Client(scheduler)
-        else:
-            cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-            )
-            client = Client(cluster)
-    except OSError as exc:
-        raise ScenarioError(f"cannot reach Dask scheduler: {exc}", key="scheduler") from exc
-    try:
-        n_workers = len(client.scheduler_info()["workers"])
-        d_future = client.scatter(design, broadcast=True)
-        futures = [
-            client.submit(_sweep_task, d_future, scn, i, w, c, s, pure=False)
-            for i, (w, c, s) in enumerate(grid)
-        ]
-        runs: list[SweepRun] = []
-        bar = tqdm(total=len(futures), desc="sweep", disable=not progress, unit="run")
-        for fut in as_completed(futures):
-            runs.append(fut.result())
-            bar.update(1)
-        bar.close()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    runs.sort(key=lambda r: r.index)
+    tasks = [(scn, i, w, c, s) for i, (w, c, s) in enumerate(grid)]
+    runs, n_workers = map_tasks(_sweep_task, design, tasks, scheduler, workers, progress)
     return SweepResult(
         runs=tuple(runs),
         summary=summarize_sweep(runs),

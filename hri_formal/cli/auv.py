@@ -7,6 +7,7 @@ Commands (the scenario YAML is the first argument; ``scenarios/auv_*.yaml`` are 
     hri auv obstacles SCENARIO -o DIR
     hri auv figure8 SCENARIO -o DIR
     hri auv epsilon-study SCENARIO -o DIR [-e 0.03 -e 0.1 ...] [--scaling none|diagonal]
+    hri auv calibrate SCENARIO -o DIR [-g 30 -g 100 ...] [-w 0.03 -w 0.1 ...] [--tolerance 0.25]
 
 Each writes ``metrics.json`` (``comparison.json`` for ``--mode all``) and figures into
 ``DIR``. The switched Riccati set is cached (``.npz``, keyed by a hash of the model, the
@@ -25,7 +26,17 @@ from typing import Annotated, Any
 
 import typer
 
-from hri_formal.cli.common import ScenarioArg, check_out_dir, reported_errors, whole_number
+from hri_formal.cli.common import (
+    HriCommand,
+    OutOpt,
+    Progress,
+    QuietOpt,
+    ScenarioArg,
+    check_out_dir,
+    finite_float,
+    reported_errors,
+    whole_number,
+)
 from hri_formal.core.files import staged_folder
 
 __all__ = ["app"]
@@ -47,7 +58,6 @@ class ModeChoice(str, Enum):
     all = "all"
 
 
-OutOpt = Annotated[Path, typer.Option("--out", "-o", help="Output folder.")]
 NoCacheOpt = Annotated[
     bool,
     typer.Option(
@@ -58,7 +68,9 @@ NoCacheOpt = Annotated[
 CacheDirOpt = Annotated[
     Path | None,
     typer.Option(
-        "--cache-dir", help="Folder of the Riccati-set cache (default ~/.cache/hri-formal/auv)."
+        "--cache-dir",
+        metavar="DIR",
+        help="Folder of the Riccati-set cache (default ~/.cache/hri-formal/auv).",
     ),
 ]
 
@@ -94,7 +106,7 @@ _KEYS = (
 )
 
 
-@app.command()
+@app.command(cls=HriCommand)
 def crosscurrent(
     scenario: ScenarioArg,
     out: OutOpt,
@@ -145,19 +157,31 @@ class ScalingChoice(str, Enum):
     diagonal = "diagonal"
 
 
-@app.command("epsilon-study")
+@app.command("epsilon-study", cls=HriCommand)
 def epsilon_study(
     scenario: ScenarioArg,
     out: OutOpt,
     epsilon: Annotated[
         list[float] | None,
-        typer.Option("--epsilon", "-e", help="An epsilon to try (repeat the option)."),
+        typer.Option(
+            "--epsilon",
+            "-e",
+            parser=finite_float(0.0),
+            metavar="EPS",
+            help="An epsilon to try (repeat the option).",
+        ),
     ] = None,
     scaling: Annotated[
         ScalingChoice | None, typer.Option("--scaling", help="Default: the scenario's.")
     ] = None,
     steps: Annotated[
-        int | None, typer.Option("--steps", min=1, help="Backward steps (default: the scenario's).")
+        int | None,
+        typer.Option(
+            "--steps",
+            parser=whole_number(1),
+            metavar="N",
+            help="Backward steps (default: the scenario's).",
+        ),
     ] = None,
 ) -> None:
     """Switched Riccati sets for a list of epsilon values: size, SDPs, time, suboptimality."""
@@ -186,18 +210,25 @@ def epsilon_study(
         typer.echo(f"wrote {len(files)} files to {out}")
 
 
-@app.command()
+@app.command(cls=HriCommand)
 def sweep(
     scenario: ScenarioArg,
     out: OutOpt,
     scheduler: Annotated[
-        str | None, typer.Option("--scheduler", help="Dask scheduler address.")
+        str | None, typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler address.")
     ] = None,
     workers: Annotated[
-        int, typer.Option("--workers", parser=whole_number(1), help="Local Dask workers.")
+        int,
+        typer.Option(
+            "--workers",
+            parser=whole_number(1),
+            metavar="N",
+            help="Local Dask workers (1: in this process).",
+        ),
     ] = 2,
     no_cache: NoCacheOpt = False,
     cache_dir: CacheDirOpt = None,
+    quiet: QuietOpt = False,
 ) -> None:
     """Robustness sweep (Table 2.2) over a grid of band currents, in parallel on Dask."""
     from hri_formal.auv.studies import run_sweep, write_sweep
@@ -205,9 +236,15 @@ def sweep(
     with reported_errors():
         check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("sweep", scenario)
-        res = run_sweep(
-            scn, scheduler=scheduler, workers=workers, riccati=_riccati(no_cache, cache_dir)
-        )
+        riccati = _riccati(no_cache, cache_dir)
+        with Progress(quiet).bar("sweep", 1) as update:
+            res = run_sweep(
+                scn,
+                scheduler=scheduler,
+                workers=workers,
+                riccati=riccati,
+                progress=lambda done, total: update(done, total),
+            )
         with staged_folder(out) as stage:  # moved into OUT only when complete
             files = write_sweep(res, stage)
         files = [out / f.relative_to(stage) for f in files]
@@ -215,7 +252,7 @@ def sweep(
         typer.echo(f"wrote {len(files)} files to {out}")
 
 
-@app.command()
+@app.command(cls=HriCommand)
 def obstacles(scenario: ScenarioArg, out: OutOpt) -> None:
     """Obstacle avoidance with operator path updates (chapter 3, Algorithm 2)."""
     from hri_formal.auv.studies import run_obstacles, write_obstacles
@@ -252,7 +289,7 @@ def obstacles(scenario: ScenarioArg, out: OutOpt) -> None:
             )
 
 
-@app.command()
+@app.command(cls=HriCommand)
 def figure8(scenario: ScenarioArg, out: OutOpt) -> None:
     """Autonomous LQR through a 3-D figure eight (Figs. 2.2-2.3)."""
     from hri_formal.auv.studies import run_figure8, write_figure8
@@ -276,3 +313,110 @@ def figure8(scenario: ScenarioArg, out: OutOpt) -> None:
                 "closest_approach_m",
             ),
         )
+
+
+@app.command(cls=HriCommand)
+def calibrate(
+    scenario: ScenarioArg,
+    out: OutOpt,
+    gamma_weight: Annotated[
+        list[float] | None,
+        typer.Option(
+            "--gamma-weight",
+            "-g",
+            parser=finite_float(0.0),
+            metavar="Q",
+            help="A q_gamma to try (repeat the option; default 0 10 30 100 300 1000).",
+        ),
+    ] = None,
+    engagement_weight: Annotated[
+        list[float] | None,
+        typer.Option(
+            "--engagement-weight",
+            "-w",
+            parser=finite_float(0.0),
+            metavar="Q",
+            help="A q_e to try (repeat the option; default 0 0.01 0.03 0.1 0.3 1).",
+        ),
+    ] = None,
+    tolerance: Annotated[
+        float,
+        typer.Option(
+            "--tolerance",
+            parser=finite_float(0.0),
+            metavar="T",
+            help="The rule's deviation bound: at most (1 + T) x the manual mode's.",
+        ),
+    ] = 0.1,
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler address.")
+    ] = None,
+    workers: Annotated[
+        int,
+        typer.Option(
+            "--workers",
+            parser=whole_number(1),
+            metavar="N",
+            help="Local Dask workers (1: in this process).",
+        ),
+    ] = 2,
+    no_cache: NoCacheOpt = False,
+    cache_dir: CacheDirOpt = None,
+    quiet: QuietOpt = False,
+) -> None:
+    """Calibrate the manual mode's costs: operator share vs deviation, and the default.
+
+    Sweeps the per-sample utilization weight q_gamma and engagement cost q_e, runs the
+    collaborative cross-current mission for each, draws the Pareto front and picks the
+    default by the stated rule (--tolerance); the thesis's point is drawn beside it.
+    """
+    from hri_formal.auv.calibrate import (
+        DEFAULT_ENGAGEMENT_WEIGHTS,
+        DEFAULT_GAMMA_WEIGHTS,
+        CalibrationRule,
+        run_calibration,
+        write_calibration,
+    )
+    from hri_formal.viz.auv import plot_calibration
+
+    with reported_errors():
+        check_out_dir(out)
+        scn = _load("crosscurrent", scenario)
+        rule = CalibrationRule(tolerance)
+        with Progress(quiet).bar("calibration", 1) as update:
+            res = run_calibration(
+                scn,
+                gamma_weight or DEFAULT_GAMMA_WEIGHTS,
+                engagement_weight or DEFAULT_ENGAGEMENT_WEIGHTS,
+                rule=rule,
+                cache_dir=cache_dir,
+                use_cache=not no_cache,
+                scheduler=scheduler,
+                workers=workers,
+                progress=lambda done, total: update(done, total),
+            )
+        doc = res.as_json()
+        with staged_folder(out) as stage:
+            files = write_calibration(res, stage)
+            files.append(plot_calibration(doc, stage / "calibration.png"))
+        files = [out / f.relative_to(stage) for f in files]
+        typer.echo(f"rule: {doc['rule']}")
+        if doc["chosen"] is None:
+            typer.echo("no run reached every waypoint: nothing to choose")
+        else:
+            c = doc["chosen"]
+            typer.echo(
+                json.dumps(
+                    {
+                        "chosen_gamma_weight": c["gamma_weight"],
+                        "chosen_engagement_weight": c["engagement_weight"],
+                        "operator_share": c["operator_share"],
+                        "deviation_m": c["deviation_m"],
+                        "max_utilization": c["max_utilization"],
+                        "meets_target": doc["chosen_meets_target"],
+                        "manual_deviation_m": doc["references"]["manual"]["deviation_m"],
+                        "front_size": len(doc["front"]),
+                    }
+                )
+            )
+        typer.echo(f"wrote {len(files)} files to {out}")

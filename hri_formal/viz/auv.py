@@ -35,6 +35,7 @@ __all__ = [
     "preferred_mode_map",
     "plot_mode_preference",
     "mission_figures",
+    "plot_calibration",
 ]
 
 
@@ -358,3 +359,121 @@ def mission_figures(
         if res.srs is not None:
             files.append(plot_mode_preference(res, out / f"{p}mode_preference.png"))
     return files
+
+
+def plot_calibration(doc: dict[str, Any], path: Path) -> Path:
+    """Draw the calibration's operator-share vs deviation curve from ``calibration.json``.
+
+    Left: every grid point's operator share against its mean waypoint deviation relative
+    to the manual mode's (runs that miss a waypoint as crosses), the Pareto front joined
+    and labelled with its weights, the chosen point, the deviation bound of the rule, the
+    single-mode references and the thesis's points (EcoMapper; the shape to compare).
+    Right: the same runs' maximum utilization against the operator share, with the
+    thesis's 0.36 +- 0.02 over its sweep.
+    """
+    pts = doc["points"]
+    ref_m, ref_a, th = doc["references"]["manual"], doc["references"]["auto"], doc["thesis"]
+    dev0 = ref_m["deviation_m"]
+    front = set(doc["front"])
+    chosen = doc["chosen"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.6))
+    share = np.array([p["operator_share"] for p in pts])
+    rel = np.array([p["deviation_m"] / dev0 for p in pts])
+    umax = np.array([p["max_utilization"] for p in pts])
+    done = np.array([p["finished"] for p in pts], dtype=bool)
+    for ax, ys in ((a1, rel), (a2, umax)):
+        ax.plot(share[done], ys[done], "o", color="0.6", ms=5, label="grid point")
+        if (~done).any():
+            ax.plot(share[~done], ys[~done], "x", color="0.5", ms=6, label="misses a waypoint")
+        order = [i for i in doc["front"]]
+        ax.plot(share[order], ys[order], "o-", color="C3", ms=6, lw=1.2, label="Pareto front")
+        if chosen is not None:
+            k = next(
+                i
+                for i, p in enumerate(pts)
+                if p["gamma_weight"] == chosen["gamma_weight"]
+                and p["engagement_weight"] == chosen["engagement_weight"]
+            )
+            ax.plot(share[k], ys[k], "*", color="gold", mec="k", ms=16, zorder=5, label="chosen")
+        cur = doc["scenario_weights"]
+        for i, p in enumerate(pts):
+            if (p["gamma_weight"], p["engagement_weight"]) == (
+                cur["gamma_weight"],
+                cur["engagement_weight"],
+            ):
+                ax.plot(
+                    share[i], ys[i], "s", mfc="none", mec="C0", ms=11, label="scenario's weights"
+                )
+    for i in front:
+        p = pts[i]
+        a1.annotate(
+            f"{p['gamma_weight']:g}, {p['engagement_weight']:g}",
+            (share[i], rel[i]),
+            textcoords="offset points",
+            xytext=(5, 4),
+            fontsize=6,
+            color="C3",
+        )
+    bound = 1 + doc["tolerance"]
+    a1.axhline(bound, ls="--", color="C3", lw=0.8, label=f"rule: deviation <= {bound:g} x manual")
+    a1.plot(1.0, 1.0, "D", color="k", ms=7, label="ours: manual")
+    a_rel = ref_a["deviation_m"] / dev0
+    missed = ref_a["waypoints_total"] - ref_a["waypoints_reached"]
+    a1.plot(
+        ref_a["operator_share"],
+        a_rel,
+        "v",
+        color="k",
+        ms=7,
+        label=f"ours: auto ({missed} waypoints missed)" if missed else "ours: auto",
+    )
+    m_s, s_s = th["sweep_operator_share_mean"], th["sweep_operator_share_std"]
+    a1.axvspan(
+        m_s - s_s, m_s + s_s, color="C2", alpha=0.15, label="thesis sweep: share 57 % +- 3.4 %"
+    )
+    a1.plot(
+        th["table21_collaborative_operator_share"],
+        th["table21_relative_deviation"],
+        "^",
+        color="C2",
+        mec="k",
+        ms=9,
+        label="thesis Table 2.1: collaborative",
+    )
+    a1.set_xlabel("operator share (operator time / mission time)")
+    a1.set_ylabel(f"mean waypoint deviation / manual's ({dev0:.2f} m; thesis 2.32 m)")
+    a1.set_xlim(-0.03, 1.05)
+    a1.grid(alpha=0.3)
+    a1.legend(fontsize=6, loc="upper right")
+    a1.set_title(
+        "q_gamma, q_e swept: the trade (EcoMapper vs REMUS 100: compare the shape)", fontsize=8
+    )
+    a2.plot(1.0, ref_m["max_utilization"], "D", color="k", ms=7, label="ours: manual")
+    a2.errorbar(
+        m_s,
+        th["sweep_max_utilization_mean"],
+        xerr=s_s,
+        yerr=th["sweep_max_utilization_std"],
+        fmt="^",
+        color="C2",
+        mec="k",
+        ms=9,
+        capsize=3,
+        label="thesis sweep: 0.36 +- 0.02",
+    )
+    a2.plot(
+        1.0,
+        th["table21_manual_final_utilization"],
+        "D",
+        mfc="none",
+        mec="C2",
+        ms=8,
+        label="thesis manual (final, 0.61)",
+    )
+    a2.set_xlabel("operator share")
+    a2.set_ylabel("maximum utilization")
+    a2.set_xlim(-0.03, 1.05)
+    a2.set_ylim(0, 1)
+    a2.grid(alpha=0.3)
+    a2.legend(fontsize=6, loc="upper left")
+    return _save(fig, path)

@@ -133,7 +133,6 @@ def test_sweep_on_local_dask_two_cases(design):
     res = run_sweep(
         scn,
         workers=2,
-        progress=False,
         design=design,
         cases=[(100.0, -150.0, 0.1), (300.0, 150.0, 0.3)],
     )
