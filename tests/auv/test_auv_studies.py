@@ -180,6 +180,17 @@ def test_obstacle_request_stop_and_detour(vehicle):
     assert req.obstacle == 0 and 10.0 < req.distance_m < 25.0
     assert len(req.detour) >= 1
     assert res.min_clearance_m > 2.0
+    _inputs_within_limits(res, vehicle)
+    # eq. 3.9's U = 0 while the operator plans: the propeller off, the vehicle coasting
+    stopped = res.mode == 1
+    assert stopped.any() and np.all(res.inputs[stopped, 2] == 0.0)
+    assert 0.0 < req.speed_at_answer_mps < 1.9  # slowed by its drag, not reversed
+
+
+def _inputs_within_limits(res, vehicle):
+    u = res.inputs
+    assert np.all(np.abs(u[:, :2]) <= vehicle.fin_max + 1e-12)
+    assert np.all(u[:, 2] >= vehicle.rpm_min) and np.all(u[:, 2] <= vehicle.rpm_max)
 
 
 def test_figures_from_the_results(cross, tmp_path):
@@ -203,7 +214,7 @@ def test_unfinished_run_reports_progress(design):
     assert len(m["final_position_m"]) == 3
 
 
-def test_obstacle_study_finishes_without_contact():
+def test_obstacle_study_finishes_without_contact(vehicle):
     from hri_formal.auv.studies import run_obstacles
 
     scn = load_scenario(SCENARIO_DIR / "auv_obstacles.yaml")
@@ -215,6 +226,8 @@ def test_obstacle_study_finishes_without_contact():
     for r in res.requests:
         assert 15.0 < r.distance_m < 25.0  # thesis: about 20 m
         assert r.stop_distance_m > 0.0 and len(r.detour) >= 1
+    _inputs_within_limits(res, vehicle)
+    assert np.all(res.inputs[res.mode == 1, 2] == 0.0)
 
 
 def test_cli_sweep_small_grid(tmp_path):
