@@ -1,16 +1,16 @@
 """JSON Schemas of the machine-readable outputs, generated from pydantic models.
 
 ``plan.json`` (:class:`PlanDoc`), ``run.json`` (:class:`RunDoc`), ``verify.json``
-(:class:`VerifyDoc`) and the AUV studies' ``metrics.json`` (:class:`MetricsDoc`).
+(:class:`VerifyDoc`), the AUV studies' ``metrics.json`` (:class:`MetricsDoc`) and their
+recorded time series ``timeseries.json`` (:class:`TimeseriesDoc`).
 :func:`schema_of` returns the JSON Schema (draft 2020-12) that ``hri schema KIND`` prints;
 the tests validate every output they write against it with ``jsonschema``.
 
 The models describe the documents; the documents are still written by the modules that
 own them (:mod:`hri_formal.planning.report`, :mod:`hri_formal.mission.report`,
 :mod:`hri_formal.contracts.report`, :mod:`hri_formal.auv.studies`). A key added there must be
-added here too, or the schema tests fail. ``plan``, ``run`` and ``verify`` forbid unknown
-keys (events may carry any details after their common keys); ``metrics`` allows them, as the
-AUV studies each add their own.
+added here too, or the schema tests fail. Every document forbids unknown keys (events may
+carry any details after their common keys).
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ __all__ = [
     "RunDoc",
     "VerifyDoc",
     "MetricsDoc",
+    "TimeseriesDoc",
     "PlanRobot",
     "RunRobot",
     "Event",
@@ -220,43 +221,258 @@ class RunDoc(_Doc):
     scenario_data: dict[str, Any]
 
 
-# -- metrics.json (AUV) ----------------------------------------------------------------------
+# -- metrics.json and timeseries.json (AUV) -------------------------------------------------
 
 
-class _Open(BaseModel):
-    model_config = ConfigDict(extra="allow")
+class CrossTrack(_Doc):
+    """Statistics of the cross-track error over a run (m)."""
+
+    mean_abs_m: float
+    rms_m: float
+    p95_abs_m: float
+    max_abs_m: float
 
 
-class MissionMetrics(_Open):
-    """``hri auv crosscurrent`` / ``figure8``: one waypoint mission."""
+class SwitchRecord(_Doc):
+    """One mode switch of a collaborative run."""
 
-    mode: str
+    time_s: float
+    position_m: Annotated[list[float], Field(min_length=3, max_length=3)]
+    cross_track_m: float
+    drift_mps: float
+    mode: Literal["manual", "auto"] = Field(description="the mode switched to")
+    waypoint: Annotated[int, Field(ge=1)] = Field(description="the active waypoint, from 1")
+
+
+class RiccatiRecord(_Doc):
+    """The switched Riccati set a collaborative run used."""
+
+    set_size: Count
+    set_sizes: list[Count] = Field(description="after each backward step")
+    steps: Count
+    stop_reason: Literal["fixed point", "step limit"]
+    epsilon: float
+    scaling: Literal["none", "diagonal"]
+    hold_steps: Annotated[int, Field(ge=1)]
+    sdp_solves: Count
+
+
+Outcome = Literal["reached", "missed", "pending"]
+
+
+class MissionMetrics(_Doc):
+    """``hri auv crosscurrent`` / ``figure8``: one waypoint mission (Table 2.1's row)."""
+
+    mode: Literal["auto", "manual", "collaborative"]
     waypoints_total: Count
     waypoints_reached: Count
+    waypoints_missed: list[Annotated[int, Field(ge=1)]]
+    waypoint_outcomes: list[Outcome]
     finished: bool
+    route_completed: bool
+    deviation_m: list[float | None] = Field(description="closest approach of reached waypoints")
+    closest_approach_m: list[float | None]
+    final_position_m: Annotated[list[float], Field(min_length=3, max_length=3)]
+    next_waypoint_distance_m: float | None
     mission_time_s: float
+    operator_time_s: float
+    operator_share: Annotated[float, Field(ge=0, le=1)]
+    max_utilization: Annotated[float, Field(ge=0, le=1)]
+    final_utilization: Annotated[float, Field(ge=0, le=1)]
+    cross_track: CrossTrack
+    switches: Count
+    switch_log: list[SwitchRecord]
+    wall_time_s: float
+    riccati: RiccatiRecord | None = Field(None, description="collaborative runs only")
 
 
-class ObstacleMetrics(_Open):
+class PathRequestRecord(_Doc):
+    """One request for a path update (chapter 3)."""
+
+    time_s: float
+    position: Annotated[list[float], Field(min_length=2, max_length=2)]
+    obstacle: Count
+    distance_m: float = Field(description="sensor distance at the request")
+    stop_distance_m: float = Field(description="distance to the obstacle when the path came")
+    detour: list[Annotated[list[float], Field(min_length=2, max_length=2)]]
+    speed_at_answer_mps: float
+    answer_position: Annotated[list[float], Field(min_length=2, max_length=2)]
+
+
+class ObstacleMetrics(_Doc):
     """``hri auv obstacles``: obstacle avoidance with operator path updates."""
 
     waypoints_total: Count
     waypoints_reached: Count
     finished: bool
     collided: bool
-    min_clearance_m: float
-    requests: list[dict[str, Any]]
+    min_clearance_m: float | None = Field(description="null: no obstacle ever in range")
+    mission_time_s: float
+    max_rpm: float
+    min_rpm: float
+    requests: list[PathRequestRecord]
+    riccati_set_sizes: list[Count]
+    riccati_stop_reason: Literal["fixed point", "step limit"]
+    riccati_value_changes: list[float] = Field(
+        description="the last steps' relative changes of the value function"
+    )
+    wall_time_s: float
 
 
-class SweepMetrics(_Open):
+class SweepSummary(_Doc):
+    """Means and standard deviations over the sweep (Table 2.2)."""
+
+    runs: Count
+    finished: Count
+    deviation_mean_m: list[float | None]
+    deviation_std_m: list[float | None]
+    deviation_count: list[Count]
+    operator_share_mean: float
+    operator_share_std: float
+    max_utilization_mean: float
+    max_utilization_std: float
+    mission_time_mean_s: float
+    mission_time_std_s: float
+
+
+class SweepRunRecord(MissionMetrics):
+    """One run of the sweep: its current and its mission's metrics."""
+
+    index: Count
+    width_m: float
+    center_m: float
+    strength_mps: float
+
+
+class SweepMetrics(_Doc):
     """``hri auv sweep``: the robustness sweep."""
 
-    summary: dict[str, Any]
-    runs: list[dict[str, Any]]
+    summary: SweepSummary
+    wall_time_s: float
+    workers: Annotated[int, Field(ge=1)]
+    runs: list[SweepRunRecord]
 
 
-#: ``metrics.json`` of an AUV study: one of the three shapes.
+#: ``metrics.json`` of an AUV study: one of the three shapes (unknown keys are refused).
 MetricsDoc = MissionMetrics | ObstacleMetrics | SweepMetrics
+
+Column = list[float]
+
+
+class MissionSeriesColumns(_Doc):
+    """The columns of a mission's ``timeseries.json`` (one entry per sample)."""
+
+    t_s: Column
+    x_m: Column
+    y_m: Column
+    z_m: Column
+    phi_rad: Column
+    theta_rad: Column
+    psi_rad: Column
+    u_mps: Column
+    v_mps: Column
+    w_mps: Column
+    p_radps: Column
+    q_radps: Column
+    r_radps: Column
+    alpha_rad: Column
+    beta_rad: Column
+    rpm: Column
+    mode: list[Literal[1, 2]] = Field(description="1 manual, 2 autonomous")
+    gamma: Column
+    cross_track_m: Column
+    drift_mps: Column
+
+
+class ObstacleSeriesColumns(_Doc):
+    """The columns of the obstacle study's ``timeseries.json``."""
+
+    t_s: Column
+    x_m: Column
+    y_m: Column
+    z_m: Column
+    phi_rad: Column
+    theta_rad: Column
+    psi_rad: Column
+    u_mps: Column
+    v_mps: Column
+    w_mps: Column
+    p_radps: Column
+    q_radps: Column
+    r_radps: Column
+    alpha_rad: Column
+    beta_rad: Column
+    rpm: Column
+    mode: list[Literal[1, 2]] = Field(description="1 stopped for the operator, 2 autonomous")
+    sensor_m: Column = Field(description="forward sensor reading r <= 0")
+
+
+class CurrentRecord(_Doc):
+    """The band current of a mission."""
+
+    center_x_m: float
+    width_m: float
+    velocity_mps: Annotated[list[float], Field(min_length=3, max_length=3)]
+    edge_m: float
+
+
+class PreferenceMap(_Doc):
+    """The mode eq. 2.13 prefers on a grid of cross-track error and drift."""
+
+    cross_track_m: Annotated[list[float], Field(min_length=3, max_length=3)] = Field(
+        description="lo, hi, count"
+    )
+    drift_mps: Annotated[list[float], Field(min_length=3, max_length=3)]
+    gamma: float
+    rows: list[Annotated[str, Field(pattern="^[12]+$")]] = Field(
+        description="one string per drift value, one character (mode) per cross-track value"
+    )
+
+
+Point3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+class MissionTimeseries(_Doc):
+    """``timeseries.json`` of ``hri auv crosscurrent`` / ``figure8``."""
+
+    format: Literal[1]
+    kind: Literal["mission"]
+    mode: Literal["auto", "manual", "collaborative"]
+    sample_s: float
+    series: MissionSeriesColumns
+    waypoints: list[Point3]
+    outcomes: list[Outcome]
+    event_time_s: list[float | None]
+    mission_time_s: float
+    operator_time_s: float
+    current: CurrentRecord | None
+    preference: PreferenceMap | None
+
+
+class ObstacleRecord(_Doc):
+    """A box obstacle."""
+
+    center_m: Annotated[list[float], Field(min_length=2, max_length=2)]
+    size_m: Annotated[list[float], Field(min_length=2, max_length=2)]
+
+
+class ObstacleTimeseries(_Doc):
+    """``timeseries.json`` of ``hri auv obstacles``."""
+
+    format: Literal[1]
+    kind: Literal["obstacles"]
+    sample_s: float
+    series: ObstacleSeriesColumns
+    waypoints: list[Point3]
+    reached_time_s: list[float]
+    mission_time_s: float
+    obstacles: list[ObstacleRecord]
+    sensor_range_m: float
+    requests: list[PathRequestRecord]
+
+
+#: ``timeseries.json`` of an AUV run.
+TimeseriesDoc = MissionTimeseries | ObstacleTimeseries
 
 SCHEMAS: dict[str, type[BaseModel]] = {
     "plan": PlanDoc,
@@ -265,8 +481,11 @@ SCHEMAS: dict[str, type[BaseModel]] = {
 }
 
 
+_UNIONS: dict[str, Any] = {"metrics": MetricsDoc, "timeseries": TimeseriesDoc}
+
+
 def schema_of(kind: str) -> dict[str, Any]:
-    """Return the JSON Schema of an output: ``plan``, ``run``, ``verify`` or ``metrics``.
+    """Return the JSON Schema of an output (``plan``, ``run``, ``verify``, ``metrics``, ...).
 
     Raises
     ------
@@ -275,13 +494,13 @@ def schema_of(kind: str) -> dict[str, Any]:
     """
     from pydantic import TypeAdapter
 
-    if kind == "metrics":
-        schema = TypeAdapter(MetricsDoc).json_schema()
-        schema["title"] = "metrics.json"
+    if kind in _UNIONS:
+        schema = TypeAdapter(_UNIONS[kind]).json_schema()
+        schema["title"] = f"{kind}.json"
     elif kind in SCHEMAS:
         schema = SCHEMAS[kind].model_json_schema()
         schema["title"] = f"{kind}.json"
     else:
-        raise ValueError(f"no schema for {kind!r}: plan, run, verify or metrics")
+        raise ValueError(f"no schema for {kind!r}: plan, run, verify, metrics or timeseries")
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     return schema

@@ -41,7 +41,8 @@ control:
   observer_time_s: 5.0                # time constant of the drift observer
   tau_s: 500.0            # operator sensitivity tau_gamma
   gamma_weight: 100.0     # manual-mode cost q_gamma * gamma^2 per sample (not in the thesis)
-  engagement_weight: 0.1  # manual-mode cost per sample of engaging the operator (not in the thesis)
+  engagement_weight: 0.01 # manual-mode cost per sample of engaging the operator (not in the thesis;
+                          # picked by hri auv calibrate, see the README)
   epsilon: 0.1            # redundancy tolerance of the pruning
   scaling: diagonal       # none: eps * |z|^2 as in the thesis; diagonal: scaled coordinates
   hold_steps: 1000        # mode hold of the offline Riccati recursion, samples (10 s)

@@ -80,14 +80,15 @@ _OUTPUT_SCHEMAS = {
     "run.json": "run",
     "verify.json": "verify",
     "metrics.json": "metrics",
+    "timeseries.json": "timeseries",
 }
 
 
 # What marks a file as written by hri (placeholders that tests put in an output folder to
 # check it is left alone are not outputs): every plan/run/verify.json carries the scenario,
-# every metrics.json its wall time.
+# every metrics.json its wall time, every timeseries.json its format.
 _WRITTEN_BY_HRI = {"plan": "scenario_data", "run": "scenario_data", "verify": "scenario_data",
-                   "metrics": "wall_time_s"}
+                   "metrics": "wall_time_s", "timeseries": "format"}
 
 
 def validate_outputs(folder: Path) -> int:

@@ -144,7 +144,7 @@ class ControlConfig:
     observer_time_s: float = 5.0
     tau_s: float = 500.0
     gamma_weight: float = 100.0
-    engagement_weight: float = 0.1
+    engagement_weight: float = 0.01
     epsilon: float = 0.1
     scaling: str = "diagonal"
     hold_steps: int = 1000

@@ -403,6 +403,12 @@ class ObstacleResult:
     mission_time_s : float
     collided : bool
     riccati_set_sizes : tuple of int
+    riccati_stop_reason : str
+        ``"fixed point"`` or ``"step limit"``.
+    riccati_value_changes : tuple of float
+        Per backward step, the relative change of the value function (see
+        :class:`~hri_formal.auv.slqr.SRSResult`).
+    wall_time_s : float
     """
 
     t: np.ndarray
@@ -418,6 +424,8 @@ class ObstacleResult:
     mission_time_s: float
     collided: bool
     riccati_set_sizes: tuple[int, ...] = field(default=())
+    riccati_stop_reason: str = "step limit"
+    riccati_value_changes: tuple[float, ...] = field(default=())
     wall_time_s: float = 0.0
 
     def metrics_requests(self) -> list[dict[str, Any]]:
@@ -448,8 +456,12 @@ class ObstacleResult:
             if math.isfinite(self.min_clearance_m)
             else None,
             "mission_time_s": round(self.mission_time_s, 2),
+            "max_rpm": round(float(self.inputs[:, 2].max()), 1) if len(self.inputs) else 0.0,
+            "min_rpm": round(float(self.inputs[:, 2].min()), 1) if len(self.inputs) else 0.0,
             "requests": self.metrics_requests(),
             "riccati_set_sizes": list(self.riccati_set_sizes),
+            "riccati_stop_reason": self.riccati_stop_reason,
+            "riccati_value_changes": [float(f"{v:.3g}") for v in self.riccati_value_changes[-12:]],
             "wall_time_s": round(self.wall_time_s, 2),
         }
 
@@ -591,5 +603,7 @@ def simulate_obstacle_mission(
         mission_time_s=reached[-1] if k_route >= len(wps) else step * dt,
         collided=min_clear <= 0.0,
         riccati_set_sizes=design.srs.sizes,
+        riccati_stop_reason=design.srs.stop_reason,
+        riccati_value_changes=design.srs.value_changes,
         wall_time_s=time.perf_counter() - t_wall,
     )

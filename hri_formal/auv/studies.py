@@ -13,7 +13,7 @@ import csv
 import io
 import itertools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,11 +30,13 @@ from hri_formal.auv.missions import (
     simulate_mission,
 )
 from hri_formal.auv.obstacles import (
+    BoxObstacle,
     ObstacleResult,
     design_obstacle_controller,
     simulate_obstacle_mission,
 )
 from hri_formal.auv.parallel import ProgressFn, map_tasks
+from hri_formal.auv.record import mission_timeseries, obstacle_timeseries
 from hri_formal.auv.scenario import (
     CrosscurrentScenario,
     Figure8Scenario,
@@ -329,33 +331,44 @@ def _write_json(path: Path, data: Any) -> None:
     write_json_atomic(path, data)  # standard JSON (no NaN), written atomically
 
 
-def write_crosscurrent(res: MissionResult, out: Path) -> list[Path]:
-    """Write ``metrics.json``; returns the files written (figures: :mod:`hri_formal.viz.auv`)."""
+def write_crosscurrent(
+    res: MissionResult, out: Path, current: BandCurrent | None = None
+) -> list[Path]:
+    """Write ``metrics.json`` and ``timeseries.json`` (:mod:`hri_formal.auv.record`).
+
+    Returns the files written (figures: :mod:`hri_formal.viz.auv`, from the time series).
+    """
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "metrics.json", res.metrics())
-    return [out / "metrics.json"]
+    _write_json(out / "timeseries.json", mission_timeseries(res, current))
+    return [out / "metrics.json", out / "timeseries.json"]
 
 
-def write_comparison(results: dict[str, MissionResult], out: Path) -> list[Path]:
-    """Write ``comparison.json`` (:func:`comparison_json`) and each mode's ``MODE/metrics.json``."""
+def write_comparison(
+    results: dict[str, MissionResult], out: Path, current: BandCurrent | None = None
+) -> list[Path]:
+    """Write ``comparison.json`` (:func:`comparison_json`) and each mode's ``MODE/`` files."""
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "comparison.json", comparison_json(results))
     files = [out / "comparison.json"]
     for m, r in results.items():
-        files += write_crosscurrent(r, out / m)
+        files += write_crosscurrent(r, out / m, current)
     return files
 
 
 def write_figure8(res: MissionResult, out: Path) -> list[Path]:
-    """Write ``metrics.json`` of Figs. 2.2-2.3."""
+    """Write ``metrics.json`` and ``timeseries.json`` of Figs. 2.2-2.3."""
     return write_crosscurrent(res, out)
 
 
-def write_obstacles(res: ObstacleResult, out: Path) -> list[Path]:
-    """Write ``metrics.json`` of the obstacle study."""
+def write_obstacles(
+    res: ObstacleResult, out: Path, obstacles: Sequence[BoxObstacle], sensor_range_m: float
+) -> list[Path]:
+    """Write ``metrics.json`` and ``timeseries.json`` of the obstacle study."""
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "metrics.json", res.metrics())
-    return [out / "metrics.json"]
+    _write_json(out / "timeseries.json", obstacle_timeseries(res, obstacles, sensor_range_m))
+    return [out / "metrics.json", out / "timeseries.json"]
 
 
 def write_sweep(res: SweepResult, out: Path) -> list[Path]:

@@ -709,9 +709,7 @@ def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
                     job["model"], reorder, job.get("bmc_bound", 0), job.get("bmc_budget", 0.0)
                 )
             elif job["kind"] == "reach":
-                payload = _job_reach(
-                    job["model"], job["target"], reorder, job.get("interleave")
-                )
+                payload = _job_reach(job["model"], job["target"], reorder, job.get("interleave"))
             elif job["kind"] == "lasso":
                 payload = _job_lasso(job["model"], job["target"], job["a"], job["b"], reorder)
             else:

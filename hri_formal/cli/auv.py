@@ -27,6 +27,9 @@ from typing import Annotated, Any
 import typer
 
 from hri_formal.cli.common import (
+    FiguresOpt,
+    Format,
+    FormatOpt,
     HriCommand,
     OutOpt,
     Progress,
@@ -87,6 +90,13 @@ def _riccati(no_cache: bool, cache_dir: Path | None) -> Any:
     return riccati_cache(cache_dir, use_cache=not no_cache)
 
 
+def _draw(folder: Path, fmt: Format) -> list[Path]:
+    """Draw a folder's figures from the records just written into it (as hri figures does)."""
+    from hri_formal.viz.auv import redraw_auv
+
+    return redraw_auv(folder, fmt.value)
+
+
 def _report(
     files: list[Path], metrics: dict, keys: tuple[str, ...], echo: Callable = typer.echo
 ) -> None:
@@ -116,28 +126,38 @@ def crosscurrent(
     ] = None,
     no_cache: NoCacheOpt = False,
     cache_dir: CacheDirOpt = None,
+    figures: FiguresOpt = True,
+    fmt: FormatOpt = Format.png,
+    quiet: QuietOpt = False,
 ) -> None:
-    """Cross-current study (section 2.4) in one mode, or the three compared (Table 2.1)."""
+    """Cross-current study (section 2.4) in one mode, or the three compared (Table 2.1).
+
+    Writes metrics.json and timeseries.json (the recorded run, from which hri figures
+    draws the figures again); with --mode all, comparison.json and comparison.png and one
+    folder per mode.
+    """
     from hri_formal.auv.studies import (
         run_comparison,
         run_crosscurrent,
         write_comparison,
         write_crosscurrent,
     )
-    from hri_formal.viz.auv import mission_figures, plot_comparison
 
+    progress = Progress(quiet)
     with reported_errors():
         check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("crosscurrent", scenario)
         field = scn.current.field() if scn.current else None
         riccati = _riccati(no_cache, cache_dir)
         if mode == ModeChoice.all:
+            progress("running the three modes")
             results = run_comparison(scn, riccati=riccati)
             with staged_folder(out) as stage:  # moved into OUT only when complete
-                files = write_comparison(results, stage)
-                files.append(plot_comparison(results, stage / "comparison.png", field))
-                for name, r in results.items():
-                    files += mission_figures(r, stage / name, field)
+                files = write_comparison(results, stage, field)
+                if figures:
+                    files += _draw(stage, fmt)
+                    for name in results:
+                        files += _draw(stage / name, fmt)
             files = [out / f.relative_to(stage) for f in files]
             for r in results.values():
                 typer.echo(json.dumps({k: r.metrics()[k] for k in _KEYS}))
@@ -145,7 +165,9 @@ def crosscurrent(
             return
         res = run_crosscurrent(scn, mode.value if mode else None, riccati=riccati)
         with staged_folder(out) as stage:
-            files = write_crosscurrent(res, stage) + mission_figures(res, stage, field)
+            files = write_crosscurrent(res, stage, field)
+            if figures:
+                files += _draw(stage, fmt)
         files = [out / f.relative_to(stage) for f in files]
         _report(files, res.metrics(), _KEYS)
 
@@ -183,10 +205,12 @@ def epsilon_study(
             help="Backward steps (default: the scenario's).",
         ),
     ] = None,
+    figures: FiguresOpt = True,
+    fmt: FormatOpt = Format.png,
+    quiet: QuietOpt = False,
 ) -> None:
     """Switched Riccati sets for a list of epsilon values: size, SDPs, time, suboptimality."""
     from hri_formal.auv.studies import design_for, run_epsilon_study, write_epsilon_study
-    from hri_formal.viz.auv import plot_epsilon_study
 
     with reported_errors():
         check_out_dir(out)
@@ -198,11 +222,13 @@ def epsilon_study(
             eps,
             scaling=scaling.value if scaling else None,
             max_steps=steps,
-            progress=lambda m: typer.echo(m, err=True),
+            progress=Progress(quiet),
         )
         with staged_folder(out) as stage:
             files = write_epsilon_study(runs, stage)
-            files.append(plot_epsilon_study(runs, stage / "epsilon_study.png"))
+            if figures:
+                files += _draw(stage, fmt)
+        files = [out / f.relative_to(stage) for f in files]
         for r in runs:
             row = r.row()
             row.pop("sizes")
@@ -253,22 +279,30 @@ def sweep(
 
 
 @app.command(cls=HriCommand)
-def obstacles(scenario: ScenarioArg, out: OutOpt) -> None:
-    """Obstacle avoidance with operator path updates (chapter 3, Algorithm 2)."""
+def obstacles(
+    scenario: ScenarioArg,
+    out: OutOpt,
+    figures: FiguresOpt = True,
+    fmt: FormatOpt = Format.png,
+    quiet: QuietOpt = False,
+) -> None:
+    """Obstacle avoidance with operator path updates (chapter 3, Algorithm 2).
+
+    Writes metrics.json, timeseries.json and the figures: route, the stages of Fig. 3.2,
+    the sensor reading and the mode against time, the inputs.
+    """
     from hri_formal.auv.studies import run_obstacles, write_obstacles
-    from hri_formal.viz.auv import plot_inputs, plot_obstacle_route
 
     with reported_errors():
         check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("obstacles", scenario)
+        Progress(quiet)("computing the chapter-3 Riccati set and running Algorithm 2")
         res = run_obstacles(scn)
         boxes = [o.box() for o in scn.obstacles]
         with staged_folder(out) as stage:  # moved into OUT only when complete
-            files = write_obstacles(res, stage)
-            files += [
-                plot_obstacle_route(res, boxes, stage / "route.png"),
-                plot_inputs(res, stage / "inputs.png"),
-            ]
+            files = write_obstacles(res, stage, boxes, scn.control.sensor_range_m)
+            if figures:
+                files += _draw(stage, fmt)
         files = [out / f.relative_to(stage) for f in files]
         m = res.metrics()
         _report(
@@ -290,17 +324,23 @@ def obstacles(scenario: ScenarioArg, out: OutOpt) -> None:
 
 
 @app.command(cls=HriCommand)
-def figure8(scenario: ScenarioArg, out: OutOpt) -> None:
+def figure8(
+    scenario: ScenarioArg,
+    out: OutOpt,
+    figures: FiguresOpt = True,
+    fmt: FormatOpt = Format.png,
+) -> None:
     """Autonomous LQR through a 3-D figure eight (Figs. 2.2-2.3)."""
     from hri_formal.auv.studies import run_figure8, write_figure8
-    from hri_formal.viz.auv import mission_figures
 
     with reported_errors():
         check_out_dir(out)  # before the work: a bad --out fails at once
         scn = _load("figure8", scenario)
         res = run_figure8(scn)
         with staged_folder(out) as stage:  # moved into OUT only when complete
-            files = write_figure8(res, stage) + mission_figures(res, stage)
+            files = write_figure8(res, stage)
+            if figures:
+                files += _draw(stage, fmt)
         files = [out / f.relative_to(stage) for f in files]
         _report(
             files,
@@ -362,6 +402,8 @@ def calibrate(
     ] = 2,
     no_cache: NoCacheOpt = False,
     cache_dir: CacheDirOpt = None,
+    figures: FiguresOpt = True,
+    fmt: FormatOpt = Format.png,
     quiet: QuietOpt = False,
 ) -> None:
     """Calibrate the manual mode's costs: operator share vs deviation, and the default.
@@ -377,7 +419,6 @@ def calibrate(
         run_calibration,
         write_calibration,
     )
-    from hri_formal.viz.auv import plot_calibration
 
     with reported_errors():
         check_out_dir(out)
@@ -398,7 +439,8 @@ def calibrate(
         doc = res.as_json()
         with staged_folder(out) as stage:
             files = write_calibration(res, stage)
-            files.append(plot_calibration(doc, stage / "calibration.png"))
+            if figures:
+                files += _draw(stage, fmt)
         files = [out / f.relative_to(stage) for f in files]
         typer.echo(f"rule: {doc['rule']}")
         if doc["chosen"] is None:

@@ -122,6 +122,7 @@ def console(
         def finished(runner: MissionRunner) -> None:
             progress(f"mission done ({runner.done_reason}); wrote {', '.join(runner.written)}")
             if exit_when_done and server is not None:
+
                 def later() -> None:
                     time.sleep(3.0)
                     assert server is not None
@@ -130,8 +131,15 @@ def console(
                 threading.Thread(target=later, daemon=True).start()
 
         runner = MissionRunner(
-            sc, out_dir, log_path, scenario_file=scenario, seed=seed, speed=speed,
-            timeout=timeout, write_outputs=outputs, hide_unsensed=hide_unsensed,
+            sc,
+            out_dir,
+            log_path,
+            scenario_file=scenario,
+            seed=seed,
+            speed=speed,
+            timeout=timeout,
+            write_outputs=outputs,
+            hide_unsensed=hide_unsensed,
             on_done=finished,
         )
     access = Access.for_host(host)

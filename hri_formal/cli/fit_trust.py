@@ -67,8 +67,10 @@ def fit_trust(
     names = [n.strip() for n in free.split(",") if n.strip()]
     unknown = [n for n in names if n not in COEFFICIENTS]
     if unknown or not names:
-        raise fail(f"--free: unknown coefficient(s) {', '.join(unknown) or '(none given)'}; "
-                   f"choose from {', '.join(COEFFICIENTS)}")
+        raise fail(
+            f"--free: unknown coefficient(s) {', '.join(unknown) or '(none given)'}; "
+            f"choose from {', '.join(COEFFICIENTS)}"
+        )
     with reported_errors():
         check_out_dir(out.parent if str(out.parent) else Path("."))
         logs = [read_session(p) for p in sessions]
@@ -141,6 +143,13 @@ def simulate_session(
         prepare_out_dir(out.parent if str(out.parent) else Path("."))
         if out.exists():
             raise fail(f"{out}: a session log is never overwritten; choose another --out")
-        log = simulate(sc, out, seed=seed, noise=noise, report_every=report_every,
-                       timeout=timeout, scenario_file=scenario)
+        log = simulate(
+            sc,
+            out,
+            seed=seed,
+            noise=noise,
+            report_every=report_every,
+            timeout=timeout,
+            scenario_file=scenario,
+        )
     progress(f"{sc.name}: {log.steps} steps; wrote {out}")

@@ -35,9 +35,7 @@ def import_movingai(
     ],
     agents: Annotated[
         int,
-        typer.Option(
-            "--agents", "-k", parser=whole_number(1), metavar="K", help="First K agents."
-        ),
+        typer.Option("--agents", "-k", parser=whole_number(1), metavar="K", help="First K agents."),
     ] = 10,
     comm_range: Annotated[
         float | None,

@@ -1,7 +1,9 @@
 """``hri figures``, ``hri report`` and ``hri schema``: work on outputs already written.
 
 ``figures`` and ``report`` read the JSON files a command wrote (``plan.json``,
-``run.json``, ``verify.json``) and nothing else; they never plan or simulate again.
+``run.json``, ``verify.json``, the AUV studies' ``timeseries.json``, ``comparison.json``,
+``calibration.json``, ``epsilon_study.json``) and nothing else; they never plan or
+simulate again.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ __all__ = ["figures", "report", "schema"]
 OutDirArg = Annotated[
     Path,
     typer.Argument(
-        help="Output folder of plan, verify or run (or a folder of several such folders).",
+        help="Output folder of plan, verify, run or auv (or a folder of several such folders).",
         metavar="OUT_DIR",
         show_default=False,
     ),
@@ -42,10 +44,11 @@ def figures(
     ] = True,
     quiet: QuietOpt = False,
 ) -> None:
-    """Draw the figures of an output folder again from its plan.json and run.json alone.
+    """Draw the figures of an output folder again from its recorded JSON files alone.
 
-    Writes plan.png next to plan.json and paths.png, trust.png, snapshots.png and run.gif
-    next to run.json (or .svg, .pdf with --format).
+    Writes plan.png next to plan.json, paths.png, trust.png, snapshots.png and run.gif
+    next to run.json, and the AUV figures next to timeseries.json, comparison.json,
+    calibration.json and epsilon_study.json (or .svg, .pdf with --format).
     """
     from hri_formal.viz.redraw import redraw
 
@@ -53,7 +56,11 @@ def figures(
     with reported_errors():
         written = redraw(out_dir, fmt.value, animation=animation)
     if not written:
-        raise fail(f"{out_dir}: no plan.json or run.json here or in its sub-folders", EXIT_INPUT)
+        raise fail(
+            f"{out_dir}: no plan.json or run.json (nor an AUV record such as timeseries.json) "
+            "here or in its sub-folders",
+            EXIT_INPUT,
+        )
     for path in written:
         progress(f"wrote {path}")
 
@@ -80,17 +87,20 @@ class SchemaKind(str, Enum):
     run = "run"
     verify = "verify"
     metrics = "metrics"
+    timeseries = "timeseries"
 
 
 def schema(
     kind: Annotated[
         SchemaKind,
         typer.Argument(
-            help="Which output: plan, run, verify or metrics.", metavar="KIND", show_default=False
+            help="Which output: plan, run, verify, metrics or timeseries.",
+            metavar="KIND",
+            show_default=False,
         ),
     ],
 ) -> None:
-    """Print the JSON Schema of plan.json, run.json, verify.json or metrics.json."""
+    """Print the JSON Schema of plan, run, verify, metrics or timeseries (.json)."""
     import json
 
     from hri_formal.schemas import schema_of

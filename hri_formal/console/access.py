@@ -69,8 +69,10 @@ class Access:
         """Return the operator key for this client, or None when another operator holds it."""
         with self._lock:
             now = self._now()
-            if self._key is not None and presented is not None and hmac.compare_digest(
-                presented, self._key
+            if (
+                self._key is not None
+                and presented is not None
+                and hmac.compare_digest(presented, self._key)
             ):
                 self._seen = now
                 return self._key
@@ -97,8 +99,10 @@ class Access:
     def release(self, presented: str | None) -> bool:
         """Give the operator role up; return True when ``presented`` held it."""
         with self._lock:
-            if self._key is not None and presented is not None and hmac.compare_digest(
-                presented, self._key
+            if (
+                self._key is not None
+                and presented is not None
+                and hmac.compare_digest(presented, self._key)
             ):
                 self._key = None
                 self._streams = 0
@@ -108,8 +112,10 @@ class Access:
     def stream_opened(self, presented: str | None) -> bool:
         """Count an operator's event stream as open; return whether it is the operator's."""
         with self._lock:
-            ok = self._key is not None and presented is not None and hmac.compare_digest(
-                presented, self._key
+            ok = (
+                self._key is not None
+                and presented is not None
+                and hmac.compare_digest(presented, self._key)
             )
             if ok:
                 self._streams += 1

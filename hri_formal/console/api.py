@@ -170,4 +170,3 @@ def parse_body(raw: bytes, model: type[_Body]) -> Any:
 
 def _no_constant(name: str) -> float:
     raise ValueError(f"{name} is not a number JSON allows")
-

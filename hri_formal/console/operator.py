@@ -36,8 +36,8 @@ __all__ = ["ConsoleOperator"]
 
 
 def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="milliseconds").replace(
-        "+00:00", "Z"
+    return (
+        _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="milliseconds").replace("+00:00", "Z")
     )
 
 
@@ -235,7 +235,10 @@ class ConsoleOperator(Operator):
         if plans is None:
             if self.session is not None:
                 self.session.write(
-                    "refused", step, request=request.id, reason=why,
+                    "refused",
+                    step,
+                    request=request.id,
+                    reason=why,
                     paths={r: [list(p) for p in pts] for r, pts in paths.items()},
                 )
             raise BadRequest(why, "paths", 422)

@@ -88,7 +88,8 @@ class MissionRunner:
         self.mission = Mission(scenario, operator=self.operator, seed=self.seed, timeout=timeout)
         # the log only once the mission could start (a bad scenario leaves no file)
         self.session = SessionWriter(
-            session_path, session_header(scenario, scenario_file, self.seed, "console"),
+            session_path,
+            session_header(scenario, scenario_file, self.seed, "console"),
             scenario.dt,
         )
         self.operator.session = self.session
@@ -236,8 +237,13 @@ class MissionRunner:
             self._loop()
         except Exception as exc:  # the page shows it; the log keeps the trace
             self.error = f"{type(exc).__name__}: {exc}"
-            self.session.write("end", self.step, done_reason=f"error: {self.error}",
-                               steps=self.step, traceback=traceback.format_exc())
+            self.session.write(
+                "end",
+                self.step,
+                done_reason=f"error: {self.error}",
+                steps=self.step,
+                traceback=traceback.format_exc(),
+            )
             with self._cond:
                 self._cond.notify_all()
             self._bump()
@@ -297,7 +303,7 @@ class MissionRunner:
     def _log_step(self) -> None:
         m = self.mission.state
         events = m.log.events
-        for ev in events[self._events_logged:]:
+        for ev in events[self._events_logged :]:
             self.session.write("event", int(ev.get("step", m.step)), event=ev)
         self._events_logged = len(events)
         self.session.write("decision", m.step, **decision_record(m))
@@ -307,8 +313,13 @@ class MissionRunner:
         if self.write_outputs is not None:
             self.written.extend(p.name for p in self.write_outputs(m.log, self.out))
         self.done_reason = str(m.done_reason)
-        self.session.write("end", self.step, done_reason=self.done_reason, steps=self.step,
-                           outputs=list(self.written))
+        self.session.write(
+            "end",
+            self.step,
+            done_reason=self.done_reason,
+            steps=self.step,
+            outputs=list(self.written),
+        )
         self.session.close()
         with self._cond:
             self.done = True

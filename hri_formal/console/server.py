@@ -242,5 +242,6 @@ def create_app(
         Route("/api/control", guarded(control, operator=True, body=True), methods=["POST"]),
     ]
     hosts = list(allowed_hosts) if allowed_hosts is not None else list(LOOPBACK_HOSTS)
-    return Starlette(routes=routes, middleware=[Middleware(TrustedHostMiddleware,
-                                                          allowed_hosts=hosts)])
+    return Starlette(
+        routes=routes, middleware=[Middleware(TrustedHostMiddleware, allowed_hosts=hosts)]
+    )

@@ -322,14 +322,24 @@ def check(
         if q.kind == "validity":
             out.append(
                 CheckResult(
-                    q.text(), r.holds, seconds, props, counterexample=word, message=message,
+                    q.text(),
+                    r.holds,
+                    seconds,
+                    props,
+                    counterexample=word,
+                    message=message,
                     method=r.method,
                 )
             )
         else:
             out.append(
                 CheckResult(
-                    q.text(), not r.holds, seconds, props, witness=word, message=message,
+                    q.text(),
+                    not r.holds,
+                    seconds,
+                    props,
+                    witness=word,
+                    message=message,
                     method=r.method,
                 )
             )
@@ -368,8 +378,7 @@ def _refutation(
     role = "witness" if expected else "counterexample"
     shown = f"{[sorted(s) for s in word.states]}, loop from {word.loop_start}" if word else "none"
     raise ModelCheckerError(
-        f"NuSMV's {role} ({r.method}) for '{q.text()}' does not pass the evaluator (a bug): "
-        f"{shown}"
+        f"NuSMV's {role} ({r.method}) for '{q.text()}' does not pass the evaluator (a bug): {shown}"
     )
 
 

@@ -323,9 +323,7 @@ def staged_folder(out: str | Path) -> Iterator[Path]:
             if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
                 raise OutputError(f"cannot write: {_describe(exc)}", str(out)) from None
             raise
-        staged = [
-            (p, out / p.relative_to(stage)) for p in sorted(stage.rglob("*")) if p.is_file()
-        ]
+        staged = [(p, out / p.relative_to(stage)) for p in sorted(stage.rglob("*")) if p.is_file()]
         for tmp, _ in staged:
             with open(tmp, "rb") as fh:
                 os.fsync(fh.fileno())

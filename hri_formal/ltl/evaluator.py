@@ -55,9 +55,7 @@ class Lasso:
         if not self.states:
             raise ValueError("a lasso needs at least one state")
         if not 0 <= self.loop_start < len(self.states):
-            raise ValueError(
-                f"loop_start {self.loop_start} outside 0..{len(self.states) - 1}"
-            )
+            raise ValueError(f"loop_start {self.loop_start} outside 0..{len(self.states) - 1}")
 
     def successor(self, i: int) -> int:
         """Return the index of the position after ``i``."""

@@ -49,9 +49,7 @@ __all__ = ["parse", "MAX_DEPTH"]
 #: Deepest nesting of operators in a parsed formula.
 MAX_DEPTH = 100
 
-_TOKEN = re.compile(
-    r"(?P<ws>\s+)|(?P<op><->|->|&&|\|\||[!~&|()])|(?P<word>[A-Za-z_][A-Za-z0-9_]*)"
-)
+_TOKEN = re.compile(r"(?P<ws>\s+)|(?P<op><->|->|&&|\|\||[!~&|()])|(?P<word>[A-Za-z_][A-Za-z0-9_]*)")
 _SYNONYM = {"&&": "&", "||": "|", "~": "!", "TRUE": "true", "FALSE": "false"}
 _START = "a proposition, 'true', 'false', '(', '!', 'X', 'F' or 'G'"
 _OPERATOR = "an operator ('&', '|', '->', '<->', 'U') or end of input"

@@ -97,9 +97,7 @@ def mission_spec(
     extra : Formula
         Any further conjunct.
     """
-    return conj(
-        [reach(goals), final(final_goals), avoid(obstacles), conj(collision_terms), extra]
-    )
+    return conj([reach(goals), final(final_goals), avoid(obstacles), conj(collision_terms), extra])
 
 
 @dataclass(frozen=True)

@@ -131,9 +131,7 @@ def _robot_from(spec: Any, d: dict[str, Any], goals: dict[str, Goal]) -> RobotSt
             given_up=set(d["goals"]["given_up"]),
         ),
         knowledge=Knowledge(set(d["known"])),
-        human=HumanChannel(
-            {(t[0], _cell(t[1]), frozenset(t[2]), t[3]) for t in d["tried"]}
-        ),
+        human=HumanChannel({(t[0], _cell(t[1]), frozenset(t[2]), t[3]) for t in d["tried"]}),
         counters=Counters(**d["counters"]),
     )
 

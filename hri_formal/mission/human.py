@@ -69,9 +69,7 @@ def path_cells(ws: Workspace, points: Sequence[tuple[float, float]]) -> tuple[Ce
     return tuple(out)
 
 
-def human_path(
-    ws: Workspace, points: Sequence[tuple[float, float]], clearance: float
-) -> HumanPath:
+def human_path(ws: Workspace, points: Sequence[tuple[float, float]], clearance: float) -> HumanPath:
     """Return the :class:`HumanPath` of a polyline (its length and the cells it crosses).
 
     Parameters

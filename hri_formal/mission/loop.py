@@ -341,7 +341,6 @@ def run_mission(
         view = mission.step()
         if progress is not None and view.decision % PROGRESS_EVERY == 0:
             progress(
-                f"step {view.step}: {view.team_goals_reached}/{view.team_goals} "
-                "team goals reached"
+                f"step {view.step}: {view.team_goals_reached}/{view.team_goals} team goals reached"
             )
     return mission.log

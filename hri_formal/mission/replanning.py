@@ -282,12 +282,7 @@ def crossed_by(m: MissionState, rb: RobotState) -> list[str]:
     out = []
     for oid in m.order:
         o = m.robots[oid]
-        if (
-            oid == rb.id
-            or o.motion.mode != "robot"
-            or o.plan.group
-            or not in_range(m, rb.id, oid)
-        ):
+        if oid == rb.id or o.motion.mode != "robot" or o.plan.group or not in_range(m, rb.id, oid):
             continue
         if violations([o.motion.cell, *o.plan.cells], mine):
             out.append(oid)

@@ -49,8 +49,16 @@ from hri_formal.ltl.patterns import collision_avoidance
 from hri_formal.mission.log import MissionLog
 from hri_formal.mission.sensing import Obstacle, obstacles_of, touching
 
-__all__ = ["check_log", "run_json", "obstacles_json", "decision_cells", "arrival_step",
-           "illegal_moves", "collision_term_steps", "VERDICTS"]
+__all__ = [
+    "check_log",
+    "run_json",
+    "obstacles_json",
+    "decision_cells",
+    "arrival_step",
+    "illegal_moves",
+    "collision_term_steps",
+    "VERDICTS",
+]
 
 VERDICTS = ("satisfied", "violated", "unknown")
 """The values of ``result["verdict"]``."""

@@ -167,8 +167,12 @@ def simulate_session(
                 for rid, values in record["robots"].items():
                     y = float(np.clip(values["trust"] + rng.normal(0.0, noise), 0.0, 1.0))
                     session.write("trust_report", m.step, robot=rid, trust=y)
-        session.write("end", mission.state.step, done_reason=str(mission.done_reason),
-                      steps=mission.state.step)
+        session.write(
+            "end",
+            mission.state.step,
+            done_reason=str(mission.done_reason),
+            steps=mission.state.step,
+        )
     finally:
         session.close()
     return mission.log

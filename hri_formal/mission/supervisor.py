@@ -67,9 +67,7 @@ def _joint_plan(m: MissionState, ids: list[str]) -> tuple[JointPlan | None, str]
     p = m.scenario.protocol
     ws = known_map(m)
     others = {m.robots[o].motion.cell for o in m.order if o not in ids}
-    blocked_ws = ws.with_obstacles(
-        cells=ws.obstacle_cells | others, polygons=ws.obstacle_polygons
-    )
+    blocked_ws = ws.with_obstacles(cells=ws.obstacle_cells | others, polygons=ws.obstacle_polygons)
     specs = {}
     around: list[Cell] = []
     for rid in ids:
@@ -81,9 +79,7 @@ def _joint_plan(m: MissionState, ids: list[str]) -> tuple[JointPlan | None, str]
             around.append(target)
             specs[rid] = mission_spec(goals=[cell_prop(target)], obstacles=[OBSTACLE])
         else:
-            specs[rid] = mission_spec(
-                final_goals=[cell_prop(rb.motion.cell)], obstacles=[OBSTACLE]
-            )
+            specs[rid] = mission_spec(final_goals=[cell_prop(rb.motion.cell)], obstacles=[OBSTACLE])
     margins: tuple[int | None, ...] = tuple(p.local_margin + e for e in p.supervisor_margins)
     if len(ids) <= p.supervisor_full_map:
         margins += (None,)
@@ -95,9 +91,7 @@ def _joint_plan(m: MissionState, ids: list[str]) -> tuple[JointPlan | None, str]
             full = grid_transition_system(blocked_ws, m.robots[rid].motion.cell)
             systems[rid] = full if margin is None else local_subsystem(full, around, margin)
         try:
-            jp = plan_joint(
-                systems, specs, timeout, title=f"mission {m.scenario.name}: supervisor"
-            )
+            jp = plan_joint(systems, specs, timeout, title=f"mission {m.scenario.name}: supervisor")
             return jp, ""
         except (NoPlanError, ValueError, CheckTimeout) as exc:
             error = str(exc)
@@ -133,9 +127,7 @@ def supervise(m: MissionState, ids: list[str]) -> bool:
             default=-1,
         )
         plans = {r: [list(cast(Cell, c)) for c in jp.paths[r][1 : last + 2]] for r in ids}
-        details["joint_plan"] = {
-            r: [list(m.robots[r].motion.cell), *plans[r]] for r in ids
-        }
+        details["joint_plan"] = {r: [list(m.robots[r].motion.cell), *plans[r]] for r in ids}
     note = {
         "plans": plans,
         "makespan": jp.makespan if jp is not None else None,

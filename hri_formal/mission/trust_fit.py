@@ -145,8 +145,9 @@ def trust_series(session: Session) -> list[TrustSeries]:
     """
     decisions = session.of_type("decision")
     if not decisions:
-        raise SessionLogError("no 'decision' records: the session has no trust-model inputs",
-                              session.path, None)
+        raise SessionLogError(
+            "no 'decision' records: the session has no trust-model inputs", session.path, None
+        )
     reports = session.of_type("trust_report")
     out: list[TrustSeries] = []
     for rid in session.robots:
@@ -177,8 +178,9 @@ def trust_series(session: Session) -> list[TrustSeries]:
     return out
 
 
-def simulate_trust(coef: Mapping[str, float], series: TrustSeries,
-                   initial: float | None = None) -> NDArray[np.float64]:
+def simulate_trust(
+    coef: Mapping[str, float], series: TrustSeries, initial: float | None = None
+) -> NDArray[np.float64]:
     """Run eq. 4.3 over a series' recorded inputs.
 
     Parameters
@@ -352,7 +354,7 @@ def fit_trust(
     def unpack(x: NDArray[np.float64]) -> tuple[dict[str, float], list[float]]:
         coef = dict(base)
         coef.update(zip(free, x[: len(free)].tolist(), strict=True))
-        inits = x[len(free):].tolist() if fit_initial else [s.initial for s in series]
+        inits = x[len(free) :].tolist() if fit_initial else [s.initial for s in series]
         return coef, inits
 
     def residuals(x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -364,8 +366,15 @@ def fit_trust(
         return np.concatenate(parts)
 
     result = least_squares(
-        residuals, np.array(x0), bounds=(np.array(lo), np.array(hi)), method="trf",
-        x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000,
+        residuals,
+        np.array(x0),
+        bounds=(np.array(lo), np.array(hi)),
+        method="trf",
+        x_scale="jac",
+        xtol=1e-12,
+        ftol=1e-12,
+        gtol=1e-12,
+        max_nfev=2000,
     )
     x = np.asarray(result.x, dtype=float).copy()
     for j, name in enumerate(free):  # a coefficient on its bound is reported as the bound
@@ -439,10 +448,15 @@ def _identifiability(
     goals = any(np.any(s.goals != 0) for s in series)
     ph_varies = any(np.ptp(np.concatenate([[1.0], s.p_human])) > 1e-12 for s in series)
     absent = {
-        "D1": not faults, "D2": not faults, "C_H": not faults,
-        "C_O": not obstacles, "C_G": not goals,
-        "B1": not (obstacles or goals), "B2": not (obstacles or goals),
-        "C1": not ph_varies, "C2": not ph_varies,
+        "D1": not faults,
+        "D2": not faults,
+        "C_H": not faults,
+        "C_O": not obstacles,
+        "C_G": not goals,
+        "B1": not (obstacles or goals),
+        "B2": not (obstacles or goals),
+        "C1": not ph_varies,
+        "C2": not ph_varies,
     }
     norms = np.linalg.norm(jac, axis=0)
     scale = float(norms.max()) if norms.size else 0.0
@@ -506,7 +520,9 @@ def fit_sessions(
         start = TrustParams(**{n: float(first[n]) for n in COEFFICIENTS})
     except (KeyError, TypeError, ValueError) as exc:
         raise SessionLogError(
-            f"the session header's trust block is incomplete: {exc}", sessions[0].path, 1,
+            f"the session header's trust block is incomplete: {exc}",
+            sessions[0].path,
+            1,
             key="trust",
         ) from None
     fit = fit_trust(series, start, free=free, fit_initial=fit_initial)
@@ -514,8 +530,9 @@ def fit_sessions(
     held = [n for n in COEFFICIENTS if n not in fit.free]
     for session in sessions[1:]:
         theirs = session.header["trust"]
-        differ = [n for n in held if not math.isclose(float(theirs.get(n, math.nan)),
-                                                      float(first[n]))]
+        differ = [
+            n for n in held if not math.isclose(float(theirs.get(n, math.nan)), float(first[n]))
+        ]
         if differ:
             extra.append(
                 f"{session.path.name} was run with other values of the held coefficient(s) "
@@ -553,8 +570,10 @@ def fit_report(fit: TrustFit) -> dict[str, Any]:
         "at_bound": list(fit.at_bound),
         "warnings": list(fit.warnings),
     }
-    if any(not math.isclose(t, s.initial) for s, t in zip(fit.series, fit.initial.values(),
-                                                           strict=True)):
+    if any(
+        not math.isclose(t, s.initial)
+        for s, t in zip(fit.series, fit.initial.values(), strict=True)
+    ):
         fit_block["initial_trust"] = {
             f"{sess}/{rid}": _round(t) for (sess, rid), t in fit.initial.items()
         }

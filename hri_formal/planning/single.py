@@ -66,7 +66,6 @@ __all__ = [
 ]
 
 
-
 @dataclass(frozen=True)
 class Plan:
     """A plan: a lasso-shaped path of the transition system that satisfies a specification.

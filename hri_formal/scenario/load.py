@@ -60,6 +60,7 @@ from hri_formal.scenario.schema import PolygonIn, ScenarioIn
 
 __all__ = ["load_scenario", "scenario_from_dict"]
 
+
 def _loc(loc: Sequence[Any]) -> str:
     out = ""
     for part in loc:
@@ -124,9 +125,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     See :func:`load_scenario`.
     """
     if not isinstance(data, dict):
-        raise ScenarioError(
-            f"a scenario is a mapping of keys, got {type(data).__name__}", source
-        )
+        raise ScenarioError(f"a scenario is a mapping of keys, got {type(data).__name__}", source)
     try:
         raw = ScenarioIn.model_validate(data)
     except ValidationError as err:
@@ -193,8 +192,8 @@ class _Builder:
         poly = Polygon([tuple(float(v) for v in p) for p in points])
         if not poly.is_valid or poly.area <= 0:
             raise self.fail(
-            key, f"polygon {excerpt(points)} is not a valid simple polygon with an area"
-        )
+                key, f"polygon {excerpt(points)} is not a valid simple polygon with an area"
+            )
         return poly
 
     def build(self) -> Scenario:
@@ -269,9 +268,7 @@ class _Builder:
             for j, o in enumerate(robots):
                 if o.id.lower() == rb.id.lower():
                     same = "" if o.id == rb.id else " (ignoring case: they would share a file)"
-                    raise self.fail(
-                        key + ".id", f"duplicate robot id {rb.id!r}: robots[{j}]{same}"
-                    )
+                    raise self.fail(key + ".id", f"duplicate robot id {rb.id!r}: robots[{j}]{same}")
                 a, b = sorted((o.id, rb.id), key=len)
                 if b.startswith(a + "_"):
                     raise self.fail(

@@ -100,9 +100,9 @@ class _ProtocolIn(_Strict):
     blocked_patience: Annotated[StrictInt, Field(ge=1)] | None = None
     conflict_limit: Annotated[StrictInt, Field(ge=2)] = _P.conflict_limit
     supervisor_reach: Annotated[StrictInt, Field(ge=1)] = _P.supervisor_reach
-    supervisor_margins: Annotated[
-        list[Annotated[StrictInt, Field(ge=0)]], Field(min_length=1)
-    ] = list(_P.supervisor_margins)
+    supervisor_margins: Annotated[list[Annotated[StrictInt, Field(ge=0)]], Field(min_length=1)] = (
+        list(_P.supervisor_margins)
+    )
     supervisor_full_map: Annotated[StrictInt, Field(ge=0)] = _P.supervisor_full_map
     supervisor_timeout: Annotated[_Num, Field(gt=0)] = _P.supervisor_timeout
 

@@ -1,10 +1,15 @@
 """Figures of the AUV studies (matplotlib, Agg backend; a leaf module).
 
-Each function writes one PNG and returns its path.
+Each function writes one figure (the format from the file's suffix: png, svg or pdf) and
+returns its path. They draw from the *recorded* outputs: a run's ``timeseries.json`` read
+back as :class:`~hri_formal.auv.record.MissionSeries` or
+:class:`~hri_formal.auv.record.ObstacleSeries`, and the studies' JSON documents, so
+:func:`redraw_auv` (``hri figures``) draws the same figures again without simulating.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -16,8 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hri_formal.auv.currents import BandCurrent  # noqa: E402
-from hri_formal.auv.missions import MissionResult  # noqa: E402
-from hri_formal.auv.obstacles import BoxObstacle, ObstacleResult  # noqa: E402
+from hri_formal.auv.record import MissionSeries, ObstacleSeries  # noqa: E402
 from hri_formal.core.files import write_atomic  # noqa: E402
 
 __all__ = [
@@ -32,10 +36,14 @@ __all__ = [
     "plot_cross_track",
     "plot_comparison",
     "plot_epsilon_study",
-    "preferred_mode_map",
     "plot_mode_preference",
     "mission_figures",
     "plot_calibration",
+    "plot_sensor_mode",
+    "plot_obstacle_stages",
+    "obstacle_figures",
+    "redraw_auv",
+    "AUV_OUTPUTS",
 ]
 
 
@@ -49,7 +57,7 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
-def plot_path_3d(res: MissionResult, path: Path, title: str = "") -> Path:
+def plot_path_3d(res: MissionSeries, path: Path, title: str = "") -> Path:
     """3-D path with waypoints (x's), start (circle) and end (square), as Fig. 2.2."""
     fig = plt.figure(figsize=(7, 5))
     ax = fig.add_subplot(projection="3d")
@@ -68,7 +76,7 @@ def plot_path_3d(res: MissionResult, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
-def plot_depth(res: MissionResult, path: Path) -> Path:
+def plot_depth(res: MissionSeries, path: Path) -> Path:
     """Depth over time, as Fig. 2.3a."""
     fig, ax = plt.subplots(figsize=(7, 3))
     ax.plot(res.t, res.states[:, 2])
@@ -79,7 +87,7 @@ def plot_depth(res: MissionResult, path: Path) -> Path:
     return _save(fig, path)
 
 
-def plot_inputs(res: MissionResult | ObstacleResult, path: Path) -> Path:
+def plot_inputs(res: MissionSeries | ObstacleSeries, path: Path) -> Path:
     """Fin angles and propeller speed over time, as Fig. 2.3b."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True)
     a1.plot(res.t, np.degrees(res.inputs[:, 0]), label="alpha (stern plane)")
@@ -100,7 +108,7 @@ def _band_x(current: BandCurrent | None) -> tuple[float, float] | None:
     return (current.center_x - 0.5 * current.width, current.center_x + 0.5 * current.width)
 
 
-def plot_mode_time(res: MissionResult, path: Path) -> Path:
+def plot_mode_time(res: MissionSeries, path: Path) -> Path:
     """Mode over time (1 manual, 2 autonomous) with waypoint times, as Fig. 2.6a."""
     fig, ax = plt.subplots(figsize=(7, 2.6))
     ax.step(res.t, res.mode, where="post")
@@ -112,7 +120,7 @@ def plot_mode_time(res: MissionResult, path: Path) -> Path:
     return _save(fig, path)
 
 
-def plot_mode_position(res: MissionResult, path: Path, current: BandCurrent | None = None) -> Path:
+def plot_mode_position(res: MissionSeries, path: Path, current: BandCurrent | None = None) -> Path:
     """Mode against x position with the current band and waypoints, as Fig. 2.6b."""
     fig, ax = plt.subplots(figsize=(7, 2.6))
     ax.plot(res.states[:, 0], res.mode, ".", ms=2)
@@ -128,7 +136,7 @@ def plot_mode_position(res: MissionResult, path: Path, current: BandCurrent | No
     return _save(fig, path)
 
 
-def plot_utilization(res: MissionResult, path: Path) -> Path:
+def plot_utilization(res: MissionSeries, path: Path) -> Path:
     """Utilization ratio gamma over time (eq. 2.8)."""
     fig, ax = plt.subplots(figsize=(7, 2.6))
     ax.plot(res.t, res.gamma)
@@ -139,7 +147,7 @@ def plot_utilization(res: MissionResult, path: Path) -> Path:
     return _save(fig, path)
 
 
-def plot_plan_view(res: MissionResult, path: Path, current: BandCurrent | None = None) -> Path:
+def plot_plan_view(res: MissionSeries, path: Path, current: BandCurrent | None = None) -> Path:
     """Top view coloured by mode, with the current band, as Figs. 2.4-2.5."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     s = res.states
@@ -158,18 +166,23 @@ def plot_plan_view(res: MissionResult, path: Path, current: BandCurrent | None =
     return _save(fig, path)
 
 
-def plot_obstacle_route(res: ObstacleResult, obstacles: Sequence[BoxObstacle], path: Path) -> Path:
+def _draw_obstacles(ax: Any, res: ObstacleSeries, highlight: int | None = None) -> None:
+    for i, ob in enumerate(res.obstacles):
+        x0, y0, x1, y1 = ob.bounds
+        color = "C3" if i == highlight else "k"
+        ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, color=color, alpha=0.6))
+
+
+def plot_obstacle_route(res: ObstacleSeries, path: Path) -> Path:
     """Top view with obstacles, requests (stars) and operator waypoints (triangles), Fig. 3.2."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     s = res.states
-    ax.plot(s[:, 0], s[:, 1], lw=1.0)
-    for ob in obstacles:
-        x0, y0, x1, y1 = ob.bounds
-        ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, color="k", alpha=0.6))
+    ax.plot(s[:, 0], s[:, 1], lw=1.0, label="path")
+    _draw_obstacles(ax, res)
     ax.plot(res.waypoints[:, 0], res.waypoints[:, 1], "kx", label="waypoints")
     for i, r in enumerate(res.requests):
-        ax.plot(*r.position, "r*", ms=10, label="request" if i == 0 else None)
-        for j, d in enumerate(r.detour):
+        ax.plot(*r["position"], "r*", ms=10, label="request" if i == 0 else None)
+        for j, d in enumerate(r["detour"]):
             ax.plot(*d, "g^", label="operator waypoint" if (i == 0 and j == 0) else None)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
@@ -178,7 +191,154 @@ def plot_obstacle_route(res: ObstacleResult, obstacles: Sequence[BoxObstacle], p
     return _save(fig, path)
 
 
-def plot_cross_track(res: MissionResult, path: Path, current: BandCurrent | None = None) -> Path:
+def plot_sensor_mode(res: ObstacleSeries, path: Path) -> Path:
+    """Forward sensor reading and mode against time, with the requests and the waypoints.
+
+    Top: the reading :math:`r` (m, :math:`-r_S` with nothing in range) and the sensor
+    range. Middle: the mode (stopped for the operator or autonomous). Bottom: the surge
+    speed and the propeller speed, which is 0 rpm (not reversed) while stopped.
+    """
+    fig, (a1, a2, a3) = plt.subplots(
+        3, 1, figsize=(8, 6.4), sharex=True, gridspec_kw={"height_ratios": [1.4, 0.8, 1.2]}
+    )
+    a1.plot(res.t, res.sensor, color="C0", lw=1.0, label="sensor reading r")
+    a1.axhline(
+        -res.sensor_range_m,
+        color="0.5",
+        ls=":",
+        lw=1.0,
+        label=f"nothing in range (-r_S = -{res.sensor_range_m:g} m)",
+    )
+    a1.axhline(0.0, color="k", lw=0.6)
+    for i, r in enumerate(res.requests):
+        for ax in (a1, a2, a3):
+            ax.axvline(
+                r["time_s"],
+                color="C3",
+                ls="--",
+                lw=0.8,
+                label="request" if (ax is a1 and i == 0) else None,
+            )
+    for t in res.reached_time_s:
+        for ax in (a1, a2, a3):
+            ax.axvline(t, color="0.6", ls="-", lw=0.6)
+    a1.set_ylabel("r (m)")
+    a1.set_ylim(-res.sensor_range_m * 1.1, 2.0)
+    a1.legend(fontsize=7, loc="lower left")
+    a1.grid(alpha=0.3)
+    a2.step(res.t, res.mode, where="post", color="C3")
+    a2.set_yticks([1, 2], ["stopped\n(operator)", "auto"])
+    a2.set_ylim(0.7, 2.3)
+    a3.plot(res.t, res.states[:, 6], color="C0", label="surge speed u (m/s)")
+    a3.set_ylabel("u (m/s)")
+    a4 = a3.twinx()
+    a4.plot(res.t, res.inputs[:, 2], color="C2", lw=0.8, label="propeller (rpm)")
+    a4.set_ylabel("rpm")
+    a4.set_ylim(bottom=0)
+    h1, l1 = a3.get_legend_handles_labels()
+    h2, l2 = a4.get_legend_handles_labels()
+    a3.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
+    a3.set_xlabel("t (s)  (grey lines: waypoints reached)")
+    a3.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_obstacle_stages(res: ObstacleSeries, path: Path) -> Path:
+    """Draw the stages of Fig. 3.2: one panel per path request and one of the whole route.
+
+    Panel k shows the path travelled until the vehicle passed obstacle k (the next
+    request, or the end), zoomed on the obstacle: the request point (star) with the
+    sensor's beam at the request, where the operator's path arrived (circle) and the
+    operator's waypoints (triangles). The last panel is the finished route.
+    """
+    reqs = list(res.requests)
+    n = len(reqs) + 1
+    cols = 2 if n > 1 else 1
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.2 * rows), squeeze=False)
+    flat = axes.ravel()
+    s = res.states
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    for k, r in enumerate(reqs):
+        ax = flat[k]
+        t_end = reqs[k + 1]["time_s"] if k + 1 < len(reqs) else res.t[-1]
+        upto = res.t <= t_end
+        ax.plot(s[upto, 0], s[upto, 1], lw=1.0, color="C0", label="path")
+        _draw_obstacles(ax, res, highlight=int(r["obstacle"]))
+        ax.plot(res.waypoints[:, 0], res.waypoints[:, 1], "kx", label="route waypoints")
+        i_req = int(np.searchsorted(res.t, r["time_s"]))
+        psi = float(s[min(i_req, len(s) - 1), 5])
+        px, py = r["position"]
+        ax.plot(
+            [px, px + res.sensor_range_m * math.cos(psi)],
+            [py, py + res.sensor_range_m * math.sin(psi)],
+            color="C1",
+            lw=2,
+            alpha=0.7,
+            label=f"sensor beam ({res.sensor_range_m:g} m)",
+        )
+        ax.plot(px, py, "r*", ms=12, label=f"request, {r['distance_m']:.1f} m away")
+        ax.plot(
+            *r["answer_position"],
+            "o",
+            mfc="none",
+            mec="C3",
+            ms=8,
+            label=f"path arrives ({r['speed_at_answer_mps']:.2f} m/s)",
+        )
+        det = np.array(r["detour"]).reshape(-1, 2)
+        if len(det):
+            ax.plot(det[:, 0], det[:, 1], "g^", ms=8, label="operator waypoints")
+        ob = res.obstacles[int(r["obstacle"])]
+        cx, cy = ob.center
+        half = 45.0 + 0.5 * max(ob.size)
+        ax.set_xlim(cx - half, cx + half)
+        ax.set_ylim(cy - half, cy + half)
+        ax.set_aspect("equal")
+        ax.set_title(
+            f"({letters[k]}) obstacle {int(r['obstacle']) + 1}: request at t = {r['time_s']:.0f} s",
+            fontsize=9,
+        )
+        ax.legend(fontsize=6, loc="best")
+        ax.grid(alpha=0.3)
+    ax = flat[n - 1]
+    ax.plot(s[:, 0], s[:, 1], lw=1.0, color="C0", label="path")
+    _draw_obstacles(ax, res)
+    ax.plot(res.waypoints[:, 0], res.waypoints[:, 1], "kx", label="route waypoints")
+    for r in reqs:
+        ax.plot(*r["position"], "r*", ms=9)
+        det = np.array(r["detour"]).reshape(-1, 2)
+        if len(det):
+            ax.plot(det[:, 0], det[:, 1], "g^", ms=6)
+    done = len(res.reached_time_s)
+    ax.set_title(
+        f"({letters[n - 1]}) the route: {done}/{len(res.waypoints)} waypoints, "
+        f"{res.mission_time_s:.0f} s",
+        fontsize=9,
+    )
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6, loc="best")
+    for extra in flat[n:]:
+        extra.set_visible(False)
+    for a in flat[:n]:
+        a.set_xlabel("x (m)")
+        a.set_ylabel("y (m)")
+    return _save(fig, path)
+
+
+def obstacle_figures(res: ObstacleSeries, out: Path, fmt: str = "png") -> list[Path]:
+    """Draw the obstacle study's figures: route, stages (Fig. 3.2), sensor and mode, inputs."""
+    out.mkdir(parents=True, exist_ok=True)
+    return [
+        plot_obstacle_route(res, out / f"route.{fmt}"),
+        plot_obstacle_stages(res, out / f"stages.{fmt}"),
+        plot_sensor_mode(res, out / f"sensor_mode.{fmt}"),
+        plot_inputs(res, out / f"inputs.{fmt}"),
+    ]
+
+
+def plot_cross_track(res: MissionSeries, path: Path, current: BandCurrent | None = None) -> Path:
     """Cross-track error against x, manual samples marked, with the current band."""
     fig, ax = plt.subplots(figsize=(7, 2.8))
     x = res.states[:, 0]
@@ -200,7 +360,7 @@ _MODE_STYLE = {"auto": ("C0", "-"), "manual": ("C2", "--"), "collaborative": ("C
 
 
 def plot_comparison(
-    results: dict[str, MissionResult], path: Path, current: BandCurrent | None = None
+    results: dict[str, MissionSeries], path: Path, current: BandCurrent | None = None
 ) -> Path:
     """Draw the three modes on the same axes (Table 2.1's situation, Figs. 2.4-2.6).
 
@@ -258,41 +418,20 @@ def plot_comparison(
     return _save(fig, path)
 
 
-def preferred_mode_map(
-    riccati: Any, cross_m: np.ndarray, drift_mps: np.ndarray, gamma: float = 0.1
-) -> np.ndarray:
-    """Mode of eq. 2.13 at states with cross-track error ``e`` and drift ``d`` (others nominal).
-
-    Returns
-    -------
-    ndarray of int, shape (len(drift_mps), len(cross_m))
-    """
-    n = riccati.P.shape[1]
-    out = np.empty((len(drift_mps), len(cross_m)), dtype=int)
-    z = np.zeros(n)
-    z[-1], z[-2] = 1.0, gamma
-    for i, d in enumerate(drift_mps):
-        for j, e in enumerate(cross_m):
-            z[8], z[9] = e, d
-            out[i, j] = int(riccati.mode[int(np.argmin(riccati.values(z)))])
-    return out
-
-
-def plot_mode_preference(res: MissionResult, path: Path) -> Path:
+def plot_mode_preference(res: MissionSeries, path: Path) -> Path:
     """Draw the mode the switched LQR prefers against cross-track error and drift, and the run.
 
     Background: eq. 2.13's choice at states that are nominal except for the cross-track
-    error and the drift estimate (utilization 0.1). Points: the run's samples, red where
-    the operator was engaged.
+    error and the drift estimate (the record's ``preference`` map). Points: the run's
+    samples, red where the operator was engaged.
     """
-    if res.srs is None:
-        raise ValueError("a collaborative run is needed (it carries the Riccati set)")
-    es = np.linspace(-12.0, 12.0, 121)
-    ds = np.linspace(-0.4, 0.4, 81)
-    grid = preferred_mode_map(res.srs.final, es, ds)
+    grid = res.preference_grid()
+    if grid is None:
+        raise ValueError("a collaborative run is needed (its record carries the map)")
+    es, ds, modes = grid
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.contourf(
-        es, ds, (grid == 1).astype(float), levels=[-0.5, 0.5, 1.5], colors=["#dce9f5", "#f6d5d0"]
+        es, ds, (modes == 1).astype(float), levels=[-0.5, 0.5, 1.5], colors=["#dce9f5", "#f6d5d0"]
     )
     man = res.mode == 1
     ax.plot(res.cross_track[~man], res.drift[~man], ".", ms=1.5, color="C0", label="auto")
@@ -335,29 +474,27 @@ def plot_epsilon_study(runs: Sequence[Any], path: Path) -> Path:
     return _save(fig, path)
 
 
-def mission_figures(
-    res: MissionResult, out: Path, current: BandCurrent | None = None, prefix: str = ""
-) -> list[Path]:
+def mission_figures(res: MissionSeries, out: Path, fmt: str = "png") -> list[Path]:
     """All the figures of one mission into ``out``; returns their paths.
 
     The utilization figure is drawn only for a run that engages the operator.
     """
     out.mkdir(parents=True, exist_ok=True)
-    p = prefix
+    current = res.current
     files = [
-        plot_path_3d(res, out / f"{p}path3d.png"),
-        plot_plan_view(res, out / f"{p}plan.png", current),
-        plot_depth(res, out / f"{p}depth.png"),
-        plot_inputs(res, out / f"{p}inputs.png"),
-        plot_cross_track(res, out / f"{p}cross_track.png", current),
+        plot_path_3d(res, out / f"path3d.{fmt}"),
+        plot_plan_view(res, out / f"plan.{fmt}", current),
+        plot_depth(res, out / f"depth.{fmt}"),
+        plot_inputs(res, out / f"inputs.{fmt}"),
+        plot_cross_track(res, out / f"cross_track.{fmt}", current),
     ]
     if res.operator_time_s > 0:
-        files.append(plot_utilization(res, out / f"{p}utilization.png"))
+        files.append(plot_utilization(res, out / f"utilization.{fmt}"))
     if res.mode_name == "collaborative":
-        files.append(plot_mode_time(res, out / f"{p}mode_time.png"))
-        files.append(plot_mode_position(res, out / f"{p}mode_position.png", current))
-        if res.srs is not None:
-            files.append(plot_mode_preference(res, out / f"{p}mode_preference.png"))
+        files.append(plot_mode_time(res, out / f"mode_time.{fmt}"))
+        files.append(plot_mode_position(res, out / f"mode_position.{fmt}", current))
+        if res.preference is not None:
+            files.append(plot_mode_preference(res, out / f"mode_preference.{fmt}"))
     return files
 
 
@@ -477,3 +614,83 @@ def plot_calibration(doc: dict[str, Any], path: Path) -> Path:
     a2.grid(alpha=0.3)
     a2.legend(fontsize=6, loc="upper left")
     return _save(fig, path)
+
+
+#: The recorded files an AUV output folder's figures are drawn from.
+AUV_OUTPUTS = ("timeseries.json", "comparison.json", "calibration.json", "epsilon_study.json")
+
+
+def _epsilon_runs(doc: dict[str, Any]) -> list[Any]:
+    from hri_formal.auv.studies import EpsilonRun
+
+    return [
+        EpsilonRun(
+            epsilon=float(r["epsilon"]),
+            scaling=str(r["scaling"]),
+            sizes=tuple(int(v) for v in r["sizes"]),
+            sdp_solves=int(r["sdp_solves"]),
+            seconds=float(r["seconds"]),
+            stop_reason=str(r["stop_reason"]),
+            final_size=int(r["final_size"]),
+            suboptimality=float(r["worst_suboptimality"]),
+            median_suboptimality=float(r["median_suboptimality"]),
+            max_pruning_loss=float(r["max_pruning_loss"]),
+        )
+        for r in doc["runs"]
+    ]
+
+
+def redraw_auv(folder: Path, fmt: str = "png") -> list[Path]:
+    """Draw again the AUV figures of one output folder from its recorded files alone.
+
+    ``timeseries.json`` gives the run's figures (a mission's or the obstacle study's);
+    ``comparison.json`` the comparison figure from the modes' ``MODE/timeseries.json``;
+    ``calibration.json`` and ``epsilon_study.json`` their figures. Returns the files.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the file, when a record is broken or lacks a key.
+    """
+    from hri_formal.auv.record import load_timeseries
+    from hri_formal.errors import ScenarioError
+    from hri_formal.viz.record import load_json
+
+    written: list[Path] = []
+    ts = folder / "timeseries.json"
+    if ts.is_file():
+        series = load_timeseries(ts)
+        if isinstance(series, MissionSeries):
+            written += mission_figures(series, folder, fmt)
+        else:
+            written += obstacle_figures(series, folder, fmt)
+    for name, draw in (
+        ("comparison.json", "comparison"),
+        ("calibration.json", "calibration"),
+        ("epsilon_study.json", "epsilon_study"),
+    ):
+        path = folder / name
+        if not path.is_file():
+            continue
+        doc = load_json(path)
+        try:
+            if draw == "comparison":
+                runs = {}
+                for mode in doc["modes"]:
+                    got = load_timeseries(folder / mode / "timeseries.json")
+                    if not isinstance(got, MissionSeries):
+                        raise ScenarioError("not a mission record", str(folder / mode))
+                    runs[mode] = got
+                first = next(iter(runs.values()))
+                written.append(plot_comparison(runs, folder / f"comparison.{fmt}", first.current))
+            elif draw == "calibration":
+                written.append(plot_calibration(doc, folder / f"calibration.{fmt}"))
+            else:
+                written.append(
+                    plot_epsilon_study(_epsilon_runs(doc), folder / f"epsilon_study.{fmt}")
+                )
+        except (KeyError, TypeError, ValueError, IndexError, StopIteration) as exc:
+            raise ScenarioError(
+                f"cannot draw its figure: missing or wrong entry {exc}", str(path)
+            ) from None
+    return written

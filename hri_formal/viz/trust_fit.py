@@ -42,8 +42,15 @@ def trust_fit_figure(fit: TrustFit) -> Figure:
             fitted = fit.fitted[(s.session, s.robot)]
             steps = np.concatenate([[0], s.steps])
             ax.step(steps, fitted, where="post", color=c, lw=1.4, label=f"{s.session} fitted")
-            ax.plot(s.report_steps, s.reports, "o", ms=3.5, color=c, alpha=0.8,
-                    label=f"{s.session} reported")
+            ax.plot(
+                s.report_steps,
+                s.reports,
+                "o",
+                ms=3.5,
+                color=c,
+                alpha=0.8,
+                label=f"{s.session} reported",
+            )
         q = fit.per_robot[rid]
         r2 = "n/a" if q.r2 is None else f"{q.r2:.3f}"
         ax.set_title(f"{rid}: RMSE {q.rmse:.3f}, R² {r2}", fontsize=10)
@@ -56,8 +63,14 @@ def trust_fit_figure(fit: TrustFit) -> Figure:
     ax = flat[len(robots)]
     for s in fit.series:
         c = colors(sessions.index(s.session) % 10)
-        ax.plot(s.reports, fit.fitted[(s.session, s.robot)][s.report_index], "o", ms=3.5,
-                color=c, alpha=0.8)
+        ax.plot(
+            s.reports,
+            fit.fitted[(s.session, s.robot)][s.report_index],
+            "o",
+            ms=3.5,
+            color=c,
+            alpha=0.8,
+        )
     ax.plot([0, 1], [0, 1], color="0.5", lw=0.8, ls="--")
     r2 = "n/a" if fit.overall.r2 is None else f"{fit.overall.r2:.3f}"
     ax.set_title(f"all: RMSE {fit.overall.rmse:.3f}, R² {r2}", fontsize=10)
@@ -69,8 +82,10 @@ def trust_fit_figure(fit: TrustFit) -> Figure:
     ax.grid(alpha=0.3)
     for extra in flat[n:]:
         extra.set_visible(False)
-    fig.suptitle(f"Trust model fitted to {fit.overall.reports} reports "
-                 f"({len(sessions)} session{'s' if len(sessions) != 1 else ''})")
+    fig.suptitle(
+        f"Trust model fitted to {fit.overall.reports} reports "
+        f"({len(sessions)} session{'s' if len(sessions) != 1 else ''})"
+    )
     fig.tight_layout()
     return fig
 

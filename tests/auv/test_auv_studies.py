@@ -164,7 +164,7 @@ def test_detour_avoids_obstacle_with_clearance():
     assert plan_detour((0.0, 50.0), (100.0, 50.0), [ob], 8.0) == []
 
 
-def test_obstacle_request_stop_and_detour(vehicle):
+def test_obstacle_request_stop_and_detour(vehicle, tmp_path):
     design = design_obstacle_controller(vehicle, ObstacleConfig(max_riccati_steps=40))
     ob = [BoxObstacle((120.0, 0.0), (16.0, 16.0))]
     res = simulate_obstacle_mission(
@@ -185,6 +185,19 @@ def test_obstacle_request_stop_and_detour(vehicle):
     stopped = res.mode == 1
     assert stopped.any() and np.all(res.inputs[stopped, 2] == 0.0)
     assert 0.0 < req.speed_at_answer_mps < 1.9  # slowed by its drag, not reversed
+    # the record and the figures drawn from it alone: route, Fig. 3.2's stages, sensor/mode
+    from hri_formal.auv.record import load_timeseries
+    from hri_formal.auv.studies import write_obstacles
+    from hri_formal.viz.auv import redraw_auv
+
+    write_obstacles(res, tmp_path, ob, design.config.sensor_range_m)
+    back = load_timeseries(tmp_path / "timeseries.json")
+    assert back.requests[0]["obstacle"] == 0 and back.sensor_range_m == 25.0
+    assert back.sensor.min() >= -25.0 - 1e-9 and back.sensor.max() <= 0.0
+    assert np.any(back.sensor > -25.0) and np.array_equal(np.unique(back.mode), [1, 2])
+    names = {f.name for f in redraw_auv(tmp_path)}
+    assert names == {"route.png", "stages.png", "sensor_mode.png", "inputs.png"}
+    assert (tmp_path / "stages.png").stat().st_size > 30000
 
 
 def _inputs_within_limits(res, vehicle):
@@ -193,16 +206,95 @@ def _inputs_within_limits(res, vehicle):
     assert np.all(u[:, 2] >= vehicle.rpm_min) and np.all(u[:, 2] <= vehicle.rpm_max)
 
 
-def test_figures_from_the_results(cross, tmp_path):
-    from hri_formal.auv.currents import BandCurrent
-    from hri_formal.viz.auv import mission_figures, plot_comparison
+def test_figures_from_the_recorded_runs(cross, tmp_path):
+    from typer.testing import CliRunner
 
-    names = {f.name for f in mission_figures(cross["collaborative"], tmp_path, BandCurrent())}
+    from hri_formal.auv.currents import BandCurrent
+    from hri_formal.auv.studies import write_comparison
+    from hri_formal.cli import app
+    from hri_formal.viz.auv import redraw_auv
+
+    write_comparison(cross, tmp_path, BandCurrent())
+    redraw_auv(tmp_path / "manual")
+    names = {f.name for f in redraw_auv(tmp_path / "collaborative")}
     assert {"path3d.png", "mode_time.png", "utilization.png", "cross_track.png"} <= names
-    auto = {f.name for f in mission_figures(cross["auto"], tmp_path / "a", BandCurrent())}
+    assert "mode_preference.png" in names
+    auto = {f.name for f in redraw_auv(tmp_path / "auto")}
     assert "utilization.png" not in auto  # no flat utilization plot without the operator
-    f = plot_comparison(cross, tmp_path / "comparison.png", BandCurrent())
-    assert f.stat().st_size > 10000
+    (f,) = redraw_auv(tmp_path)
+    assert f.name == "comparison.png" and f.stat().st_size > 10000
+    # hri figures draws every figure again from the records alone, in another format
+    before = {p.relative_to(tmp_path).with_suffix("") for p in tmp_path.rglob("*.png")}
+    res = CliRunner().invoke(app, ["figures", str(tmp_path), "--format", "svg", "-q"])
+    assert res.exit_code == 0, res.output
+    after = {p.relative_to(tmp_path).with_suffix("") for p in tmp_path.rglob("*.svg")}
+    assert after == before and len(after) == 1 + 5 + 6 + 9
+
+
+def test_timeseries_round_trip(cross):
+    from hri_formal.auv.record import MissionSeries, mission_timeseries, preference_map
+
+    c = cross["collaborative"]
+    doc = mission_timeseries(c, None, sample_s=0.2)
+    got = MissionSeries.from_json(doc)
+    idx = np.append(np.arange(0, len(c.t), 2), len(c.t) - 1)  # 0.1 s record, every other
+    np.testing.assert_allclose(got.t, c.t[idx], atol=1e-3)
+    np.testing.assert_allclose(got.states, c.states[idx], atol=1e-4)
+    np.testing.assert_allclose(got.inputs[:, 2], c.inputs[idx, 2], atol=0.05)
+    assert np.array_equal(got.mode, c.mode[idx])
+    np.testing.assert_allclose(got.cross_track, c.cross_track[idx], atol=1e-4)
+    assert got.outcomes == c.outcomes and got.reached_time_s == pytest.approx(c.reached_time_s)
+    assert got.operator_time_s == pytest.approx(c.operator_time_s, abs=0.01)
+    # the preferred-mode map agrees with eq. 2.13 evaluated directly
+    es, ds, modes = got.preference_grid()
+    srs = c.srs.final
+    for i, j in [(0, 0), (40, 60), (80, 120), (60, 10)]:
+        z = np.zeros(12)
+        z[8], z[9], z[10], z[11] = es[j], ds[i], 0.1, 1.0
+        assert modes[i, j] == srs.mode[int(np.argmin(srs.values(z)))]
+    assert preference_map(srs)["rows"] == doc["preference"]["rows"]
+
+
+def test_metrics_and_timeseries_schemas_refuse_unknown_keys(cross):
+    import jsonschema
+
+    from hri_formal.auv.record import mission_timeseries
+    from hri_formal.schemas import schema_of
+
+    m = cross["collaborative"].metrics()
+    metrics = jsonschema.Draft202012Validator(schema_of("metrics"))
+    assert metrics.is_valid(m)
+    assert not metrics.is_valid({**m, "colour": "red"})
+    assert not metrics.is_valid({**m, "cross_track": {**m["cross_track"], "median_m": 1.0}})
+    assert not metrics.is_valid({k: v for k, v in m.items() if k != "switch_log"})
+    ts = jsonschema.Draft202012Validator(schema_of("timeseries"))
+    doc = mission_timeseries(cross["auto"], None)
+    assert ts.is_valid(doc)
+    assert not ts.is_valid({**doc, "extra": 1})
+    assert not ts.is_valid({**doc, "series": {**doc["series"], "speed": [1.0]}})
+
+
+@pytest.mark.invalid_outputs
+def test_figures_refuse_a_broken_record(cross, tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from hri_formal.auv.studies import write_crosscurrent
+    from hri_formal.cli import app
+
+    write_crosscurrent(cross["auto"], tmp_path)
+    path = tmp_path / "timeseries.json"
+    doc = json.loads(path.read_text())
+    del doc["series"]["rpm"]
+    path.write_text(json.dumps(doc))
+    res = CliRunner().invoke(app, ["figures", str(tmp_path)], env={"COLUMNS": "200"})
+    assert res.exit_code == 2
+    assert str(path) in res.output and "rpm" in res.output and "Traceback" not in res.output
+    doc["series"]["rpm"] = [0.0]  # a column shorter than the others
+    path.write_text(json.dumps(doc))
+    res = CliRunner().invoke(app, ["figures", str(tmp_path)], env={"COLUMNS": "200"})
+    assert res.exit_code == 2 and "differ in length" in res.output
 
 
 def test_unfinished_run_reports_progress(design):
