@@ -1,12 +1,20 @@
 """Draw the small figures of docs/ that the README shows (one per figure kind).
 
-    .venv/bin/python tools/docs_figures.py
+    .venv/bin/python tools/docs_figures.py            # the mission figures and the AUV's
+    .venv/bin/python tools/docs_figures.py --auv      # only the AUV figures
+    .venv/bin/python tools/docs_figures.py --mission  # only the mission figures
 
 Plans and runs the thesis's ISR scenario (section 4.5) and the patrol example into a
 temporary folder with ``hri``, writes its report, and saves reduced copies (palette PNGs of
 at most 900 pixels wide) as docs/plan.png, docs/paths.png, docs/snapshots.png,
 docs/trust.png, docs/run-frame.png (one frame of run.gif) and docs/report.png (the report
 in Chromium, when it and playwright are installed).
+
+The AUV figures come from ``hri auv crosscurrent --mode all`` (docs/auv-comparison.png,
+docs/auv-mode-preference.png), ``hri auv obstacles`` (docs/auv-stages.png,
+docs/auv-sensor-mode.png) and ``hri auv calibrate`` with its default grid
+(docs/auv-calibration.png; 36 switched Riccati sets, about 10 minutes on 2 cores the first
+time, seconds once they are in the Riccati-set cache).
 """
 
 from __future__ import annotations
@@ -54,8 +62,37 @@ def screenshot(report: Path, dest: Path) -> None:
     small(shot, dest)
 
 
+def auv(out: Path) -> None:
+    """Run the AUV studies into ``out`` and save reduced copies of their figures."""
+    scn = ROOT / "scenarios"
+    cc = [str(HRI), "auv", "crosscurrent", str(scn / "auv_crosscurrent.yaml"), "--mode", "all"]
+    subprocess.run([*cc, "-o", str(out / "cc"), "-q"], check=True)
+    subprocess.run([str(HRI), "auv", "obstacles", str(scn / "auv_obstacles.yaml"), "-o",
+                    str(out / "obstacles"), "-q"], check=True)
+    subprocess.run([str(HRI), "auv", "calibrate", str(scn / "auv_crosscurrent.yaml"), "-o",
+                    str(out / "calibrate"), "-q"], check=True)
+    small(out / "cc" / "comparison.png", DOCS / "auv-comparison.png", 700)
+    small(out / "cc" / "collaborative" / "mode_preference.png", DOCS / "auv-mode-preference.png",
+          600)
+    small(out / "obstacles" / "stages.png", DOCS / "auv-stages.png", 800)
+    small(out / "obstacles" / "sensor_mode.png", DOCS / "auv-sensor-mode.png", 700)
+    small(out / "calibrate" / "calibration.png", DOCS / "auv-calibration.png", 900)
+
+
 def main() -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    only = ap.add_mutually_exclusive_group()
+    only.add_argument("--auv", action="store_true", help="only the AUV figures")
+    only.add_argument("--mission", action="store_true", help="only the mission figures")
+    args = ap.parse_args()
     DOCS.mkdir(exist_ok=True)
+    if not args.mission:
+        with tempfile.TemporaryDirectory() as tmp:
+            auv(Path(tmp))
+    if args.auv:
+        return
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         run = [str(HRI), "run", str(ROOT / "scenarios" / "isr.yaml"), "-o", str(out / "run"), "-q"]

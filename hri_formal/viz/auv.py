@@ -541,13 +541,13 @@ def plot_calibration(doc: dict[str, Any], path: Path) -> Path:
                 ax.plot(
                     share[i], ys[i], "s", mfc="none", mec="C0", ms=11, label="scenario's weights"
                 )
-    for i in front:
+    for n, i in enumerate(doc["front"]):
         p = pts[i]
         a1.annotate(
             f"{p['gamma_weight']:g}, {p['engagement_weight']:g}",
             (share[i], rel[i]),
             textcoords="offset points",
-            xytext=(5, 4),
+            xytext=(6, 6 if n % 2 == 0 else -10),
             fontsize=6,
             color="C3",
         )
@@ -556,13 +556,17 @@ def plot_calibration(doc: dict[str, Any], path: Path) -> Path:
     a1.plot(1.0, 1.0, "D", color="k", ms=7, label="ours: manual")
     a_rel = ref_a["deviation_m"] / dev0
     missed = ref_a["waypoints_total"] - ref_a["waypoints_reached"]
+    top = max(2.0, 1.15 * float(np.max(rel)), 1.1 * bound)
+    shown = min(a_rel, 0.97 * top)  # autonomy alone may lie far above: drawn at the top
     a1.plot(
         ref_a["operator_share"],
-        a_rel,
-        "v",
+        shown,
+        "^" if shown < a_rel else "v",
         color="k",
         ms=7,
-        label=f"ours: auto ({missed} waypoints missed)" if missed else "ours: auto",
+        label=f"ours: auto, {a_rel:.2f} x ({missed} waypoints missed)"
+        if missed
+        else f"ours: auto, {a_rel:.2f} x",
     )
     m_s, s_s = th["sweep_operator_share_mean"], th["sweep_operator_share_std"]
     a1.axvspan(
@@ -580,6 +584,7 @@ def plot_calibration(doc: dict[str, Any], path: Path) -> Path:
     a1.set_xlabel("operator share (operator time / mission time)")
     a1.set_ylabel(f"mean waypoint deviation / manual's ({dev0:.2f} m; thesis 2.32 m)")
     a1.set_xlim(-0.03, 1.05)
+    a1.set_ylim(min(0.8, float(np.min(rel)) - 0.05), top)
     a1.grid(alpha=0.3)
     a1.legend(fontsize=6, loc="upper right")
     a1.set_title(
