@@ -511,7 +511,6 @@ def plot_calibration(doc: dict[str, Any], path: Path) -> Path:
     pts = doc["points"]
     ref_m, ref_a, th = doc["references"]["manual"], doc["references"]["auto"], doc["thesis"]
     dev0 = ref_m["deviation_m"]
-    front = set(doc["front"])
     chosen = doc["chosen"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.6))
     share = np.array([p["operator_share"] for p in pts])
