@@ -32,13 +32,17 @@ that route waypoint is reached. (With quadratic drag only, coasting from 2 m/s t
 takes minutes, so the vehicle does not wait for rest: it is still moving slowly when the
 path arrives, ``speed_at_answer_mps`` in the record.)
 
-Convergence of the offline recursion (measured, not assumed): unlike chapter 2, the pruned
-set of this problem does not settle. It enters a cycle of 6 backward steps (3 to 5
-matrices) in which a newly born manual-mode matrix lowers the value function by about
-3.5 % beyond the epsilon band once per cycle, an amplitude that decays only slowly.
-The recursion therefore stops at ``max_riccati_steps`` (300 steps = 300 s of look-ahead
-by default) and reports ``converged = False``; the request distance it produces is the
-same at 300 and at 1000 steps in our runs.
+Convergence of the offline recursion (measured, not assumed): the pruned set's size
+settles (6 matrices after 5 steps with the shipped weights) but its value function keeps
+changing, by 1.2 % at step 10, 0.53 % per step at step 100 and 0.27 % at step 300,
+shrinking only about as 1/step. The sensor state is an integrator fed by the cruise term
+(:math:`\\dot r' = u_0 + \\Delta u`, through the constant state, in both modes), so no policy
+keeps the cost per sample at zero (the autonomous mode pays :math:`Q_{r_2} r'^2` as the
+obstacle closes in, the manual mode its request cost): the cost-to-go grows without bound
+with the look-ahead and the set has no fixed point. The recursion therefore stops at
+``max_riccati_steps`` (300 steps of 1 s by default) and reports ``"step limit"``; the
+request distances it produces are the same (21.54, 21.54, 21.55 m on the shipped route)
+at 100 and at 300 steps.
 """
 
 from __future__ import annotations
@@ -262,7 +266,7 @@ class ObstacleConfig:
     clearance_m : float
         Distance the operator keeps from obstacles.
     planning_time_s : float
-        Time the operator needs to send a new path.
+        Time the operator needs to send a new path (the vehicle coasts meanwhile).
     epsilon : float
     scaling : {"none", "diagonal"}
         Coordinates of the redundancy test (:func:`~hri_formal.auv.slqr.prune`).

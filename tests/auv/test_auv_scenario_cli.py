@@ -174,3 +174,18 @@ def test_relative_vehicle_file_and_bad_vehicle_value(tmp_path):
     with pytest.raises(ScenarioError, match="bad value") as info:
         run_figure8(scn)
     assert info.value.source == str(veh)
+
+
+def test_auv_commands_share_the_conventions():
+    from hri_formal.cli import app as hri
+
+    runner = CliRunner()
+    for cmd in ("crosscurrent", "sweep", "obstacles", "figure8", "epsilon-study", "calibrate"):
+        res = runner.invoke(hri, ["auv", cmd, "--help"], env={"COLUMNS": "200"})
+        text = res.output
+        assert "-o, --out DIR" in text and "SCENARIO" in text, cmd
+        assert "<" not in text and "{" not in text, (cmd, text)  # no placeholders
+        if cmd != "figure8":
+            assert "-q, --quiet" in text, cmd
+        if cmd != "sweep":
+            assert "--format [png|svg|pdf]" in text and "--figures / --no-figures" in text, cmd

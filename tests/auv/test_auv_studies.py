@@ -324,6 +324,7 @@ def test_obstacle_study_finishes_without_contact(vehicle):
 
 def test_cli_sweep_small_grid(tmp_path):
     import json
+    import re
 
     import yaml
     from typer.testing import CliRunner
@@ -338,6 +339,10 @@ def test_cli_sweep_small_grid(tmp_path):
     out = tmp_path / "out"
     res = CliRunner().invoke(app, ["sweep", str(p), "-o", str(out), "--workers", "1"])
     assert res.exit_code == 0, res.output
+    assert re.search(r"sweep .*2/2", res.stderr), res.stderr  # the rich progress bar
+    quiet = CliRunner().invoke(app, ["sweep", str(p), "-o", str(tmp_path / "q"), "-q"])
+    assert quiet.exit_code == 0 and quiet.stderr == ""
+    assert quiet.stdout.splitlines()[0] == res.stdout.splitlines()[0]  # the same summary
     rows = (out / "runs.csv").read_text().strip().splitlines()
     assert len(rows) == 3  # header + 2 runs
     m = json.loads((out / "metrics.json").read_text())
