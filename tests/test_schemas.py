@@ -13,7 +13,7 @@ from hri_formal.schemas import schema_of
 runner = CliRunner()
 
 
-@pytest.mark.parametrize("kind", ["plan", "run", "verify", "metrics"])
+@pytest.mark.parametrize("kind", ["plan", "run", "verify", "metrics", "timeseries"])
 def test_hri_schema_prints_a_valid_json_schema(kind):
     res = runner.invoke(app, ["schema", kind])
     assert res.exit_code == 0
