@@ -357,15 +357,24 @@ def series_from_json(
     """
     from pydantic import ValidationError
 
-    from hri_formal.schemas import TimeseriesDoc
+    from hri_formal.schemas import MissionTimeseries, ObstacleTimeseries
 
+    models: dict[str, type[MissionTimeseries] | type[ObstacleTimeseries]] = {
+        "mission": MissionTimeseries,
+        "obstacles": ObstacleTimeseries,
+    }
+    kind = doc.get("kind")
+    if not isinstance(kind, str) or kind not in models:
+        raise ScenarioError(
+            f"not a timeseries record: kind must be 'mission' or 'obstacles', got {kind!r}",
+            source,
+            "kind",
+        )
     try:
-        from pydantic import TypeAdapter
-
-        TypeAdapter(TimeseriesDoc).validate_python(doc)
+        models[kind].model_validate(doc)
     except ValidationError as exc:
         err = exc.errors()[0]
-        key = ".".join(str(p) for p in err["loc"] if not str(p).endswith("Timeseries"))
+        key = ".".join(str(p) for p in err["loc"])
         raise ScenarioError(f"not a timeseries record: {err['msg']}", source, key) from None
     lengths = {len(v) for v in doc["series"].values()}
     if len(lengths) != 1:
