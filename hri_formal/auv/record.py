@@ -7,7 +7,7 @@ the two are the same figures). Its JSON Schema is ``hri schema timeseries``.
 
 Layout (``format`` 1)::
 
-    {"format": 1, "kind": "mission" | "obstacles", "sample_s": 0.2,
+    {"format": 1, "kind": "mission" | "obstacles", "sample_s": 0.5,
      "series": {"t_s": [...], "x_m": [...], ..., "rpm": [...], "mode": [...], ...},
      "waypoints": [[x, y, z], ...], ...}
 
@@ -140,7 +140,7 @@ def _current_json(current: BandCurrent | None) -> dict[str, Any] | None:
 
 
 def mission_timeseries(
-    res: MissionResult, current: BandCurrent | None = None, sample_s: float = 0.2
+    res: MissionResult, current: BandCurrent | None = None, sample_s: float = 0.5
 ) -> dict[str, Any]:
     """Return the ``timeseries.json`` document of a waypoint mission (module docstring)."""
     idx = _every(res.t, sample_s)
@@ -168,7 +168,7 @@ def obstacle_timeseries(
     res: ObstacleResult,
     obstacles: Sequence[BoxObstacle],
     sensor_range_m: float,
-    sample_s: float = 0.2,
+    sample_s: float = 0.5,
 ) -> dict[str, Any]:
     """Return the ``timeseries.json`` document of the obstacle study (module docstring)."""
     idx = _every(res.t, sample_s)

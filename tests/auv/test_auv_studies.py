@@ -212,23 +212,27 @@ def test_figures_from_the_recorded_runs(cross, tmp_path):
     from hri_formal.auv.currents import BandCurrent
     from hri_formal.auv.studies import write_comparison
     from hri_formal.cli import app
-    from hri_formal.viz.auv import redraw_auv
 
     write_comparison(cross, tmp_path, BandCurrent())
-    redraw_auv(tmp_path / "manual")
-    names = {f.name for f in redraw_auv(tmp_path / "collaborative")}
-    assert {"path3d.png", "mode_time.png", "utilization.png", "cross_track.png"} <= names
-    assert "mode_preference.png" in names
-    auto = {f.name for f in redraw_auv(tmp_path / "auto")}
-    assert "utilization.png" not in auto  # no flat utilization plot without the operator
-    (f,) = redraw_auv(tmp_path)
-    assert f.name == "comparison.png" and f.stat().st_size > 10000
-    # hri figures draws every figure again from the records alone, in another format
-    before = {p.relative_to(tmp_path).with_suffix("") for p in tmp_path.rglob("*.png")}
-    res = CliRunner().invoke(app, ["figures", str(tmp_path), "--format", "svg", "-q"])
+    assert not list(tmp_path.rglob("*.png"))
+    # hri figures draws every figure from the records alone (what the commands draw too)
+    res = CliRunner().invoke(app, ["figures", str(tmp_path), "-q"])
     assert res.exit_code == 0, res.output
-    after = {p.relative_to(tmp_path).with_suffix("") for p in tmp_path.rglob("*.svg")}
-    assert after == before and len(after) == 1 + 5 + 6 + 9
+    names = {m: {p.name for p in (tmp_path / m).glob("*.png")} for m in cross}
+    assert {"path3d.png", "mode_time.png", "utilization.png", "cross_track.png"} <= names[
+        "collaborative"
+    ]
+    assert "mode_preference.png" in names["collaborative"]
+    assert "utilization.png" in names["manual"]
+    assert "utilization.png" not in names["auto"]  # no flat utilization plot
+    assert "mode_time.png" not in names["auto"] | names["manual"]
+    assert (tmp_path / "comparison.png").stat().st_size > 10000
+    assert sum(len(v) for v in names.values()) == 5 + 6 + 9
+    res = CliRunner().invoke(app, ["figures", str(tmp_path / "auto"), "--format", "svg", "-q"])
+    assert res.exit_code == 0
+    assert {p.stem for p in (tmp_path / "auto").glob("*.svg")} == {
+        p.removesuffix(".png") for p in names["auto"]
+    }
 
 
 def test_timeseries_round_trip(cross):
