@@ -13,7 +13,7 @@ import csv
 import io
 import itertools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,10 +30,13 @@ from hri_formal.auv.missions import (
     simulate_mission,
 )
 from hri_formal.auv.obstacles import (
+    BoxObstacle,
     ObstacleResult,
     design_obstacle_controller,
     simulate_obstacle_mission,
 )
+from hri_formal.auv.parallel import ProgressFn, map_tasks
+from hri_formal.auv.record import mission_timeseries, obstacle_timeseries
 from hri_formal.auv.scenario import (
     CrosscurrentScenario,
     Figure8Scenario,
@@ -278,7 +281,7 @@ def run_sweep(
     scn: SweepScenario,
     scheduler: str | None = None,
     workers: int = 2,
-    progress: bool = True,
+    progress: ProgressFn | None = None,
     design: ControlDesign | None = None,
     cases: list[tuple[float, float, float]] | None = None,
     riccati: RiccatiSupplier | None = None,
@@ -286,7 +289,8 @@ def run_sweep(
     """Run the sweep on Dask: a local cluster, or the cluster at ``scheduler``.
 
     The controller design (including the switched Riccati set) is computed once here and
-    scattered to the workers; each run is an independent task.
+    scattered to the workers; each run is an independent task
+    (:func:`~hri_formal.auv.parallel.map_tasks`; ``workers=1`` runs them in this process).
 
     Parameters
     ----------
@@ -295,54 +299,26 @@ def run_sweep(
         Address of an existing Dask scheduler (``tcp://host:8786``).
     workers : int
         Worker processes of the local cluster (ignored with ``scheduler``).
-    progress : bool
-        Show a tqdm progress bar (stderr).
+    progress : callable, optional
+        ``progress(done, total)`` after each run (the CLI draws a rich progress bar).
     design : ControlDesign, optional
     cases : list of (width, centre, strength), optional
         Subset of the grid (default: the whole grid).
+    riccati : callable, optional
+        Supplier of the switched Riccati set (e.g. the cache).
 
     Returns
     -------
     SweepResult
     """
-    from dask.distributed import Client, LocalCluster, as_completed
-    from tqdm import tqdm
-
     if workers < 1:
         raise ScenarioError(f"workers must be >= 1, got {workers}", key="workers")
     t0 = time.perf_counter()
     if design is None:
         design = design_for(scn, scn.mode == "collaborative", riccati)
     grid = cases if cases is not None else sweep_cases(scn)
-    cluster = None
-    try:
-        if scheduler:
-            client = Client(scheduler)
-        else:
-            cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-            )
-            client = Client(cluster)
-    except OSError as exc:
-        raise ScenarioError(f"cannot reach Dask scheduler: {exc}", key="scheduler") from exc
-    try:
-        n_workers = len(client.scheduler_info()["workers"])
-        d_future = client.scatter(design, broadcast=True)
-        futures = [
-            client.submit(_sweep_task, d_future, scn, i, w, c, s, pure=False)
-            for i, (w, c, s) in enumerate(grid)
-        ]
-        runs: list[SweepRun] = []
-        bar = tqdm(total=len(futures), desc="sweep", disable=not progress, unit="run")
-        for fut in as_completed(futures):
-            runs.append(fut.result())
-            bar.update(1)
-        bar.close()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    runs.sort(key=lambda r: r.index)
+    tasks = [(scn, i, w, c, s) for i, (w, c, s) in enumerate(grid)]
+    runs, n_workers = map_tasks(_sweep_task, design, tasks, scheduler, workers, progress)
     return SweepResult(
         runs=tuple(runs),
         summary=summarize_sweep(runs),
@@ -355,33 +331,44 @@ def _write_json(path: Path, data: Any) -> None:
     write_json_atomic(path, data)  # standard JSON (no NaN), written atomically
 
 
-def write_crosscurrent(res: MissionResult, out: Path) -> list[Path]:
-    """Write ``metrics.json``; returns the files written (figures: :mod:`hri_formal.viz.auv`)."""
+def write_crosscurrent(
+    res: MissionResult, out: Path, current: BandCurrent | None = None
+) -> list[Path]:
+    """Write ``metrics.json`` and ``timeseries.json`` (:mod:`hri_formal.auv.record`).
+
+    Returns the files written (figures: :mod:`hri_formal.viz.auv`, from the time series).
+    """
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "metrics.json", res.metrics())
-    return [out / "metrics.json"]
+    _write_json(out / "timeseries.json", mission_timeseries(res, current))
+    return [out / "metrics.json", out / "timeseries.json"]
 
 
-def write_comparison(results: dict[str, MissionResult], out: Path) -> list[Path]:
-    """Write ``comparison.json`` (:func:`comparison_json`) and each mode's ``MODE/metrics.json``."""
+def write_comparison(
+    results: dict[str, MissionResult], out: Path, current: BandCurrent | None = None
+) -> list[Path]:
+    """Write ``comparison.json`` (:func:`comparison_json`) and each mode's ``MODE/`` files."""
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "comparison.json", comparison_json(results))
     files = [out / "comparison.json"]
     for m, r in results.items():
-        files += write_crosscurrent(r, out / m)
+        files += write_crosscurrent(r, out / m, current)
     return files
 
 
 def write_figure8(res: MissionResult, out: Path) -> list[Path]:
-    """Write ``metrics.json`` of Figs. 2.2-2.3."""
+    """Write ``metrics.json`` and ``timeseries.json`` of Figs. 2.2-2.3."""
     return write_crosscurrent(res, out)
 
 
-def write_obstacles(res: ObstacleResult, out: Path) -> list[Path]:
-    """Write ``metrics.json`` of the obstacle study."""
+def write_obstacles(
+    res: ObstacleResult, out: Path, obstacles: Sequence[BoxObstacle], sensor_range_m: float
+) -> list[Path]:
+    """Write ``metrics.json`` and ``timeseries.json`` of the obstacle study."""
     out.mkdir(parents=True, exist_ok=True)
     _write_json(out / "metrics.json", res.metrics())
-    return [out / "metrics.json"]
+    _write_json(out / "timeseries.json", obstacle_timeseries(res, obstacles, sensor_range_m))
+    return [out / "metrics.json", out / "timeseries.json"]
 
 
 def write_sweep(res: SweepResult, out: Path) -> list[Path]:

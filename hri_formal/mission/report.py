@@ -53,8 +53,16 @@ from hri_formal.mission.judge import judge_tasks
 from hri_formal.mission.log import MissionLog
 from hri_formal.mission.sensing import Obstacle, obstacles_of, touching
 
-__all__ = ["check_log", "run_json", "obstacles_json", "decision_cells", "arrival_step",
-           "illegal_moves", "collision_term_steps", "VERDICTS"]
+__all__ = [
+    "check_log",
+    "run_json",
+    "obstacles_json",
+    "decision_cells",
+    "arrival_step",
+    "illegal_moves",
+    "collision_term_steps",
+    "VERDICTS",
+]
 
 VERDICTS = ("satisfied", "violated", "unknown")
 """The values of ``result["verdict"]``."""
