@@ -65,6 +65,9 @@ __all__ = [
     "fair_emptiness",
     "cheapest_lasso",
     "shortest_path_to",
+    "GridQuery",
+    "grid_path",
+    "grid_paths",
     "shutdown",
     "peak_memory_mb",
     "job_cpu_seconds",
@@ -561,6 +564,136 @@ def _job_reach(
     return {"found": True, "states": states, "layers": len(layers), "phases": phases}
 
 
+#: The model a resident worker keeps loaded (worker side): its key, the fsm, a BDD per cell.
+_RESIDENT: dict[str, Any] = {}
+
+
+def _load_resident(model: str, key: Any, bounds: list[int]) -> None:
+    """Load the bare grid model of a resident worker and its cell table (worker side).
+
+    Runs in the worker itself, so every job forked afterwards inherits the loaded model,
+    the BDD of each cell and the BDD of the whole domain; loading again only when the key
+    changes.
+    """
+    from pynusmv import mc
+    from pynusmv.init import deinit_nusmv, init_nusmv
+
+    if _RESIDENT:
+        _RESIDENT.clear()
+        deinit_nusmv()
+        init_nusmv()
+    glob = _load_reach(model, False, [["x", "y"]])
+    fsm = glob.prop_database().master.bddFsm
+    x_min, x_max, y_min, y_max = bounds
+    xs = {x: mc.eval_simple_expression(fsm, f"x = {x}") for x in range(x_min, x_max + 1)}
+    ys = {y: mc.eval_simple_expression(fsm, f"y = {y}") for y in range(y_min, y_max + 1)}
+    cells = {(x, y): bx & by for x, bx in xs.items() for y, by in ys.items()}
+    domain = fsm.init & ~fsm.init  # false
+    for b in xs.values():
+        domain = domain | b
+    every_y = domain & ~domain
+    for b in ys.values():
+        every_y = every_y | b
+    _RESIDENT.update(key=key, fsm=fsm, cells=cells, domain=domain & every_y, bounds=bounds)
+
+
+def _union(cells: Mapping[tuple[int, int], Any], items: Sequence[Any], empty: Any) -> Any:
+    out = empty
+    for c in items:
+        out = out | cells[(c[0], c[1])]
+    return out
+
+
+def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
+    """Earliest-arrival path in the resident grid model, constraints given as data.
+
+    The breadth-first search of the timed shortest encoding (``shortest.smv.j2`` with
+    reservations), with the step counter taken out of the model: layer ``k`` holds the
+    cells the robot can be in at step ``k``; the cells taken at step ``k`` are removed
+    from it and the forbidden moves (swaps) from its image. Up to the horizon the layers
+    are time-indexed (a cell may come back at a later step); from then on only parked
+    cells are taken, the constraints no longer change and the search subtracts the cells
+    reached, as the text model's saturated counter does. The target at step ``k``: a
+    final cell that no robot is parked in and none enters at step ``k`` or later.
+    """
+    t0 = time.perf_counter()
+    fsm, cells = _RESIDENT["fsm"], _RESIDENT["cells"]
+    x_min, x_max, y_min, y_max = _RESIDENT["bounds"]
+    false = _RESIDENT["domain"] & ~_RESIDENT["domain"]
+    allowed = _RESIDENT["domain"] & ~_union(cells, query["forbidden"], false)
+    final = _union(cells, query["final"], false) & allowed
+    horizon = int(query["horizon"])
+    sx, sy = query["start"]
+    taken: dict[int, list[Any]] = {}
+    for c, k in query["taken"]:
+        if abs(c[0] - sx) + abs(c[1] - sy) <= k:  # farther cells cannot be reached by then
+            taken.setdefault(int(k), []).append(c)
+    parked_from: dict[int, list[Any]] = {}
+    for c, k in query["parked"]:
+        parked_from.setdefault(int(k), []).append(c)
+    parked_all = _union(cells, [c for c, _k in query["parked"]], false)
+    ends: dict[int, list[Any]] = {}  # cells (not parked) by the last step another robot is in
+    for c, last in query["last"]:
+        ends.setdefault(int(last), []).append(c)
+    late = _union(cells, [c for c, _k in query["last"]], false)
+    swaps: dict[int, dict[tuple[int, int], list[Any]]] = {}
+    for a, b, k in query["moves"]:
+        if abs(a[0] - sx) + abs(a[1] - sy) <= k:
+            swaps.setdefault(int(k), {}).setdefault((a[0], a[1]), []).append(b)
+    parked_now = _union(cells, parked_from.get(0, []), false)
+
+    frontier = cells[(sx, sy)] & allowed if query["start_ok"] else false
+    layers = [frontier]
+    reached = false
+    k = 0
+    hit = None
+    while True:
+        late = late & ~_union(cells, ends.get(k - 1, []), false)
+        goal = frontier & final & ~parked_all & ~late
+        if goal.isnot_false():
+            hit = goal
+            break
+        forbidden_moves = swaps.get(k, {})
+        sources = _union(cells, list(forbidden_moves), false)
+        image = fsm.post(frontier & ~sources)
+        for a, bs in forbidden_moves.items():
+            image = image | (fsm.post(frontier & cells[a]) & ~_union(cells, bs, false))
+        parked_now = parked_now | _union(cells, parked_from.get(k + 1, []), false)
+        image = image & allowed & ~parked_now & ~_union(cells, taken.get(k + 1, []), false)
+        if k + 1 >= horizon:
+            if k + 1 == horizon:
+                reached = image
+            else:
+                image = image & ~reached
+                reached = reached | image
+        frontier = image
+        k += 1
+        if frontier.is_false():
+            break
+        layers.append(frontier)
+    t1 = time.perf_counter()
+    if hit is None:
+        phases = {"read": 0.0, "search": t1 - t0, "trace": 0.0}
+        return {"found": False, "states": [], "layers": len(layers), "phases": phases}
+
+    def cell_of(values: dict[str, str]) -> tuple[int, int]:
+        return (int(values.get("x", x_min)), int(values.get("y", y_min)))
+
+    state = fsm.pick_one_state(hit)
+    values = _state_values(fsm, state)
+    states = [values]
+    for j in range(len(layers) - 2, -1, -1):
+        here = cell_of(values)
+        sources = [a for a, bs in swaps.get(j, {}).items() if here in {tuple(b) for b in bs}]
+        choice = fsm.pre(state) & layers[j] & ~_union(cells, sources, false)
+        state = fsm.pick_one_state(choice)
+        values = _state_values(fsm, state)
+        states.append(values)
+    states.reverse()
+    phases = {"read": 0.0, "search": t1 - t0, "trace": time.perf_counter() - t1}
+    return {"found": True, "states": states, "layers": len(layers), "phases": phases}
+
+
 def _first_meeting(cumulative: list[Any], target: Any, lo: int = 0) -> int | None:
     """Return the least index whose cumulative union meets ``target`` (binary search).
 
@@ -787,6 +920,8 @@ def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
                 payload = _job_fair(job["models"], reorder)
             elif job["kind"] == "lasso":
                 payload = _job_lasso(job["model"], job["target"], job["a"], job["b"], reorder)
+            elif job["kind"] == "grid":
+                payload = _job_grid(job["query"])
             else:
                 raise ValueError(f"unknown job kind {job['kind']!r}")
             break
@@ -954,11 +1089,18 @@ def _worker_entry(
     that job runs, and a finished child is reaped after its answer has been forwarded, so
     neither the fork nor the exit (about 10 ms each on a loaded machine) is on the
     critical path of back-to-back small jobs.
+
+    A resident worker (one that serves ``grid`` jobs, :func:`grid_path`) loads its bare
+    grid model into its own process, once per model key, so that every job forked from it
+    starts with the model and its cell BDDs built; it serves no other kind of job. When a
+    job needs a model the standby child was forked without, the worker loads it and
+    forks a new standby child first.
     """
     if pdeathsig:
         _die_with_parent()
     if parent_pid and os.getppid() != parent_pid:
         return  # the caller died before the parent-death signal was armed
+    import resource
 
     from pynusmv.init import init_nusmv
 
@@ -978,6 +1120,21 @@ def _worker_entry(
             job_pipe.close()  # the standby child reads end of file and exits
             os.waitpid(pid, 0)
             return
+        load_cpu = 0.0
+        if job["kind"] == "grid" and _RESIDENT.get("key") != job["key"]:
+            job_pipe.close()  # the standby child was forked without this model
+            os.waitpid(pid, 0)
+            before = resource.getrusage(resource.RUSAGE_SELF)
+            try:
+                _load_resident(job["model"], job["key"], job["bounds"])
+            except Exception as exc:  # reported to the caller, which raises
+                _RESIDENT.clear()
+                outbox.send({"ok": False, "error": f"{type(exc).__name__}: {exc}"})
+                pid, job_pipe, reply = _standby_child(inbox, outbox)
+                continue
+            after = resource.getrusage(resource.RUSAGE_SELF)
+            load_cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+            pid, job_pipe, reply = _standby_child(inbox, outbox)
         try:
             job_pipe.send(job)
         except (BrokenPipeError, OSError):
@@ -990,6 +1147,7 @@ def _worker_entry(
         running_reply.close()
         result: dict[str, Any] | None = answer if isinstance(answer, dict) else None
         if result is not None:
+            result["cpu_seconds"] = float(result.get("cpu_seconds", 0.0)) + load_cpu
             outbox.send(result)
             os.waitpid(running, 0)
             continue
@@ -1008,7 +1166,7 @@ def _worker_entry(
             how = f"signal {sig}" if sig is not None else f"exit code {code}"
             result = {"ok": False, "crash": how, "error": f"NuSMV crashed ({how})"}
         result["peak_kb"] = usage.ru_maxrss  # the job process's peak resident memory
-        result["cpu_seconds"] = usage.ru_utime + usage.ru_stime
+        result["cpu_seconds"] = usage.ru_utime + usage.ru_stime + load_cpu
         outbox.send(result)
 
 
@@ -1079,6 +1237,15 @@ class _Worker:
     def _alive(self) -> bool:
         return self._proc is not None and self._proc.poll() is None
 
+    def start(self) -> None:
+        """Start the worker process now if it is not running."""
+        with self._lock:
+            if self._pid != os.getpid():
+                self._proc = self._conn = self._send = None
+            if not self._alive():
+                self._kill()
+                self._start()
+
     def run(self, job: dict[str, Any], timeout: float | None) -> dict[str, Any]:
         if timeout is None:
             timeout = JOB_TIME_LIMIT
@@ -1148,6 +1315,20 @@ def _package_root_path() -> str:
 
 _WORKER = _Worker()
 atexit.register(_WORKER.shutdown)
+#: The resident workers of :func:`grid_path` (a pool: :func:`grid_paths` runs one job on each).
+_RESIDENTS: list[_Worker] = []
+
+
+def _resident(i: int) -> _Worker:
+    while len(_RESIDENTS) <= i:
+        w = _Worker()
+        _RESIDENTS.append(w)
+        atexit.register(w.shutdown)
+    return _RESIDENTS[i]
+
+
+def _all_workers() -> list[_Worker]:
+    return [_WORKER, *_RESIDENTS]
 
 
 def peak_memory_mb(reset: bool = False) -> float:
@@ -1161,9 +1342,10 @@ def peak_memory_mb(reset: bool = False) -> float:
     reset : bool
         Start a new measurement after reading.
     """
-    value = _WORKER.peak_kb / 1024.0
+    value = max(w.peak_kb for w in _all_workers()) / 1024.0
     if reset:
-        _WORKER.peak_kb = 0
+        for w in _all_workers():
+            w.peak_kb = 0
     return value
 
 
@@ -1179,15 +1361,17 @@ def job_cpu_seconds(reset: bool = False) -> float:
     reset : bool
         Start a new measurement after reading.
     """
-    value = _WORKER.cpu_seconds
+    value = sum(w.cpu_seconds for w in _all_workers())
     if reset:
-        _WORKER.cpu_seconds = 0.0
+        for w in _all_workers():
+            w.cpu_seconds = 0.0
     return value
 
 
 def shutdown() -> None:
-    """Stop the NuSMV worker process (a new one starts on the next check)."""
-    _WORKER.shutdown()
+    """Stop the NuSMV worker processes (new ones start on the next check)."""
+    for w in _all_workers():
+        w.shutdown()
 
 
 def check_ltl(
@@ -1379,6 +1563,154 @@ def shortest_path_to(
     res = _WORKER.run(job, timeout)
     p = res["payload"]
     return PathResult(p["found"], tuple(p["states"]), res["seconds"], p["layers"], p["phases"])
+
+
+Cell2 = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class GridQuery:
+    """A timed shortest-path question on a bare grid model, as data (see :func:`grid_path`).
+
+    Attributes
+    ----------
+    bounds : (int, int, int, int)
+        ``x_min, x_max, y_min, y_max`` of the model's grid.
+    start : (int, int)
+        The robot's cell at step 0.
+    start_ok : bool
+        Whether the start satisfies the specification's initial condition (else no path).
+    forbidden : tuple of cells
+        Cells of the grid the robot must never be in (obstacles, cells outside its
+        transition system, cells its invariants exclude).
+    final : tuple of cells
+        Cells where the path may end and stay.
+    taken : tuple of (cell, int)
+        ``(c, k)``: another robot is in ``c`` at step ``k``.
+    parked : tuple of (cell, int)
+        ``(c, k)``: another robot is in ``c`` from step ``k`` on, for ever.
+    last : tuple of (cell, int)
+        ``(c, k)`` for the cells of ``taken`` not parked: the last step another robot is
+        in ``c`` (the path may end in ``c`` only after it).
+    moves : tuple of (cell, cell, int)
+        ``(a, b, k)``: the robot may not move from ``a`` to ``b`` between steps ``k`` and
+        ``k + 1`` (a swap).
+    horizon : int
+        The first step from which only parked cells are taken (at least 1).
+    """
+
+    bounds: tuple[int, int, int, int]
+    start: Cell2
+    start_ok: bool = True
+    forbidden: tuple[Cell2, ...] = ()
+    final: tuple[Cell2, ...] = ()
+    taken: tuple[tuple[Cell2, int], ...] = ()
+    parked: tuple[tuple[Cell2, int], ...] = ()
+    last: tuple[tuple[Cell2, int], ...] = ()
+    moves: tuple[tuple[Cell2, Cell2, int], ...] = ()
+    horizon: int = 1
+
+    def job(self, model: str) -> dict[str, Any]:
+        """Return the job of this query on ``model`` (plain data for the worker)."""
+        return {
+            "kind": "grid",
+            "model": model,
+            "key": model,
+            "bounds": list(self.bounds),
+            "reorder": False,
+            "query": {
+                "start": self.start,
+                "start_ok": self.start_ok,
+                "forbidden": self.forbidden,
+                "final": self.final,
+                "taken": self.taken,
+                "parked": self.parked,
+                "last": self.last,
+                "moves": self.moves,
+                "horizon": max(1, int(self.horizon)),
+            },
+        }
+
+
+def _path_result(res: dict[str, Any]) -> PathResult:
+    p = res["payload"]
+    return PathResult(p["found"], tuple(p["states"]), res["seconds"], p["layers"], p["phases"])
+
+
+def grid_path(
+    model: str, query: GridQuery, timeout: float | None = DEFAULT_TIMEOUT, worker: int = 0
+) -> PathResult:
+    """Find the earliest path of a bare grid model under constraints given as data.
+
+    The model (from :func:`hri_formal.checker.smv.grid_model`: the grid's ``x``, ``y``
+    and its moves, nothing else) stays loaded in a resident worker process, with a BDD
+    for every cell, across calls with the same model; each call sends only the start,
+    the forbidden and final cells and the other robots' reservations, which the job turns
+    into BDDs and searches breadth first with NuSMV's image and pre-image operators. The
+    answer is the one the timed shortest encoding (``shortest.smv.j2`` with reservations)
+    gives for the same question: a path that reaches a final cell at the earliest step,
+    keeping out of the taken cells and the forbidden moves, and ending in a cell no other
+    robot enters later.
+
+    Parameters
+    ----------
+    model : str
+        The bare grid model text.
+    query : GridQuery
+    timeout : float or None
+        Time limit in seconds (None: :data:`JOB_TIME_LIMIT`).
+    worker : int
+        Which resident worker (0, 1, ...) runs the job.
+
+    Returns
+    -------
+    PathResult
+        ``phases["read"]`` is 0: the model was loaded before (the loading counts in
+        :func:`job_cpu_seconds`).
+
+    Raises
+    ------
+    CheckTimeout, ModelCheckerError
+        As :func:`check_ltl`.
+    """
+    return _path_result(_resident(worker).run(query.job(model), timeout))
+
+
+def grid_paths(
+    model: str,
+    queries: Sequence[GridQuery],
+    timeout: float | None = DEFAULT_TIMEOUT,
+    workers: int | None = None,
+) -> list[PathResult]:
+    """Answer several :func:`grid_path` queries at once, in parallel resident workers.
+
+    Parameters
+    ----------
+    model : str
+    queries : sequence of GridQuery
+    timeout : float or None
+        Time limit of each query, seconds.
+    workers : int, optional
+        Worker processes to use (default ``os.cpu_count()``); each keeps the model loaded.
+
+    Returns
+    -------
+    list of PathResult
+        In the order of ``queries``.
+    """
+    n = max(1, min(len(queries), workers or os.cpu_count() or 1))
+    if n == 1 or len(queries) < 2:
+        return [grid_path(model, q, timeout) for q in queries]
+    from concurrent.futures import ThreadPoolExecutor
+
+    for i in range(n):
+        _resident(i).start()  # from this thread, so the worker dies with the caller
+    with ThreadPoolExecutor(n) as pool:
+        futures = [
+            pool.submit(grid_path, model, q, timeout, i % n)
+            for i, q in enumerate(queries)
+        ]
+        return [f.result() for f in futures]
 
 
 @dataclass(frozen=True)

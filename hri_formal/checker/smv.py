@@ -26,7 +26,7 @@ from typing import Any, cast
 import jinja2
 
 from hri_formal.core.reservations import Reservations
-from hri_formal.core.transition import TransitionSystem
+from hri_formal.core.transition import GridInfo, TransitionSystem
 from hri_formal.core.workspace import Cell, parse_cell_prop
 from hri_formal.errors import SpecError
 from hri_formal.ltl.ast import (
@@ -49,6 +49,7 @@ __all__ = [
     "ltl_model",
     "optimal_model",
     "shortest_model",
+    "grid_model",
     "satisfying_states",
     "check_propositions",
     "template_dir",
@@ -546,6 +547,38 @@ def shortest_model(
     fixed = _fixed_values(ctx["sys"], names)
     states = {v: k for k, v in names.items()}
     return SmvModel(text, encoding, ctx["sys"]["kind"], states, TARGET, fixed)
+
+
+def grid_model(grid: GridInfo, title: str = "grid") -> SmvModel:
+    """Return the bare grid model of a rectangle of cells (``grid.smv.j2``).
+
+    Its states are the cells (variables ``x``, ``y``) and its transitions the grid's
+    moves; every other constraint (start, obstacles, goals, reservations) is given as data
+    to :func:`hri_formal.checker.nusmv.grid_path`. Any initial state: the query names it.
+
+    Parameters
+    ----------
+    grid : GridInfo
+    title : str
+        Shown in the model's header comment.
+
+    Returns
+    -------
+    SmvModel
+        Encoding ``"grid"``, state kind ``"grid"``.
+    """
+    sys_ctx = {
+        "kind": "grid",
+        "cols": grid.x_max - grid.x_min + 1,
+        "rows": grid.y_max - grid.y_min + 1,
+        "x_min": grid.x_min,
+        "x_max": grid.x_max,
+        "y_min": grid.y_min,
+        "y_max": grid.y_max,
+        "connectivity": grid.connectivity,
+    }
+    text = render("grid.smv.j2", title=title, sys=sys_ctx)
+    return SmvModel(text, "grid", "grid", {}, None, _fixed_values(sys_ctx, {}))
 
 
 def _state_set_expr(

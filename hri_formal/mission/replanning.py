@@ -162,6 +162,7 @@ def replan(
                 m.timeout,
                 title=f"mission {m.scenario.name}, {rb.id}",
                 reservations=r,
+                as_data=True,
             )
         except NoPlanError as exc:
             if r is None:  # the reason without reservations is the one to report

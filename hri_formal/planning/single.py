@@ -53,6 +53,7 @@ from hri_formal.ltl.buchi import buchi_automaton
 from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.ltl.patterns import ReachAvoid, reach_avoid_parts
 from hri_formal.planning.engines import ENGINES
+from hri_formal.planning.grid_data import data_parts, query_for, resident_model
 
 __all__ = [
     "ENGINES",
@@ -224,6 +225,7 @@ def plan(
     model: SmvModel | None = None,
     reservations: Reservations | None = None,
     weight: float = 1.0,
+    as_data: bool = False,
 ) -> Plan:
     """Synthesize a plan for ``ts`` that satisfies ``spec`` by model checking.
 
@@ -252,6 +254,14 @@ def plan(
         Weight of a loop move against a prefix move in the plan's cost (LOMAP's weighting;
         positive, default 1). The optimal engine minimises ``prefix moves + weight * loop
         moves``.
+    as_data : bool
+        For a full grid system and a specification without reach goals (``init & G inv
+        & F G final``, :func:`hri_formal.planning.grid_data.data_parts`) with the
+        ``auto`` or ``shortest`` engine: ask a resident NuSMV worker that keeps the bare
+        grid model loaded, sending the start, the cells and the reservations as data
+        (:func:`hri_formal.checker.nusmv.grid_path`) instead of writing and reading a
+        model with them. The same earliest plan, checked the same way; ``Plan.model`` is
+        then the bare grid model. Any other question takes the text encoding.
 
     Returns
     -------
@@ -279,6 +289,10 @@ def plan(
     (4, 'shortest')
     """
     t0 = time.perf_counter()
+    if as_data and model is None and engine in ("auto", "shortest"):
+        parts = data_parts(ts, spec)
+        if parts is not None:
+            return _plan_data(ts, spec, parts, timeout, reservations, weight, t0)
     if model is None:
         model = build_model(ts, spec, engine, title, reservations, weight)
     if model.encoding == "optimal":
@@ -311,6 +325,34 @@ def plan(
         path = tuple(model.decode(s) for s in result.states)
         loop_start = result.loop_start
     out = Plan(path, loop_start, model.encoding, spec, time.perf_counter() - t0, model, weight)
+    verify_plan(ts, out)
+    if reservations is not None:
+        broken = violations(out.path, reservations)
+        if broken:
+            raise PlanVerificationError(f"timed plan {list(out.path)}: {'; '.join(broken)}")
+    return out
+
+
+def _plan_data(
+    ts: TransitionSystem,
+    spec: Formula,
+    parts: ReachAvoid,
+    timeout: float | None,
+    reservations: Reservations | None,
+    weight: float,
+    t0: float,
+) -> Plan:
+    """The data path of :func:`plan` (see its ``as_data``)."""
+    check_propositions(ts, spec)
+    move_costs(weight)
+    assert ts.grid is not None
+    model = resident_model(ts.grid)
+    res = nusmv.grid_path(model.text, query_for(ts, parts, reservations), timeout)
+    if not res.found:
+        raise NoPlanError(explain_no_plan(ts, spec, reservations))
+    path = tuple(model.decode(s) for s in res.states)
+    engine = "shortest" if reservations is None else "timed"
+    out = Plan(path, len(path) - 1, engine, spec, time.perf_counter() - t0, model, weight)
     verify_plan(ts, out)
     if reservations is not None:
         broken = violations(out.path, reservations)
