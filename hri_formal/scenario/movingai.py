@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +22,15 @@ from hri_formal.core.workspace import Cell
 from hri_formal.errors import ScenarioError
 from hri_formal.scenario.schema import MAX_SIDE
 
-__all__ = ["MovingAiMap", "Agent", "read_map", "read_scen", "scenario_data"]
+__all__ = [
+    "MovingAiMap",
+    "Agent",
+    "read_map",
+    "read_scen",
+    "scenario_data",
+    "octile_distances",
+    "random_scen",
+]
 
 _FREE = frozenset(".GS")
 
@@ -212,3 +221,125 @@ def scenario_data(
         ],
         "max_steps": 20000,
     }
+
+
+def octile_distances(m: MovingAiMap, sources: Sequence[Cell]) -> list[dict[Cell, float]]:
+    """Return, for each source, the octile distance to every cell reachable from it.
+
+    The Moving AI convention of a ``.scen`` file's optimal length: 8-connected moves, a
+    diagonal costing :math:`\\sqrt 2`, and no diagonal past a blocked cell (both side
+    neighbours of a diagonal move must be free). Dijkstra's algorithm of
+    :func:`scipy.sparse.csgraph.dijkstra`.
+    """
+    import numpy as np
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    w, h = m.width, m.height
+
+    def free(x: int, y: int) -> bool:
+        return 0 <= x < w and 0 <= y < h and (x, y) not in m.blocked
+
+    rows, cols, costs = [], [], []
+    diag = math.sqrt(2.0)
+    for x in range(w):
+        for y in range(h):
+            if not free(x, y):
+                continue
+            for dx in (-1, 0, 1):
+                for dy in (-1, 0, 1):
+                    if (dx or dy) and free(x + dx, y + dy):
+                        if dx and dy and not (free(x + dx, y) and free(x, y + dy)):
+                            continue
+                        rows.append(y * w + x)
+                        cols.append((y + dy) * w + x + dx)
+                        costs.append(diag if dx and dy else 1.0)
+    graph = coo_matrix((costs, (rows, cols)), shape=(w * h, w * h)).tocsr()
+    table = dijkstra(graph, indices=[c[1] * w + c[0] for c in sources])
+    table = np.atleast_2d(table)
+    out = []
+    for row in table:
+        reach = np.flatnonzero(np.isfinite(row))
+        out.append({(int(i % w), int(i // w)): float(row[i]) for i in reach})
+    return out
+
+
+def random_scen(m: MovingAiMap, agents: int, seed: int, map_file: str | None = None) -> str:
+    """Return the text of a random ``.scen`` file for ``m``, after the Moving AI conventions.
+
+    The benchmark set's ``-random-N`` files: agents with distinct starts and distinct
+    goals drawn at random among the free cells, each goal reachable from its start; per
+    line the bucket (``floor(optimal length / 4)``), the map's file name, its width and
+    height, start and goal in map coordinates (row 0 at the top) and the octile optimal
+    length (:func:`octile_distances`) with 8 decimals. Starts and goals are drawn from the
+    largest connected region of the map (4-connected, so every goal is reachable by the
+    4-connected robots too), with :class:`random.Random` seeded by ``seed``.
+
+    Parameters
+    ----------
+    m : MovingAiMap
+    agents : int
+        Number of lines, at most half the cells of the largest region.
+    seed : int
+    map_file : str, optional
+        The map's file name in the lines (default ``m.name + ".map"``).
+
+    Raises
+    ------
+    ValueError
+        When the map has too few free cells for ``agents`` agents.
+    """
+    import random
+
+    free = {
+        (x, y)
+        for x in range(m.width)
+        for y in range(m.height)
+        if (x, y) not in m.blocked
+    }
+    regions: list[list[Cell]] = []
+    seen: set[Cell] = set()
+    for c in sorted(free):
+        if c in seen:
+            continue
+        region, todo = [], [c]
+        seen.add(c)
+        while todo:
+            x, y = todo.pop()
+            region.append((x, y))
+            for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+                if n in free and n not in seen:
+                    seen.add(n)
+                    todo.append(n)
+        regions.append(sorted(region))
+    big = max(regions, key=len) if regions else []
+    if agents < 1 or 2 * agents > len(big):
+        raise ValueError(
+            f"{m.name}: {agents} agents need {2 * agents} free cells in one region, "
+            f"the largest has {len(big)}"
+        )
+    rng = random.Random(seed)
+    starts = rng.sample(big, agents)
+    goals = rng.sample(big, agents)
+    name = map_file or f"{m.name}.map"
+    dist = dict(zip(starts, octile_distances(m, starts), strict=True))
+    lines = ["version 1"]
+    for s, g in zip(starts, goals, strict=True):
+        opt = dist[s][g]
+        lines.append(
+            "\t".join(
+                str(v)
+                for v in (
+                    int(opt // 4),
+                    name,
+                    m.width,
+                    m.height,
+                    s[0],
+                    m.height - 1 - s[1],
+                    g[0],
+                    m.height - 1 - g[1],
+                    f"{opt:.8f}",
+                )
+            )
+        )
+    return "\n".join(lines) + "\n"
