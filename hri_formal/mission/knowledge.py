@@ -7,6 +7,8 @@ of each other merge what they know (:math:`\\pi^c`).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from hri_formal.core.workspace import Workspace
@@ -14,18 +16,45 @@ from hri_formal.mission.maps import Known
 from hri_formal.mission.sensing import sensed
 from hri_formal.mission.state import MissionState, RobotState
 
-__all__ = ["in_range", "sense", "sense_and_share", "known_of", "known_map", "team_known"]
+__all__ = ["in_range", "partners", "sense", "sense_and_share", "known_of", "known_map", "team_known"]
+
+
+def _ranges(m: MissionState) -> dict[str, Any]:
+    """Return who can communicate with whom now (computed once per simulation step)."""
+    cache = m.ranges
+    if cache.get("step") != m.step or cache.get("order") is not m.order:
+        robots = [m.robots[r] for r in m.order]
+        pos = np.array([r.motion.pos for r in robots], dtype=float).reshape(-1, 2)
+        reach = np.array([r.spec.comm_range for r in robots], dtype=float)
+        dx = pos[:, None, 0] - pos[None, :, 0]
+        dy = pos[:, None, 1] - pos[None, :, 1]
+        dist = np.sqrt(dx * dx + dy * dy)
+        ok = dist <= np.minimum(reach[:, None], reach[None, :]) + 1e-9
+        cache.clear()
+        cache.update(
+            step=m.step, order=m.order, index={r: i for i, r in enumerate(m.order)}, ok=ok
+        )
+    return cache
 
 
 def in_range(m: MissionState, a: str, b: str) -> bool:
     """Return True when robots ``a`` and ``b`` can communicate (the shorter range counts)."""
-    ra, rb = m.robots[a], m.robots[b]
-    reach = min(ra.spec.comm_range, rb.spec.comm_range)
-    return float(np.linalg.norm(ra.motion.pos - rb.motion.pos)) <= reach + 1e-9
+    cache = _ranges(m)
+    index = cache["index"]
+    return bool(cache["ok"][index[a], index[b]])
+
+
+def partners(m: MissionState, a: str) -> list[str]:
+    """Return the robots that ``a`` can communicate with, in the mission's order."""
+    cache = _ranges(m)
+    row = cache["ok"][cache["index"][a]]
+    return [m.order[j] for j in np.flatnonzero(row) if m.order[j] != a]
 
 
 def sense(m: MissionState, rb: RobotState) -> None:
     """Add the true obstacles within ``rb``'s sensing range to its map."""
+    if len(rb.knowledge.known) == len(m.truth):
+        return  # it knows every obstacle already
     for o in sensed(m.index, tuple(rb.motion.pos), rb.spec.sensor_range):
         if o.index not in rb.knowledge.known:
             rb.knowledge.known.add(o.index)
@@ -38,12 +67,15 @@ def sense_and_share(m: MissionState) -> None:
     """Every robot senses; then robots within range merge their maps (pairwise, in order)."""
     for rid in m.order:
         sense(m, m.robots[rid])
+    ok = _ranges(m)["ok"]
     for n, a in enumerate(m.order):
-        for b in m.order[n + 1 :]:
-            ra, rb = m.robots[a], m.robots[b]
-            if in_range(m, a, b):
-                union = ra.knowledge.known | rb.knowledge.known
-                ra.knowledge.known, rb.knowledge.known = set(union), set(union)
+        ra = m.robots[a]
+        for j in np.flatnonzero(ok[n, n + 1 :]):
+            rb = m.robots[m.order[n + 1 + int(j)]]
+            if ra.knowledge.known == rb.knowledge.known:
+                continue  # nothing to merge
+            union = ra.knowledge.known | rb.knowledge.known
+            ra.knowledge.known, rb.knowledge.known = set(union), set(union)
 
 
 def team_known(m: MissionState) -> Known:

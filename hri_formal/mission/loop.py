@@ -92,6 +92,14 @@ class Mission:
         Overrides the scenario's ``seed``, which seeds the simulated operator's human model.
     timeout : float or None
         Time limit of each model-checker call, seconds.
+    fast : bool
+        Record only the discrete record's decision steps: while every robot is in robot
+        mode, the motion of the whole team is simulated at once and the record gets one
+        sample per decision step (``cells``, ``trajectory``) instead of one per
+        simulation step; the abstraction check still looks at every simulation step.
+        The decisions, plans, events and the cells at the decision steps are the same as
+        without it. Checks of the record that look between decision steps (separation,
+        obstacle contact) then see only the decision steps.
 
     Raises
     ------
@@ -115,6 +123,7 @@ class Mission:
         seed: int | None = None,
         timeout: float | None = 60.0,
         *,
+        fast: bool = False,
         _state: MissionState | None = None,
     ):
         if scenario.connectivity != 4:
@@ -130,6 +139,7 @@ class Mission:
             self.state = _state
         else:
             self.state = self._new_state(scenario, operator, seed, timeout)
+        self.state.fast = fast
         self.state.handlers.update(
             consent=answer_consent, path=answer_path, arbitrate=answer_arbitrate
         )
@@ -309,6 +319,7 @@ def run_mission(
     timeout: float | None = 60.0,
     progress: Callable[[str], None] | None = None,
     operator: Operator | None = None,
+    fast: bool = False,
 ) -> MissionLog:
     """Run the ISR mission of a scenario to its end.
 
@@ -323,6 +334,8 @@ def run_mission(
         Called with a short message every :data:`PROGRESS_EVERY` decision steps.
     operator : Operator, optional
         Default: the simulated operator.
+    fast : bool
+        See :class:`Mission`.
 
     Returns
     -------
@@ -336,7 +349,7 @@ def run_mission(
     ScenarioError
         When the scenario cannot be run as a mission (e.g. 8-connectivity).
     """
-    mission = Mission(scenario, operator=operator, seed=seed, timeout=timeout)
+    mission = Mission(scenario, operator=operator, seed=seed, timeout=timeout, fast=fast)
     while not mission.done:
         view = mission.step()
         if progress is not None and view.decision % PROGRESS_EVERY == 0:

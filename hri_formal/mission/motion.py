@@ -137,6 +137,9 @@ def move(m: MissionState, moves: dict[str, Move]) -> None:
     SimulationError
         When a robot enters a cell its move did not name (the bisimulation is broken).
     """
+    if m.fast and all(m.robots[r].motion.mode == "robot" for r in m.order):
+        _move_fast(m, moves)
+        return
     n = m.scenario.protocol.steps_per_move
     released: set[str] = set()
     for j in range(n):
@@ -178,6 +181,58 @@ def move(m: MissionState, moves: dict[str, Move]) -> None:
     for rid in m.order:
         _after_move(m, m.robots[rid], moves[rid], rid in released)
     m.faulted.extend(sorted(released))
+
+
+def _move_fast(m: MissionState, moves: dict[str, Move]) -> None:
+    """:func:`move` for a team in robot mode that records only the decision steps.
+
+    The same LQR law, run on every robot at once (one array operation per simulation
+    step instead of one call per robot), and the same abstraction check at every
+    simulation step (each sample in the cell left or the cell entered) and at the end
+    (the move completed); but the record (``cells``, ``trajectory``) gets only the last
+    sample of the move, the one at the decision step. No human path is followed here
+    (a robot on one takes :func:`move`), so nothing can be released.
+    """
+    n = m.scenario.protocol.steps_per_move
+    size = m.ws.cell_size
+    robots = [m.robots[rid] for rid in m.order]
+    pos = np.array([rb.motion.pos for rb in robots], dtype=float).reshape(-1, 2)
+    refs = np.array([moves[rid][1] for rid in m.order], dtype=float).reshape(-1, n, 2)
+    here_x = np.array([rb.motion.cell[0] for rb in robots])
+    here_y = np.array([rb.motion.cell[1] for rb in robots])
+    ends = [moves[rid][0][-1] if moves[rid][0] else rb.motion.cell for rid, rb in zip(m.order, robots, strict=True)]
+    to_x = np.array([c[0] for c in ends])
+    to_y = np.array([c[1] for c in ends])
+    gain = m.law.K
+    for j in range(n):
+        m.step += 1
+        pos = pos + m.law.dt * -((pos - refs[:, j]) @ gain.T)
+        cx = np.clip(np.floor_divide(pos[:, 0], size).astype(int), 0, m.ws.cols - 1)
+        cy = np.clip(np.floor_divide(pos[:, 1], size).astype(int), 0, m.ws.rows - 1)
+        bad = ~(((cx == here_x) & (cy == here_y)) | ((cx == to_x) & (cy == to_y)))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            rid, allowed = m.order[i], {robots[i].motion.cell, *moves[m.order[i]][0]}
+            raise SimulationError(
+                f"robot {rid} entered cell {[int(cx[i]), int(cy[i])]} at step {m.step}; its "
+                f"move named only {sorted(list(c) for c in allowed)} (bisimulation broken)"
+            )
+    t = m.step * m.scenario.dt
+    tol = COMPLETION_TOLERANCE * size
+    for i, (rid, rb) in enumerate(zip(m.order, robots, strict=True)):
+        rb.motion.pos = pos[i].copy()
+        log = m.log.robots[rid]
+        log.cells.append([m.step, int(cx[i]), int(cy[i])])
+        log.trajectory.append([round(t, 6), float(pos[i, 0]), float(pos[i, 1])])
+        end = refs[i, -1]
+        gap = float(np.linalg.norm(pos[i] - end))
+        if gap > tol:
+            raise SimulationError(
+                f"robot {rid}'s move to {[round(float(v), 3) for v in end]} did not complete "
+                f"by step {m.step}: {gap:.3f} m away, more than {tol:.3f} m (bisimulation broken)"
+            )
+    for rid in m.order:
+        _after_move(m, m.robots[rid], moves[rid], False)
 
 
 def _reached(m: MissionState, rb: RobotState, end: np.ndarray, s: float) -> bool:

@@ -124,6 +124,18 @@ def outranks(a: Intent, b: Intent) -> bool:
     return a.robot < b.robot
 
 
+def _near(intents: Mapping[str, Intent], ids: Sequence[str]) -> dict[str, set[str]]:
+    """Return, per robot, the robots whose cell, move or look-ahead cells meet its own."""
+    where: dict[Cell, set[str]] = {}
+    spans: dict[str, set[Cell]] = {}
+    for i in ids:
+        it = intents[i]
+        spans[i] = {it.cell, *it.path, *it.ahead}
+        for c in spans[i]:
+            where.setdefault(c, set()).add(i)
+    return {i: set().union(*(where[c] for c in spans[i])) - {i} for i in ids}
+
+
 def resolve(
     intents: Mapping[str, Intent],
     in_range: Callable[[str, str], bool],
@@ -162,8 +174,13 @@ def resolve(
         if winner not in others[loser]:
             others[loser].append(winner)
 
+    # Every rule below needs one robot's cell, move or look-ahead to meet the other's:
+    # only such pairs are looked at (in the same order as all pairs would be).
+    near = _near(intents, ids)
     for n, i in enumerate(ids):
         for j in ids[n + 1 :]:
+            if j not in near[i]:
+                continue
             if not in_range(i, j) or any(i in g and j in g for g in groups):
                 continue
             a, b = intents[i], intents[j]
@@ -202,7 +219,7 @@ def resolve(
             if action[i] != "go":
                 continue
             for j in ids:
-                if j == i or any(i in g and j in g for g in groups):
+                if j == i or j not in near[i] or any(i in g and j in g for g in groups):
                     continue
                 stays = action[j] != "go"
                 hit = (stays and intents[j].cell in intents[i].path) or (

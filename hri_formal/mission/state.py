@@ -265,6 +265,12 @@ class MissionState:
         The robots' control law.
     handlers : dict of str to callable
         How to apply an answer, per request kind (set by the mission loop).
+    fast : bool
+        Whether the motion is simulated only as far as the discrete record needs
+        (:func:`hri_formal.mission.motion.move`).
+    ranges : dict
+        Who can communicate with whom at the current simulation step (a cache of
+        :func:`hri_formal.mission.knowledge.in_range`).
     index : ObstacleIndex
         Range queries over ``truth`` (derived).
     maps : KnownMaps
@@ -289,6 +295,8 @@ class MissionState:
     pending: dict[int, Pending] = field(default_factory=dict)
     next_request: int = 0
     handlers: dict[str, Handler] = field(default_factory=dict)
+    fast: bool = False
+    ranges: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
     order: list[str] = field(init=False)
     by_priority: list[str] = field(init=False)
     index: ObstacleIndex = field(init=False)
