@@ -86,7 +86,7 @@ def reference(map_path: Path, scen_path: Path, k: int) -> str:
     """A note on the reference solver (pymapf is optional and has no adapter here yet)."""
     if importlib.util.find_spec("pymapf") is None:
         return "pymapf not installed (optional; never a dependency)"
-    return f"pymapf is installed, but this script has no adapter for it yet ({map_path.name}, k={k})"
+    return f"pymapf is installed, but this script has no adapter for it ({map_path.name}, k={k})"
 
 
 def run_instance(name: str, k: int, args: argparse.Namespace) -> dict:

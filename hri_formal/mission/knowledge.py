@@ -16,7 +16,15 @@ from hri_formal.mission.maps import Known
 from hri_formal.mission.sensing import sensed
 from hri_formal.mission.state import MissionState, RobotState
 
-__all__ = ["in_range", "partners", "sense", "sense_and_share", "known_of", "known_map", "team_known"]
+__all__ = [
+    "in_range",
+    "partners",
+    "sense",
+    "sense_and_share",
+    "known_of",
+    "known_map",
+    "team_known",
+]
 
 
 def _ranges(m: MissionState) -> dict[str, Any]:

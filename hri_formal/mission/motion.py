@@ -200,7 +200,7 @@ def _move_fast(m: MissionState, moves: dict[str, Move]) -> None:
     refs = np.array([moves[rid][1] for rid in m.order], dtype=float).reshape(-1, n, 2)
     here_x = np.array([rb.motion.cell[0] for rb in robots])
     here_y = np.array([rb.motion.cell[1] for rb in robots])
-    ends = [moves[rid][0][-1] if moves[rid][0] else rb.motion.cell for rid, rb in zip(m.order, robots, strict=True)]
+    ends = [moves[rb.id][0][-1] if moves[rb.id][0] else rb.motion.cell for rb in robots]
     to_x = np.array([c[0] for c in ends])
     to_y = np.array([c[1] for c in ends])
     gain = m.law.K

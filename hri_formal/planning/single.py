@@ -342,7 +342,7 @@ def _plan_data(
     weight: float,
     t0: float,
 ) -> Plan:
-    """The data path of :func:`plan` (see its ``as_data``)."""
+    """Plan by the data path of :func:`plan` (see its ``as_data``)."""
     check_propositions(ts, spec)
     move_costs(weight)
     assert ts.grid is not None

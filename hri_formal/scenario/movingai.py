@@ -11,8 +11,8 @@ optimal length. Our cells count rows from the BOTTOM, so a map row ``r`` becomes
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
