@@ -134,3 +134,27 @@ def test_the_random_intents_meet_every_rule():
         seen.update(d.action for d in resolve(intents, lambda a, b: True).values())
         seen.update(d.conflict for d in resolve(intents, lambda a, b: True).values())
     assert {"go", "wait", "replan", "head_on", "crossing", "blocked"} <= seen
+
+
+def test_obstacles_in_range_counted_at_once():
+    from hri_formal.mission.sensing import ObstacleIndex, obstacles_of, sensed
+
+    sc = load_scenario(SCENARIOS / "isr.yaml")
+    index = ObstacleIndex(obstacles_of(sc.workspace))
+    rng = np.random.default_rng(0)
+    points = rng.uniform(0, sc.workspace.cols * sc.workspace.cell_size, size=(30, 2))
+    reach = rng.uniform(0.5, 4.0, size=30)
+    counts = index.counts_within(points, reach)
+    expected = [len(sensed(index, tuple(p), r)) for p, r in zip(points, reach, strict=True)]
+    assert counts.tolist() == expected and 0 < sum(expected)
+
+
+def test_knowledge_key_follows_the_set():
+    from hri_formal.mission.state import Knowledge
+
+    k = Knowledge({1, 2})
+    assert k.key == frozenset({1, 2})
+    k.known.add(3)
+    assert k.key == frozenset({1, 2, 3})
+    k.known = {1, 2, 3, 4}
+    assert k.key == frozenset({1, 2, 3, 4})

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 from shapely.geometry import Point
 
 from hri_formal.core.workspace import Cell
@@ -29,7 +30,6 @@ from hri_formal.mission.goals import next_goal_cell
 from hri_formal.mission.human import human_path, plan_human_path
 from hri_formal.mission.knowledge import known_map, sense, team_known
 from hri_formal.mission.messages import OperatorAnswer
-from hri_formal.mission.sensing import sensed
 from hri_formal.mission.state import MissionState, Pending, RobotState
 from hri_formal.mission.trust import human_performance
 
@@ -45,9 +45,15 @@ __all__ = [
 
 def p_human(m: MissionState, rid: str) -> float:
     """Return the operator's performance :math:`P_H` for robot ``rid`` now (eq. 4.6)."""
-    rb = m.robots[rid]
-    near = len(sensed(m.index, tuple(rb.motion.pos), rb.spec.sensor_range))
-    return human_performance(m.gamma, m.operator_with == rid, near)
+    cache = m.ranges.setdefault("sensed", {})
+    if cache.get("step") != m.step:  # every robot's count at once, once per step
+        robots = [m.robots[r] for r in m.order]
+        points = np.array([r.motion.pos for r in robots], dtype=float).reshape(-1, 2)
+        reach = np.array([r.spec.sensor_range for r in robots], dtype=float)
+        counts = m.index.counts_within(points, reach)
+        cache.clear()
+        cache.update(step=m.step, counts=dict(zip(m.order, counts.tolist(), strict=True)))
+    return human_performance(m.gamma, m.operator_with == rid, int(cache["counts"][rid]))
 
 
 def consider_human(m: MissionState) -> None:

@@ -80,7 +80,8 @@ def sense_and_share(m: MissionState) -> None:
         ra = m.robots[a]
         for j in np.flatnonzero(ok[n, n + 1 :]):
             rb = m.robots[m.order[n + 1 + int(j)]]
-            if ra.knowledge.known == rb.knowledge.known:
+            ka, kb = ra.knowledge.known, rb.knowledge.known
+            if len(ka) == len(kb) and (len(ka) == len(m.truth) or ka == kb):
                 continue  # nothing to merge
             union = ra.knowledge.known | rb.knowledge.known
             ra.knowledge.known, rb.knowledge.known = set(union), set(union)

@@ -84,6 +84,25 @@ class ObstacleIndex:
         return [self.obstacles[i] for i in sorted(int(h) for h in hits)]
 
 
+    def counts_within(self, points: np.ndarray, distances: np.ndarray) -> np.ndarray:
+        """Return, for each point, how many obstacles lie within its distance.
+
+        The same answer as ``len(self.within(point, distance))`` point by point, in one
+        query of the tree.
+
+        Parameters
+        ----------
+        points : ndarray, shape (n, 2)
+        distances : ndarray, shape (n,)
+        """
+        n = len(points)
+        if not self.obstacles or n == 0:
+            return np.zeros(n, dtype=int)
+        geoms = shapely.points(np.asarray(points, dtype=float).reshape(-1, 2))
+        hits = self._tree.query(geoms, predicate="dwithin", distance=np.asarray(distances))
+        return np.bincount(hits[0], minlength=n)
+
+
 def sensed(
     obstacles: Sequence[Obstacle] | ObstacleIndex, point: tuple[float, float], sensor_range: float
 ) -> list[Obstacle]:

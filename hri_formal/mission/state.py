@@ -148,11 +148,22 @@ class Knowledge:
     """
 
     known: set[int] = field(default_factory=set)
+    _key: tuple[int, int, frozenset[int]] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
 
     @property
     def key(self) -> frozenset[int]:
-        """The known obstacles as a value (the key of its map in :class:`KnownMaps`)."""
-        return frozenset(self.known)
+        """The known obstacles as a value (the key of its map in :class:`KnownMaps`).
+
+        Kept while ``known`` is the same set object of the same size (what a robot knows
+        only grows: sensing adds to the set, sharing replaces it by a union).
+        """
+        cached = self._key
+        if cached is None or cached[0] != id(self.known) or cached[1] != len(self.known):
+            cached = (id(self.known), len(self.known), frozenset(self.known))
+            self._key = cached
+        return cached[2]
 
 
 @dataclass
