@@ -594,7 +594,42 @@ def _load_resident(model: str, key: Any, bounds: list[int]) -> None:
     every_y = domain & ~domain
     for b in ys.values():
         every_y = every_y | b
-    _RESIDENT.update(key=key, fsm=fsm, cells=cells, domain=domain & every_y, bounds=bounds)
+    # The image of each single cell (its moves), for the frontier's cells that have a
+    # forbidden move: cheaper than one image of the frontier without each of them.
+    succ = {c: fsm.post(b) for c, b in cells.items()}
+    _RESIDENT.update(
+        key=key,
+        fsm=fsm,
+        cells=cells,
+        succ=succ,
+        domain=domain & every_y,
+        bounds=bounds,
+        allowed={},
+    )
+
+
+def _prepare_allowed(forbidden: Sequence[Any]) -> None:
+    """Build (and keep) the BDD of the cells not in ``forbidden`` (resident worker side).
+
+    Robots on one map mostly share their forbidden cells (the obstacles): the worker
+    builds the set once and every job forked afterwards inherits it.
+    """
+    cache: dict[Any, Any] = _RESIDENT["allowed"]
+    key = tuple((c[0], c[1]) for c in forbidden)
+    if key in cache:
+        return
+    domain = _RESIDENT["domain"]
+    if len(cache) >= 8:
+        cache.pop(next(iter(cache)))
+    cache[key] = domain & ~_union(_RESIDENT["cells"], key, domain & ~domain)
+
+
+def _resident_ready(job: dict[str, Any]) -> bool:
+    """Whether the resident worker has the model and allowed cells of a grid job."""
+    if _RESIDENT.get("key") != job["key"]:
+        return False
+    key = tuple((c[0], c[1]) for c in job["query"]["forbidden"])
+    return key in _RESIDENT["allowed"]
 
 
 def _union(cells: Mapping[tuple[int, int], Any], items: Sequence[Any], empty: Any) -> Any:
@@ -617,11 +652,10 @@ def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     final cell that no robot is parked in and none enters at step ``k`` or later.
     """
     t0 = time.perf_counter()
-    fsm, cells = _RESIDENT["fsm"], _RESIDENT["cells"]
+    fsm, cells, succ = _RESIDENT["fsm"], _RESIDENT["cells"], _RESIDENT["succ"]
     x_min, x_max, y_min, y_max = _RESIDENT["bounds"]
     false = _RESIDENT["domain"] & ~_RESIDENT["domain"]
-    allowed = _RESIDENT["domain"] & ~_union(cells, query["forbidden"], false)
-    final = _union(cells, query["final"], false) & allowed
+    allowed = _RESIDENT["allowed"][tuple((c[0], c[1]) for c in query["forbidden"])]
     horizon = int(query["horizon"])
     sx, sy = query["start"]
     taken: dict[int, list[Any]] = {}
@@ -631,11 +665,16 @@ def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     parked_from: dict[int, list[Any]] = {}
     for c, k in query["parked"]:
         parked_from.setdefault(int(k), []).append(c)
-    parked_all = _union(cells, [c for c, _k in query["parked"]], false)
-    ends: dict[int, list[Any]] = {}  # cells (not parked) by the last step another robot is in
-    for c, last in query["last"]:
-        ends.setdefault(int(last), []).append(c)
-    late = _union(cells, [c for c, _k in query["last"]], false)
+    # A final cell is a target from the step after another robot was last in it, and
+    # never if one is parked in it.
+    parked_cells = {(c[0], c[1]) for c, _k in query["parked"]}
+    last = {(c[0], c[1]): int(k) for c, k in query["last"]}
+    clear_from: dict[int, list[Any]] = {}
+    for c in query["final"]:
+        cell = (c[0], c[1])
+        if cell not in parked_cells:
+            clear_from.setdefault(last.get(cell, -1) + 1, []).append(cell)
+    final = false
     swaps: dict[int, dict[tuple[int, int], list[Any]]] = {}
     for a, b, k in query["moves"]:
         if abs(a[0] - sx) + abs(a[1] - sy) <= k:
@@ -647,17 +686,19 @@ def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     reached = false
     k = 0
     hit = None
+    pending = sorted(clear_from)
     while True:
-        late = late & ~_union(cells, ends.get(k - 1, []), false)
-        goal = frontier & final & ~parked_all & ~late
+        while pending and pending[0] <= k:
+            final = final | (_union(cells, clear_from.pop(pending.pop(0)), false) & allowed)
+        goal = frontier & final
         if goal.isnot_false():
             hit = goal
             break
         forbidden_moves = swaps.get(k, {})
-        sources = _union(cells, list(forbidden_moves), false)
-        image = fsm.post(frontier & ~sources)
-        for a, bs in forbidden_moves.items():
-            image = image | (fsm.post(frontier & cells[a]) & ~_union(cells, bs, false))
+        sources = [a for a in forbidden_moves if (frontier & cells[a]).isnot_false()]
+        image = fsm.post(frontier & ~_union(cells, sources, false))
+        for a in sources:
+            image = image | (succ[a] & ~_union(cells, forbidden_moves[a], false))
         parked_now = parked_now | _union(cells, parked_from.get(k + 1, []), false)
         image = image & allowed & ~parked_now & ~_union(cells, taken.get(k + 1, []), false)
         if k + 1 >= horizon:
@@ -1121,12 +1162,14 @@ def _worker_entry(
             os.waitpid(pid, 0)
             return
         load_cpu = 0.0
-        if job["kind"] == "grid" and _RESIDENT.get("key") != job["key"]:
-            job_pipe.close()  # the standby child was forked without this model
+        if job["kind"] == "grid" and not _resident_ready(job):
+            job_pipe.close()  # the standby child was forked without this model or cells
             os.waitpid(pid, 0)
             before = resource.getrusage(resource.RUSAGE_SELF)
             try:
-                _load_resident(job["model"], job["key"], job["bounds"])
+                if _RESIDENT.get("key") != job["key"]:
+                    _load_resident(job["model"], job["key"], job["bounds"])
+                _prepare_allowed(job["query"]["forbidden"])
             except Exception as exc:  # reported to the caller, which raises
                 _RESIDENT.clear()
                 outbox.send({"ok": False, "error": f"{type(exc).__name__}: {exc}"})
