@@ -158,3 +158,32 @@ def test_knowledge_key_follows_the_set():
     assert k.key == frozenset({1, 2, 3})
     k.known = {1, 2, 3, 4}
     assert k.key == frozenset({1, 2, 3, 4})
+
+
+def test_hri_run_fast_writes_the_same_decisions(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from hri_formal.cli import app
+
+    runner = CliRunner()
+    docs = {}
+    for flag in ("--fast", "--full-rate"):
+        out = tmp_path / flag.strip("-")
+        res = runner.invoke(
+            app,
+            ["run", str(SCENARIOS / "head_on.yaml"), "--out", str(out), "--no-figures", "-q", flag],
+        )
+        assert res.exit_code == 0, res.output
+        docs[flag] = json.loads((out / "run.json").read_text())
+    fast, full = docs["--fast"], docs["--full-rate"]
+    per = full["steps_per_move"]
+    assert fast["events"] == full["events"]
+    # the separation is measured on the samples recorded: fewer with --fast
+    assert fast["result"]["min_distance_m"] >= full["result"]["min_distance_m"]
+    same = {k: v for k, v in full["result"].items() if k != "min_distance_m"}
+    assert {k: v for k, v in fast["result"].items() if k != "min_distance_m"} == same
+    for rid, rec in full["robots"].items():
+        assert fast["robots"][rid]["cells"] == [c for c in rec["cells"] if c[0] % per == 0]
+        assert len(fast["robots"][rid]["cells"]) < len(rec["cells"])

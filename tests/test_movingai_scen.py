@@ -31,9 +31,7 @@ def test_the_shipped_scenario_is_the_generator_output():
     text = random_scen(m, 1000, seed=1)
     shipped = (DATA / "random-64-64-10-random-1.scen").read_bytes()
     assert text.encode() == shipped
-    sums = dict(
-        reversed(line.split()) for line in (DATA / "SHA256SUMS").read_text().splitlines()
-    )
+    sums = dict(reversed(line.split()) for line in (DATA / "SHA256SUMS").read_text().splitlines())
     assert hashlib.sha256(shipped).hexdigest() == sums["random-64-64-10-random-1.scen"]
 
 

@@ -116,6 +116,15 @@ def run(
             show_default=False,
         ),
     ] = None,
+    fast: Annotated[
+        bool,
+        typer.Option(
+            "--fast/--full-rate",
+            help="Record only the decision steps: while every robot is in robot mode the "
+            "team's motion is simulated at once and run.json gets one sample per decision "
+            "step (same decisions, plans, events and decision-step cells).",
+        ),
+    ] = False,
 ) -> None:
     """Run the multi-robot mission of a scenario (unknown obstacles, trust, operator).
 
@@ -139,7 +148,7 @@ def run(
         if replay is not None:
             operator = ReplayOperator.from_file(replay)
             seed = _session_seed(replay, scenario, seed, progress)
-        mission = Mission(sc, operator=operator, seed=seed, timeout=timeout)
+        mission = Mission(sc, operator=operator, seed=seed, timeout=timeout, fast=fast)
         with progress.bar(f"{sc.name}: step", sc.max_steps) as update:
             while not mission.done:  # run_mission's loop, with a progress bar
                 view = mission.step()

@@ -75,9 +75,7 @@ def query_for(
     start_ok = parts.initial == TRUE or start in satisfying_states(ts, parts.initial)
     bounds = (grid.x_min, grid.x_max, grid.y_min, grid.y_max)
     if reservations is None:
-        return GridQuery(
-            bounds, start, start_ok, _cells(everything - allowed), _cells(final)
-        )
+        return GridQuery(bounds, start, start_ok, _cells(everything - allowed), _cells(final))
     res = reservations.restricted(ts.graph.nodes)
     last = tuple(
         sorted((cast(Cell, c), k) for c, k in res.last_steps.items() if c not in res.parked)
@@ -91,9 +89,6 @@ def query_for(
         taken=tuple(sorted((cast(Cell, c), k) for c, k in res.cells)),
         parked=tuple(sorted((cast(Cell, c), k) for c, k in res.parked.items())),
         last=last,
-        moves=tuple(
-            sorted((cast(Cell, a), cast(Cell, b), k) for a, b, k in res.moves)
-        ),
+        moves=tuple(sorted((cast(Cell, a), cast(Cell, b), k) for a, b, k in res.moves)),
         horizon=res.horizon,
     )
-
