@@ -154,3 +154,15 @@ def test_reservations_as_data_delay_the_plan(seed):
     assert len(plan(ts, spec, reservations=res, as_data=True).path) > len(
         plan(ts, spec, as_data=True).path
     )
+
+
+def test_query_cells_follow_the_map():
+    # Two maps of one size: each robot's forbidden cells are those of its own map, also
+    # when the same formula was asked on the other map before.
+    spec = parse("G !obstacle & F G x3y3")
+    a = grid_transition_system(Workspace(4, 4, obstacle_cells={(1, 1)}), (0, 0))
+    b = grid_transition_system(Workspace(4, 4, obstacle_cells={(2, 2)}), (0, 0))
+    qa = query_for(a, data_parts(a, spec))
+    qb = query_for(b, data_parts(b, spec))
+    assert qa.forbidden == ((1, 1),) and qb.forbidden == ((2, 2),)
+    assert query_for(a.with_initial((3, 0)), data_parts(a, spec)).forbidden == ((1, 1),)

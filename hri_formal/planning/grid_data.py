@@ -12,9 +12,10 @@ cells: the worker keeps that model loaded and builds the sets as BDDs
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Hashable
 from functools import lru_cache
-from typing import cast
+from typing import Any, cast
 
 from hri_formal.checker.nusmv import GridQuery
 from hri_formal.checker.smv import SmvModel, grid_model, satisfying_states
@@ -52,6 +53,30 @@ def _cells(states: frozenset[Hashable]) -> tuple[Cell, ...]:
     return tuple(sorted(cast("frozenset[Cell]", states)))
 
 
+#: Per transition graph (robots on one map share it): formula -> (labelling, states,
+#: the other states sorted).
+_STATES: weakref.WeakKeyDictionary[
+    Any, dict[str, tuple[Any, frozenset[Hashable], tuple[Cell, ...]]]
+] = weakref.WeakKeyDictionary()
+
+
+def _states(ts: TransitionSystem, formula: Formula) -> tuple[frozenset[Hashable], tuple[Cell, ...]]:
+    """Return the states of ``ts`` where ``formula`` holds, and the others sorted.
+
+    Kept per graph, labelling and formula while the graph has the same states: every
+    robot planning on one map (one graph and labelling,
+    :meth:`TransitionSystem.with_initial`) asks the same.
+    """
+    per_graph = _STATES.setdefault(ts.graph, {})
+    key = f"{ts.graph.number_of_nodes()}:{formula}"
+    hit = per_graph.get(key)
+    if hit is None or hit[0] is not ts.labeling:
+        states = satisfying_states(ts, formula)
+        hit = (ts.labeling, states, _cells(frozenset(ts.graph.nodes) - states))
+        per_graph[key] = hit
+    return hit[1], hit[2]
+
+
 def query_for(
     ts: TransitionSystem, parts: ReachAvoid, reservations: Reservations | None = None
 ) -> GridQuery:
@@ -68,14 +93,13 @@ def query_for(
     """
     grid = ts.grid
     assert grid is not None
-    everything = frozenset(ts.graph.nodes)
-    allowed = satisfying_states(ts, conj(parts.invariants))
-    final = satisfying_states(ts, conj(parts.final)) & allowed
+    allowed, forbidden = _states(ts, conj(parts.invariants))
+    final = _states(ts, conj(parts.final))[0] & allowed
     start = cast(Cell, ts.initial)
     start_ok = parts.initial == TRUE or start in satisfying_states(ts, parts.initial)
     bounds = (grid.x_min, grid.x_max, grid.y_min, grid.y_max)
     if reservations is None:
-        return GridQuery(bounds, start, start_ok, _cells(everything - allowed), _cells(final))
+        return GridQuery(bounds, start, start_ok, forbidden, _cells(final))
     res = reservations.restricted(ts.graph.nodes)
     last = tuple(
         sorted((cast(Cell, c), k) for c, k in res.last_steps.items() if c not in res.parked)
@@ -84,7 +108,7 @@ def query_for(
         bounds,
         start,
         start_ok,
-        _cells(everything - allowed),
+        forbidden,
         _cells(final),
         taken=tuple(sorted((cast(Cell, c), k) for c, k in res.cells)),
         parked=tuple(sorted((cast(Cell, c), k) for c, k in res.parked.items())),
