@@ -166,3 +166,14 @@ def test_query_cells_follow_the_map():
     qb = query_for(b, data_parts(b, spec))
     assert qa.forbidden == ((1, 1),) and qb.forbidden == ((2, 2),)
     assert query_for(a.with_initial((3, 0)), data_parts(a, spec)).forbidden == ((1, 1),)
+
+
+def test_a_bad_resident_model_is_an_error_and_the_next_query_works():
+    from hri_formal.errors import ModelCheckerError
+
+    q = GridQuery((0, 2, 0, 2), (0, 0), final=((2, 2),))
+    with pytest.raises(ModelCheckerError, match="rejected"):
+        nusmv.grid_path("MODULE main\nVAR x : 0..2;\nTRANS next(x) = ", q)
+    model = resident_model(grid_transition_system(Workspace(3, 3), (0, 0)).grid)
+    res = nusmv.grid_path(model.text, q)
+    assert res.found and len(res.states) == 5  # four moves to the far corner
