@@ -122,7 +122,7 @@ def plot(path: Path, rows: list[dict], limit: float) -> None:
     ax.set_ylabel("seconds")
     ax.set_title("random-64-64-10: decomposed against centralized")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(loc="lower right", fontsize="small")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
 
