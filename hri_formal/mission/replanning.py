@@ -179,6 +179,7 @@ def replan(
                 title=f"mission {m.scenario.name}, {rb.id}",
                 reservations=r,
                 task=task,
+                as_data=True,
             )
         except NoPlanError as exc:
             if r is None:  # the reason without reservations is the one to report

@@ -166,11 +166,22 @@ class Knowledge:
     """
 
     known: set[int] = field(default_factory=set)
+    _key: tuple[int, int, frozenset[int]] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
 
     @property
     def key(self) -> frozenset[int]:
-        """The known obstacles as a value (the key of its map in :class:`KnownMaps`)."""
-        return frozenset(self.known)
+        """The known obstacles as a value (the key of its map in :class:`KnownMaps`).
+
+        Kept while ``known`` is the same set object of the same size (what a robot knows
+        only grows: sensing adds to the set, sharing replaces it by a union).
+        """
+        cached = self._key
+        if cached is None or cached[0] != id(self.known) or cached[1] != len(self.known):
+            cached = (id(self.known), len(self.known), frozenset(self.known))
+            self._key = cached
+        return cached[2]
 
 
 @dataclass
@@ -308,6 +319,12 @@ class MissionState:
         The robots' control law.
     handlers : dict of str to callable
         How to apply an answer, per request kind (set by the mission loop).
+    fast : bool
+        Whether the motion is simulated only as far as the discrete record needs
+        (:func:`hri_formal.mission.motion.move`).
+    ranges : dict
+        Who can communicate with whom at the current simulation step (a cache of
+        :func:`hri_formal.mission.knowledge.in_range`).
     index : ObstacleIndex
         Range queries over ``truth`` (derived).
     maps : KnownMaps
@@ -332,6 +349,8 @@ class MissionState:
     pending: dict[int, Pending] = field(default_factory=dict)
     next_request: int = 0
     handlers: dict[str, Handler] = field(default_factory=dict)
+    fast: bool = False
+    ranges: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
     order: list[str] = field(init=False)
     by_priority: list[str] = field(init=False)
     index: ObstacleIndex = field(init=False)
