@@ -355,6 +355,93 @@ def test_a_human_path_always_advances_also_inside_one_cell():
     assert check_log(log)["verdict"] == "satisfied"
 
 
+def _consecutive_waits(log, rid):
+    steps = [e["decision"] for e in log.events if e["type"] == "wait" and e["robot"] == rid]
+    best = run = 0
+    for a, b in zip([None, *steps], steps, strict=False):
+        run = run + 1 if a is not None and b == a + 1 else 1
+        best = max(best, run)
+    return best
+
+
+def _assert_eq_4_2(log):
+    result = check_log(log)
+    assert log.done_reason == "all goals reached"
+    assert result["verdict"] == "satisfied", result["violations"]
+    assert result["collisions"] == result["obstacle_contacts"] == 0
+    assert all(result["collision_term"].values()) and not result["illegal_moves"]
+
+
+def test_a_human_path_blocked_by_a_robot_with_work_left_is_cleared_after_the_wait_bound():
+    # r1 follows the operator's path up a one-cell corridor; r2 (higher priority, its goal
+    # at the corridor's foot) comes down it: head-on, r1 loses but cannot replan on a human
+    # path, and r2 (not idle: it has a goal left) has no way round r1. It hung for ever.
+    sc = load_scenario(SCENARIOS / "human_blocked.yaml")
+    log = run_mission(sc)
+    bound = sc.protocol.wait_bound
+    start = next(e for e in log.events if e["type"] == "human_plan_start")
+    assert start["robot"] == "r1"
+    aside = [e for e in log.events if e["type"] == "give_way" and e.get("reason") == "wait_bound"]
+    assert aside and aside[0]["robot"] == "r2" and aside[0]["to"] == "r1"
+    assert tuple(aside[0]["cell"]) not in {tuple(c) for c in start["cells"]}
+    assert _consecutive_waits(log, "r1") <= bound + 1
+    # r1 kept the operator's path and reached its goal on it
+    assert not [e for e in log.events if e["type"] == "human_plan_release"]
+    reached = next(e for e in log.events if e["type"] == "goal_reached" and e["robot"] == "r1")
+    end = next(e for e in log.events if e["type"] == "human_plan_end")
+    assert reached["step"] == end["step"] and reached["goal"] == start["goal"]
+    assert any(e["type"] == "goal_reached" and e["robot"] == "r2" for e in log.events)
+    _assert_eq_4_2(log)
+
+
+class NotifiedOperator:
+    """The ideal operator, keeping what it is told."""
+
+    def __new__(cls, threshold):
+        from hri_formal.mission import Operator, SimulatedOperator
+
+        class _Op(Operator):
+            def __init__(self):
+                self.inner = SimulatedOperator(threshold)
+                self.told = []
+
+            def ask(self, request, context):
+                self.inner.ask(request, context)
+
+            def poll(self, step):
+                return self.inner.poll(step)
+
+            def notify(self, kind, step, data):
+                self.told.append((kind, dict(data)))
+
+        return _Op()
+
+
+def test_a_blocked_human_path_no_robot_can_clear_is_given_up_to_the_supervisor(monkeypatch):
+    # as above, but no robot can move aside: r1 gives the operator's path up (not a fault),
+    # the operator is told, and in robot mode the supervisor plans the two round each other
+    import hri_formal.mission.conflicts as conflicts
+
+    monkeypatch.setattr(conflicts, "_aside", lambda m, rb, keep: [])
+    sc = load_scenario(SCENARIOS / "human_blocked.yaml")
+    op = NotifiedOperator(sc.operator.consent_threshold)
+    log = run_mission(sc, operator=op)
+    rel = [e for e in log.events if e["type"] == "human_plan_release"]
+    assert len(rel) >= 1 and rel[0]["robot"] == "r1"
+    assert rel[0]["reason"] == "blocked" and rel[0]["others"] == ["r2"]
+    assert rel[0]["waits"] == sc.protocol.wait_bound + 1
+    assert ("human_plan_release", rel[0]) in op.told
+    assert not [e for e in log.events if e["type"] == "fault"]
+    before = [v for s, v in log.robots["r1"].trust if s < rel[0]["step"]][-1]
+    after = [v for s, v in log.robots["r1"].trust if s >= rel[0]["step"]]
+    assert min(after) > before - sc.trust.D1 / 2  # a fault would drop it by D1
+    modes = dict(log.robots["r1"].modes)
+    assert modes[rel[0]["step"]] == "robot"  # handed to planning from its (free) cell
+    sup = [e for e in log.events if e["type"] == "supervisor" and e["step"] >= rel[0]["step"]]
+    assert sup and set(sup[0]["robots"]) == {"r1", "r2"} and sup[0]["outcome"] == "planned"
+    _assert_eq_4_2(log)
+
+
 # -- (6, 7) the thesis's ISR storyline (section 4.5, Figs. 4.6-4.8) ----------------------------
 
 

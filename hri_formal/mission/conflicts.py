@@ -15,7 +15,15 @@
   ``protocol.wait_bound`` steps;
 - a robot with nothing left on its plan (no goals left, or parked on its final goal) that
   blocks a robot following a human path gives way (``give_way``): it moves to the nearest
-  free cell off that path, and plans its way back to its final goals afterwards.
+  free cell off that path, and plans its way back to its final goals afterwards;
+- a robot on a human path (or on its way back after a release) goes through the same wait
+  bound (:func:`unblock_human`): once it has waited more than ``protocol.wait_bound``
+  steps, the robots in robot mode that block it give way as idle robots do, whatever they
+  were doing (they plan on from the cell they moved to); when none can, it gives the human
+  path up (``human_plan_release`` with ``reason: "blocked"``, the operator is told; not a
+  fault) and is handed to replanning and the supervisor in robot mode, from its cell when
+  its map leaves that cell free, else after going back along the path to the last free
+  cell behind it.
 """
 
 from __future__ import annotations
@@ -23,15 +31,17 @@ from __future__ import annotations
 from collections import deque
 
 from hri_formal.core.workspace import Cell
+from hri_formal.mission.exchange import waiting_robots
 from hri_formal.mission.goals import final_goals, reach_goals, settled
+from hri_formal.mission.human_planning import end_human
 from hri_formal.mission.knowledge import in_range, known_map
-from hri_formal.mission.motion import Move, hold, intents
+from hri_formal.mission.motion import Move, hold, intents, start_return
 from hri_formal.mission.protocol import Decision, resolve
 from hri_formal.mission.replanning import dissolve, replan
 from hri_formal.mission.state import MissionState, RobotState
 from hri_formal.mission.supervisor import conflict_set, supervise
 
-__all__ = ["decide"]
+__all__ = ["decide", "unblock_human"]
 
 
 def _resolve(m: MissionState) -> tuple[dict[str, Decision], dict[str, Move]]:
@@ -68,6 +78,25 @@ def _aside(m: MissionState, rb: RobotState, keep: set[Cell]) -> list[Cell]:
     return []
 
 
+def _human_keep(rb: RobotState) -> set[Cell]:
+    """Return the cells a robot on a human path (or returning) needs: path, cell, return."""
+    mo = rb.motion
+    keep = set(mo.human.cells) if mo.human is not None else set()
+    return keep | {mo.cell} | ({mo.return_cell} if mo.return_cell is not None else set())
+
+
+def _step_aside(m: MissionState, rid: str, o: str, keep: set[Cell], **data: object) -> bool:
+    """Move robot ``o`` to the nearest free cell outside ``keep`` for ``rid``; True if it can."""
+    ro = m.robots[o]
+    way = _aside(m, ro, keep)
+    if not way:
+        return False
+    ro.plan.cells = way
+    ro.plan.needs_plan = False
+    m.event(o, "give_way", to=rid, cell=list(way[-1]), moves=len(way), **data)
+    return True
+
+
 def _make_way(m: MissionState, decisions: dict[str, Decision]) -> bool:
     """Idle robots blocking a robot on a human path move aside; True if one does."""
     moved = False
@@ -76,19 +105,75 @@ def _make_way(m: MissionState, decisions: dict[str, Decision]) -> bool:
         mo = rb.motion
         if mo.mode not in ("human", "returning") or d.conflict != "blocked" or d.action != "wait":
             continue
-        keep = set(mo.human.cells) if mo.human is not None else set()
-        keep |= {mo.cell} | ({mo.return_cell} if mo.return_cell is not None else set())
+        keep = _human_keep(rb)
         for o in d.others:
             ro = m.robots[o]
             if ro.motion.mode != "robot" or ro.plan.cells or ro.plan.group:
                 continue
-            way = _aside(m, ro, keep)
-            if way:
-                ro.plan.cells = way
-                ro.plan.needs_plan = False
-                m.event(o, "give_way", to=rid, cell=list(way[-1]), moves=len(way))
-                moved = True
+            moved |= _step_aside(m, rid, o, keep)
     return moved
+
+
+def unblock_human(m: MissionState, rb: RobotState, decisions: dict[str, Decision]) -> str:
+    """Hand a robot on a human path (or returning) that waited too long on to the others.
+
+    Called once ``rb`` has waited more than ``protocol.wait_bound`` decision steps. First
+    the robots it gives way to that are in robot mode, not on a joint plan, not waiting for
+    the operator and not moving in this step, move aside off its path (``give_way`` with
+    ``reason: "wait_bound"``); they plan on from there. When none can, ``rb`` gives the
+    human path up: in human mode it is released (``human_plan_release`` with
+    ``reason: "blocked"`` and the robots it waited for; the operator is told, and it is not
+    a fault); then, in a cell its map leaves free, it is in robot mode there and plans
+    (and goes to the supervisor when it still cannot move); in a cell its map blocks (the
+    gap of a human path) it first goes back along the path to the last free cell behind
+    it (returning mode). A robot returning in a blocked cell keeps waiting.
+
+    Returns
+    -------
+    str
+        ``"give_way"`` (robots moved aside), ``"robot"`` (now in robot mode),
+        ``"returning"`` (going back) or ``"wait"`` (nothing could be done).
+    """
+    mo = rb.motion
+    decision = decisions[rb.id]
+    keep = _human_keep(rb)
+    waiting = waiting_robots(m)
+    moved = False
+    for o in decision.others:
+        ro = m.robots[o]
+        if ro.motion.mode != "robot" or ro.plan.group or o in waiting:
+            continue
+        if decisions[o].action == "go":
+            continue  # its move in this step is under way: it is asked again if need be
+        moved |= _step_aside(m, rb.id, o, keep, reason="wait_bound")
+    if moved:
+        rb.counters.waits = 0
+        return "give_way"
+    free = mo.cell not in known_map(m, rb).obstacles
+    if mo.mode == "human":
+        end_human(
+            m,
+            rb,
+            "human_plan_release",
+            reason="blocked",
+            others=list(decision.others),
+            waits=rb.counters.waits,
+            cell=list(mo.cell),
+        )
+        if not free:
+            start_return(m, rb)
+            rb.counters.waits = 0
+            return "returning"
+    elif not free:
+        return "wait"
+    else:
+        m.event(
+            rb.id, "return_end", reason="blocked", others=list(decision.others), cell=list(mo.cell)
+        )
+    mo.human, mo.return_cell = None, None
+    m.set_mode(rb, "robot")
+    rb.plan.cells, rb.plan.needs_plan, rb.plan.around_others = [], True, True
+    return "robot"
 
 
 def decide(m: MissionState) -> dict[str, Move]:
@@ -147,7 +232,11 @@ def decide(m: MissionState) -> dict[str, Move]:
         if rb.plan.group and rb.counters.waits > p.wait_bound:
             dissolve(m, rb.plan.group)  # a joint plan stuck behind another robot is dropped
             continue
-        if rb.motion.mode != "robot" or rb.plan.group:
+        if rb.motion.mode in ("human", "returning"):
+            if rb.counters.waits > p.wait_bound:
+                unblock_human(m, rb, decisions)
+            continue
+        if rb.plan.group:
             continue  # a robot on a joint plan waits with its group
         if rb.counters.waits > p.wait_bound or rb.counters.replans_on_conflict > p.replan_bound:
             involved = conflict_set(m, rid, decisions)
