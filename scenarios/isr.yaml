@@ -6,6 +6,9 @@
 # risky), and a small obstacle beyond the gap, too far to be sensed when the operator
 # plans a path through it. `hri plan` plans with every obstacle known; `hri run` runs the
 # mission (robots sense, share maps, replan, ask the operator, fault, are re-assigned).
+# After r2's fault the goals left are re-assigned by the documented rule (shares by trust,
+# goals to slots by least distance): r1 and r3 get one slot each, r2's goal goes to r1,
+# the nearer, which then asks for and follows the operator's path through the gap.
 name: isr
 description: Three robots, six goals, sixteen unknown obstacles, equal initial trust (thesis section 4.5).
 seed: 7

@@ -475,13 +475,14 @@ def test_isr_tells_the_thesis_story(isr_log):
     before = [v for s, v in log.robots["r2"].trust if s < step][-1]
     after = [v for s, v in log.robots["r2"].trust if s > step][0]
     assert after < before
-    # its goal moves to r1, trusted more than the faulty r2 (the trust shares give the
-    # goal to the nearest robot with a slot: r1; r3 is as trusted but far)
+    # its goal moves to r1, trusted more than the faulty r2, by the documented rule (the
+    # shares by trust, the goals to the slots by least total distance: see below)
     goal = ev[paired]["goal"]
     again = first("reassignment", None, fault)
     assert goal in ev[again]["goals"]["r1"] and goal not in ev[again]["goals"]["r2"]
     at = ev[again]["step"]
     assert trust("r1", at) > trust("r2", at)
+    assert not ev[again]["goals"]["r2"]  # the faulty robot's load decreased to nothing
     # r1 is paired and reaches that goal itself, following the operator's plan
     second = first("human_plan_start", "r1", again)
     assert ev[second]["goal"] == goal
@@ -498,6 +499,87 @@ def test_isr_tells_the_thesis_story(isr_log):
     assert log.done_reason == "all goals reached"
     assert result["verdict"] == "satisfied" and result["collisions"] == 0
     assert all(result["collision_term"].values()) and not result["illegal_moves"]
+
+
+def _largest_remainder(trust, n):
+    total = sum(trust.values())
+    exact = {r: n * t / total for r, t in trust.items()}
+    shares = {r: int(v) for r, v in exact.items()}
+    rest = sorted(trust, key=lambda r: (-(exact[r] - shares[r]), -trust[r], r))
+    for r in rest[: n - sum(shares.values())]:
+        shares[r] += 1
+    return shares
+
+
+def _grid_distance(ws, blocked, a, b):
+    seen, frontier, d = {a}, [a], 0
+    while frontier:
+        if b in frontier:
+            return d
+        d += 1
+        nxt = []
+        for x, y in frontier:
+            for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+                ok = 0 <= c[0] < ws.cols and 0 <= c[1] < ws.rows
+                if ok and c not in blocked and c not in seen:
+                    seen.add(c)
+                    nxt.append(c)
+        frontier = nxt
+    return float("inf")
+
+
+def test_isr_reassignment_follows_the_documented_rule(isr_log):
+    """After r2's fault: shares in proportion to trust (largest remainder), then the goals
+    to the robots' slots by least total distance on the map the team knows; the operator is
+    paired with the most trusted robot that asks (thesis section 4.5 says r1 "has the
+    highest trust"; here r3 is slightly more trusted, but r1 is the nearer robot with a
+    share, and the only one whose way to its goal crosses a gap)."""
+    import itertools
+
+    from hri_formal.mission.sensing import obstacles_of
+
+    log = isr_log
+    sc = load_scenario(SCENARIOS / "isr.yaml")
+    again = next(e for e in log.events if e["type"] == "reassignment")
+    step = again["step"]
+    trust = {r: [v for s, v in log.robots[r].trust if s <= step][-1] for r in log.robots}
+    goals = again["goals"]
+    n = sum(len(g) for g in goals.values())
+    assert {r: len(g) for r, g in goals.items()} == _largest_remainder(trust, n)
+    # the goals to the slots: least total distance from where each robot is, on the cells
+    # of the obstacles detected so far
+    truth = {o.index: o for o in obstacles_of(sc.workspace)}
+    known = {
+        e["obstacle"] for e in log.events if e["type"] == "obstacle_detected" and e["step"] <= step
+    }
+    blocked = {c for i in known for c in truth[i].cells}
+    here = {
+        r: tuple([row for row in log.robots[r].cells if row[0] <= step][-1][1:]) for r in log.robots
+    }
+    slots = [r for r, g in goals.items() for _ in g]
+    chosen = sum(
+        _grid_distance(sc.workspace, blocked, here[r], tuple(g))
+        for r, gs in goals.items()
+        for g in gs
+    )
+    flat = [tuple(g) for gs in goals.values() for g in gs]
+    best = min(
+        sum(
+            _grid_distance(sc.workspace, blocked, here[r], g)
+            for r, g in zip(slots, perm, strict=True)
+        )
+        for perm in itertools.permutations(flat)
+    )
+    assert chosen == best
+    # the operator is paired with the most trusted of the robots that ask
+    asked = [
+        o
+        for o in log.operator_log
+        if o["request"]["kind"] == "consent" and o["request"]["step"] >= step
+    ]
+    assert asked and asked[0]["request"]["robot"] == "r1"
+    same_step = [o for o in asked if o["request"]["step"] == asked[0]["request"]["step"]]
+    assert len(same_step) == 1  # the only robot that asked then
 
 
 def test_a_visit_by_another_robot_does_not_count(isr_log):
