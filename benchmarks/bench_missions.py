@@ -2,13 +2,16 @@
 
 Runs ``hri run`` (no figures) on every mission scenario in ``scenarios/`` (the AUV ones
 excepted) and on random team missions of :func:`hri_formal.scenario.random.random_mission`
-(grids 6-16, 2-5 robots, random cell and polygon obstacles unknown to the robots, every goal
-reachable), and prints per run: the exit code, goals reached by their robots, whether the
+(the held-out missions of issue 10: grids 12-32, 2-8 robots, random cell and polygon
+obstacles and walls with a gap, all unknown to the robots, every goal reachable, initial
+trust around the consent threshold; ``--final-goals K`` gives K robots a final goal each),
+and prints per run: the exit code, goals reached by their robots, whether the
 full eq. 4.2 holds on the record (the collision term ``G (c & o -> !u)`` and moves of the
 transition system included), conflicts (vertex, swap, too close), contacts, decision steps
 and wall time; then the totals.
 
 Usage: .venv/bin/python benchmarks/bench_missions.py [--random 30] [--first-seed 1000]
+       [--final-goals 0] [--no-scenarios]
 """
 
 from __future__ import annotations
@@ -43,7 +46,12 @@ def run_one(path: Path, out: Path) -> dict:
     if run.exists():
         data = json.loads(run.read_text())
         r = data["result"]
+        data_sc = data.get("scenario_data") or {}
+        ws = data_sc.get("workspace", {})
         row.update(
+            grid=f"{ws.get('cols', '?')}x{ws.get('rows', '?')}",
+            robots=len(data["robots"]),
+            human=sum(e["type"] == "human_plan_start" for e in data["events"]),
             goals=r["all_goals_reached"],
             eq42=r["verdict"] == "satisfied" and all(r["collision_term"].values()),
             verdict=r["verdict"],
@@ -53,6 +61,9 @@ def run_one(path: Path, out: Path) -> dict:
         )
     else:
         row.update(
+            grid="?",
+            robots=None,
+            human=None,
             goals=False,
             eq42=False,
             verdict="error",
@@ -68,6 +79,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--random", type=int, default=30, help="random missions (default 30)")
     ap.add_argument("--first-seed", type=int, default=1000)
+    ap.add_argument("--final-goals", type=int, default=0, help="robots with a final goal")
+    ap.add_argument("--no-scenarios", action="store_true", help="random missions only")
     args = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -75,19 +88,22 @@ def main() -> int:
         paths = [
             p for p in sorted((ROOT / "scenarios").glob("*.yaml")) if not p.name.startswith("auv")
         ]
+        if args.no_scenarios:
+            paths = []
         for seed in range(args.first_seed, args.first_seed + args.random):
             p = tmpd / f"random-{seed}.yaml"
-            p.write_text(yaml.safe_dump(random_mission(seed)))
+            p.write_text(yaml.safe_dump(random_mission(seed, final_goals=args.final_goals)))
             paths.append(p)
         print(
-            f"{'run':24} {'exit':>4} {'goals':>5} {'eq4.2':>5} {'verdict':>9} "
-            f"{'confl':>5} {'cont':>4} {'dec':>5} {'s':>6}"
+            f"{'run':24} {'grid':>6} {'rob':>3} {'hum':>3} {'exit':>4} {'goals':>5} "
+            f"{'eq4.2':>5} {'verdict':>9} {'confl':>5} {'cont':>4} {'dec':>5} {'s':>6}"
         )
         for p in paths:
             row = run_one(p, tmpd / "out" / p.stem)
             rows.append(row)
             print(
-                f"{row['name']:24} {row['exit']:>4} {row['goals']!s:>5} {row['eq42']!s:>5} "
+                f"{row['name']:24} {row['grid']:>6} {row['robots']!s:>3} {row['human']!s:>3} "
+                f"{row['exit']:>4} {row['goals']!s:>5} {row['eq42']!s:>5} "
                 f"{row['verdict']:>9} {row['conflicts']!s:>5} {row['contacts']!s:>4} "
                 f"{row['decisions']!s:>5} {row['seconds']:6.1f}",
                 flush=True,

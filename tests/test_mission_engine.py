@@ -552,3 +552,60 @@ def test_answers_that_do_not_fit_are_not_used():
     rejected = [e for e in log.events if e["type"] == "operator_plan_rejected"]
     assert rejected and "swap cells" in rejected[0]["reason"]
     assert not [e for e in log.events if e["type"] == "supervisor" and e["outcome"] != "no_plan"]
+
+
+def _replay_cli(tmp_path, recording):
+    rec = tmp_path / "rec.json"
+    rec.write_text(json.dumps(recording))
+    out = tmp_path / "out"
+    res = CliRunner().invoke(
+        app,
+        [
+            "run",
+            str(SCENARIOS / "fig44_high.yaml"),
+            "-o",
+            str(out),
+            "--no-figures",
+            "-q",
+            "--replay",
+            str(rec),
+        ],
+    )
+    assert "Traceback" not in res.output
+    return rec, out, res
+
+
+@pytest.mark.parametrize(
+    ("recording", "needles"),
+    [
+        ({"operator_log": []}, ["operator_log", "request 0, a consent request for r1", "empty"]),
+        ({"answers": []}, ["answers", "request 0, a consent request for r1", "empty"]),
+        (  # an answer recorded before its request was asked
+            {"answers": [{"request": 0, "accept": True, "step": -5}]},
+            ["answers", "applied at step -5, before the request is asked"],
+        ),
+    ],
+    ids=["empty_log", "empty_answers", "answer_before_request"],
+)
+def test_replay_of_an_empty_or_mismatched_recording_is_an_error(tmp_path, recording, needles):
+    rec, out, res = _replay_cli(tmp_path, recording)
+    assert res.exit_code == 2, res.output
+    assert f"error: {rec}" in res.output
+    for needle in needles:
+        assert needle in res.output
+    assert not out.exists()
+
+
+def test_replay_of_answers_that_do_not_fit_warns_of_each_request(tmp_path):
+    # answers of another mission: request 7 is never asked, requests 0 and 1 are not answered
+    rec, out, res = _replay_cli(tmp_path, {"answers": [{"request": 7, "accept": True, "step": 3}]})
+    assert res.exit_code == 0, res.output  # the robot plans alone: the mission still succeeds
+    warnings = [line for line in res.output.splitlines() if line.startswith("warning:")]
+    assert (
+        f"warning: {rec}: answers: no recorded answer to request 0, a consent request for r1"
+        in res.output
+    )
+    assert any("it expires at its deadline" in w for w in warnings)
+    assert any("answer to request 7 was never used" in w for w in warnings)
+    doc = json.loads((out / "run.json").read_text())
+    assert not [e for e in doc["events"] if e["type"] == "human_plan_start"]

@@ -599,7 +599,7 @@ def test_a_visit_by_another_robot_does_not_count(isr_log):
 def test_random_team_missions_meet_eq_4_2(seed):
     from hri_formal.scenario.random import free_component, mission_bound, random_scenario
 
-    sc = random_scenario(seed)
+    sc = random_scenario(seed, size=(6, 16), robots=(2, 5), final_goals=seed % 2)
     assert 6 <= sc.workspace.cols <= 16 and 2 <= len(sc.robots) <= 5
     assert not sc.obstacles_known
     log = run_mission(sc, timeout=30)
@@ -617,6 +617,34 @@ def test_random_team_missions_meet_eq_4_2(seed):
     for g in sc.goals:  # every goal reached by its robot
         rid = owner[json.dumps(g.to_json())]
         assert g.to_json() in log.robots[rid].goals_reached
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_random_missions_are_valid_by_construction(seed):
+    from hri_formal.scenario.random import ROBOTS, SIZE, free_component, random_scenario
+
+    sc = random_scenario(seed, final_goals=2)
+    ws = sc.workspace
+    assert SIZE[0] <= ws.cols <= SIZE[1] and SIZE[0] <= ws.rows <= SIZE[1]
+    assert ROBOTS[0] <= len(sc.robots) <= ROBOTS[1]
+    part = set(free_component(ws))
+    starts = [r.start for r in sc.robots]
+    finals = [c for r in sc.robots for g in r.final_goals for c in g.cells]
+    goals = [c for g in sc.goals for c in g.cells]
+    cells = starts + finals + goals
+    assert len(cells) == len(set(cells))  # distinct starts, final goals and goals
+    assert set(cells) <= part  # every one reachable from every start on the grid
+    assert len(finals) == min(2, len(sc.robots)) and goals
+    assert all(len(r.final_goals) <= 1 for r in sc.robots)
+    assert not sc.obstacles_known and sc.max_steps > 0
+    assert {r.initial_trust for r in sc.robots} <= {t / 1000 for t in range(450, 851)}
+
+
+def test_random_missions_have_gaps_for_the_operator():
+    from hri_formal.scenario.random import random_scenario
+
+    risky = [len(random_scenario(seed).workspace.risky) for seed in range(20)]
+    assert sum(r > 0 for r in risky) >= 10
 
 
 def test_human_model_path_noise_stays_within_the_clearance_and_declines():

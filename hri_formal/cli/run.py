@@ -174,6 +174,9 @@ def run(
                 update(view.step, description=f"{sc.name}: {goals}, step")
             update(mission.log.steps, total=mission.log.steps)
         log = mission.log
+        if isinstance(operator, ReplayOperator):
+            for warning in [*operator.warnings, *operator.unused()]:
+                typer.echo(f"warning: {warning}", err=True)
         result = check_log(log)
         out_dir = prepare_out_dir(out)
         write_run_outputs(log, out_dir, figures, result, fmt=fmt.value, report=report)

@@ -287,12 +287,18 @@ class ReplayOperator(Operator):
         drifted from its recording is an error, not a different run.
     source : str
         Where the recording came from (for messages).
+    key : str
+        Where in ``source`` the recording is (for messages): ``operator_log``, ``answers``.
 
     Raises
     ------
     ScenarioError
         When two answers are given to one request, or (in :meth:`ask`) when the mission
-        asks something the recording did not.
+        asks something the recording did not: a request that differs from the recorded one,
+        any request of an empty recording, or one whose recorded answer came before it was
+        asked. A request that a recording of answers only does not answer expires at its
+        deadline, with a sentence in :attr:`warnings`; :meth:`unused` names the answers
+        left over at the end (``hri run --replay`` prints both as warnings).
     """
 
     def __init__(
@@ -300,8 +306,10 @@ class ReplayOperator(Operator):
         answers: Iterable[OperatorAnswer],
         requests: Iterable[OperatorRequest] = (),
         source: str = "<replay>",
+        key: str = "operator_log",
     ):
         self.source = source
+        self.key = key
         self._answers: dict[int, OperatorAnswer] = {}
         for a in answers:
             if a.request in self._answers:
@@ -309,6 +317,8 @@ class ReplayOperator(Operator):
             self._answers[a.request] = a
         self._requests = {r.id: r for r in requests}
         self._asked: set[int] = set()
+        self.warnings: list[str] = []
+        """What the replay had to guess (a request with no recorded answer), in order."""
 
     @classmethod
     def from_log(
@@ -350,7 +360,7 @@ class ReplayOperator(Operator):
             except (ValueError, KeyError, TypeError) as exc:
                 line = session.lines[i] if i < len(session.lines) else None
                 raise SessionLogError(str(exc), session.path, line, key=record["type"]) from None
-        return cls(answers, requests, str(session.path))
+        return cls(answers, requests, str(session.path), "request records")
 
     @classmethod
     def from_file(cls, path: str | Path) -> ReplayOperator:
@@ -391,7 +401,7 @@ class ReplayOperator(Operator):
                 requests = [OperatorRequest.from_json(r) for r in data.get("requests") or ()]
             except (ValueError, TypeError, AttributeError) as exc:
                 raise ScenarioError(str(exc), source, "answers") from None
-            return cls(answers, requests, source)
+            return cls(answers, requests, source, "answers")
         raise ScenarioError(
             "not an operator recording: expected a run.json with 'operator_log', a console "
             'session log (JSON Lines) or {"answers": [...]}',
@@ -415,9 +425,43 @@ class ReplayOperator(Operator):
                 f"the replayed mission asks request {request.id}, a {request.kind} request "
                 f"for {request.robot} at step {request.step}, but the recording has {was}",
                 self.source,
-                "operator_log",
+                self.key,
+            )
+        what = f"request {request.id}, a {request.kind} request for {request.robot} at step"
+        answer = self._answers.get(request.id)
+        if recorded is None and answer is None:
+            if not self._requests and not self._answers and not self._asked:
+                raise ScenarioError(
+                    f"the replayed mission asks {what} {request.step}, but the recording "
+                    "is empty (no request, no answer)",
+                    self.source,
+                    self.key,
+                )
+            self.warnings.append(
+                f"{self.source}: {self.key}: no recorded answer to {what} {request.step}; "
+                f"it expires at its deadline (step {request.deadline})"
+            )
+        if answer is not None and answer.step < request.step:
+            raise ScenarioError(
+                f"the recorded answer to {what} {request.step} is applied at step "
+                f"{answer.step}, before the request is asked (a recording of another mission?)",
+                self.source,
+                self.key,
             )
         self._asked.add(request.id)
+
+    def unused(self) -> list[str]:
+        """Return a sentence for each recorded answer the mission never asked for.
+
+        Call it when the mission is done: a recording of another mission leaves answers
+        over.
+        """
+        return [
+            f"{self.source}: {self.key}: the recorded answer to request {rid} was never "
+            "used (the mission asked no such request)"
+            for rid in sorted(self._answers)
+            if rid not in self._asked
+        ]
 
     def poll(self, step: int) -> list[OperatorAnswer]:
         """Return the recorded answers to asked requests whose step has come."""
