@@ -82,10 +82,17 @@ def test_help_imports_no_heavy_library():
     code = (
         "import sys; import hri_formal.cli; "
         "print(sorted(m for m in ('numpy', 'networkx', 'shapely', 'matplotlib', 'pynusmv', "
-        "'scipy', 'cvxpy', 'yaml') if m in sys.modules))"
+        "'scipy', 'cvxpy', 'yaml', 'hri_formal.checker.nusmv') if m in sys.modules))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"
+
+
+def test_the_cli_timeout_default_is_the_checkers():
+    from hri_formal.checker.nusmv import DEFAULT_TIMEOUT
+    from hri_formal.cli.common import COMMAND_TIMEOUT
+
+    assert COMMAND_TIMEOUT == DEFAULT_TIMEOUT
 
 
 PATROL = (

@@ -72,6 +72,7 @@ __all__ = [
     "EngineOpt",
     "TimeoutOpt",
     "CommandTimeoutOpt",
+    "COMMAND_TIMEOUT",
     "QuietOpt",
     "FiguresOpt",
     "FormatOpt",
@@ -349,6 +350,10 @@ TimeoutOpt = Annotated[
         help="Time limit of each NuSMV check, seconds.",
     ),
 ]
+COMMAND_TIMEOUT = 300.0
+"""Default ``--timeout`` of ``plan`` and ``verify`` (seconds): the checker's
+``DEFAULT_TIMEOUT``, kept here so that ``--help`` does not import the checker."""
+
 CommandTimeoutOpt = Annotated[
     float,
     typer.Option(

@@ -6,8 +6,8 @@ from typing import Annotated
 
 import typer
 
-from hri_formal.checker.nusmv import DEFAULT_TIMEOUT
 from hri_formal.cli.common import (
+    COMMAND_TIMEOUT,
     EXIT_FAILURE,
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
@@ -44,7 +44,7 @@ def plan(
     scenario: ScenarioArg,
     out: OutOpt,
     engine: EngineOpt = Engine.auto,  # type: ignore[attr-defined]
-    timeout: CommandTimeoutOpt = DEFAULT_TIMEOUT,
+    timeout: CommandTimeoutOpt = COMMAND_TIMEOUT,
     quiet: QuietOpt = False,
     figures: FiguresOpt = True,
     fmt: FormatOpt = Format.png,

@@ -10,8 +10,8 @@ from typing import Annotated
 
 import typer
 
-from hri_formal.checker.nusmv import DEFAULT_TIMEOUT
 from hri_formal.cli.common import (
+    COMMAND_TIMEOUT,
     EXIT_NEGATIVE,
     EXIT_UNKNOWN,
     OUT_HELP,
@@ -32,7 +32,7 @@ __all__ = ["verify"]
 def verify(
     scenario: ScenarioArg,
     out: Annotated[Path, typer.Option("--out", "-o", help=OUT_HELP, metavar="DIR")] = Path("."),
-    timeout: CommandTimeoutOpt = DEFAULT_TIMEOUT,
+    timeout: CommandTimeoutOpt = COMMAND_TIMEOUT,
     quiet: QuietOpt = False,
 ) -> None:
     """Check the assume-guarantee contracts that decompose a scenario's team specification.

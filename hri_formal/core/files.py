@@ -24,13 +24,23 @@ import json
 import math
 import os
 import re
-import secrets
 import shutil
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
 from hri_formal.errors import OutputError, ScenarioError
+
+
+def _token() -> str:
+    """Return 16 random hex digits for a private file name.
+
+    ``secrets`` is imported here, not at the top: it costs start-up time of every command,
+    ``--help`` included.
+    """
+    import secrets
+
+    return secrets.token_hex(8)
 
 __all__ = [
     "MAX_INPUT_BYTES",
@@ -149,7 +159,7 @@ def _open_temp(folder: Path, name: str) -> tuple[int, Path]:
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
     flags |= getattr(os, "O_CLOEXEC", 0)
     for _ in range(100):
-        tmp = folder / f".{name}.{secrets.token_hex(8)}.tmp"
+        tmp = folder / f".{name}.{_token()}.tmp"
         try:
             return os.open(tmp, flags, 0o600), tmp
         except FileExistsError:
@@ -311,7 +321,7 @@ def staged_folder(out: str | Path) -> Iterator[Path]:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"cannot create the folder: {_describe(exc)}", str(out)) from None
-    stage = out / f".hri-staging-{secrets.token_hex(8)}"
+    stage = out / f".hri-staging-{_token()}"
     try:
         stage.mkdir(mode=0o700)
     except OSError as exc:
