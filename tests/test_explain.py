@@ -102,3 +102,49 @@ def test_hri_run_prints_what_failed(tmp_path):
     assert "stopped by max_steps" in res.output
     assert "F G" in res.output
     assert "{" not in res.output  # sentences, not a Python dict
+
+
+# -- events as sentences: one wording for the captions, the console feed and the report -------
+
+
+def test_the_three_renderings_of_events_say_the_same(tmp_path):
+    from hri_formal.console.view import event_text
+    from hri_formal.mission.explain import event_sentence
+    from hri_formal.viz.mission import _caption, as_record
+    from hri_formal.viz.report import write_report
+
+    log = run_mission(load_scenario(SCENARIOS / "gap_fault.yaml"))
+    doc = json.loads(json.dumps(run_json(log, check_log(log))))
+    rec = as_record(doc)
+    kinds = {e["type"] for e in doc["events"]}
+    assert {"human_plan_start", "human_plan_release", "fault", "reassignment"} <= kinds
+    for e in doc["events"]:
+        assert event_text(e) == _caption(rec, e) == event_sentence(e)
+    (tmp_path / "run.json").write_text(json.dumps(doc))
+    write_report(tmp_path)
+    page = (tmp_path / "report.html").read_text()
+    release = next(e for e in doc["events"] if e["type"] == "human_plan_release")
+    assert event_sentence(release).replace("'", "&#39;") in page
+
+
+@pytest.mark.parametrize(
+    ("event", "text"),
+    [
+        ({"type": "human_plan_release", "robot": "r1", "distance": 0.04},
+         "r1 drops the operator's path near an obstacle (0.04 m)"),
+        ({"type": "human_plan_release", "robot": "r1", "reason": "blocked", "others": ["r2", "r3"]},
+         "r1 gives the operator's path up, blocked by r2 and r3"),
+        ({"type": "give_way", "robot": "r2", "to": "r1", "cell": [3, 5], "reason": "wait_bound"},
+         "r2 gives way to r1, moving aside to [3, 5]"),
+        ({"type": "replan", "robot": "r1", "reason": "new goals", "moves": 7},
+         "r1 replans (new goals): 7 moves"),
+        ({"type": "wait", "robot": "r3"}, "r3 waits for another robot (conflict)"),
+        ({"type": "reassignment", "robot": None, "reason": "fault of r2"},
+         "goals re-assigned (fault of r2)"),
+        ({"type": "something_new", "robot": "r1"}, "r1: something new"),
+    ],
+)
+def test_event_sentences(event, text):
+    from hri_formal.mission.explain import event_sentence
+
+    assert event_sentence(event) == text

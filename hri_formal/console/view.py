@@ -12,6 +12,7 @@ from typing import Any
 from shapely.geometry.base import BaseGeometry
 
 from hri_formal.core.workspace import Workspace
+from hri_formal.mission.explain import event_sentence
 from hri_formal.mission.knowledge import team_known
 from hri_formal.mission.state import MissionState
 from hri_formal.scenario.model import Scenario
@@ -83,28 +84,12 @@ def scenario_view(sc: Scenario, hide_unsensed: bool = False) -> dict[str, Any]:
 
 
 def event_text(ev: dict[str, Any]) -> str:
-    """Return one line describing a mission event for the feed."""
-    who = ev.get("robot") or "team"
-    kind = str(ev.get("type"))
-    extra = {k: v for k, v in ev.items() if k not in ("step", "decision", "robot", "type")}
-    if kind == "obstacle_detected":
-        return f"{who} detected obstacle {extra.get('obstacle')} at {extra.get('cell')}"
-    if kind == "replan":
-        return f"{who} replanned ({extra.get('reason')}): {extra.get('moves')} moves"
-    if kind == "wait":
-        return f"{who} waits" + (f" for {extra['for']}" if "for" in extra else "")
-    if kind == "goal_reached":
-        return f"{who} reached goal {extra.get('goal')}"
-    if kind == "human_plan_start":
-        return f"{who} follows the operator's path ({extra.get('length_m')} m)"
-    if kind == "human_plan_release":
-        return f"{who} RELEASED the operator's path {extra.get('distance')} m from an obstacle"
-    if kind == "fault":
-        return f"FAULT of {who} (faults: {extra.get('faults')})"
-    if kind == "reassignment":
-        return f"goals re-assigned ({extra.get('reason')})"
-    brief = ", ".join(f"{k}={v}" for k, v in extra.items() if not isinstance(v, list | dict))
-    return f"{who}: {kind}" + (f" ({brief})" if brief else "")
+    """Return one line describing a mission event for the feed.
+
+    The wording is :func:`hri_formal.mission.explain.event_sentence`'s, the one the
+    snapshots' captions use.
+    """
+    return event_sentence(ev)
 
 
 def _known_map(ws: Workspace, geoms: list[BaseGeometry]) -> Workspace:

@@ -1,4 +1,9 @@
-"""What went wrong in a mission run, as sentences a user reads.
+"""What happened and what went wrong in a mission run, as sentences a user reads.
+
+:func:`event_sentence` says what one recorded event means (``"r2 follows the operator's
+path through the gap to [4, 9]"``): the one wording of events for the snapshots' captions
+(:mod:`hri_formal.viz.mission`), the console's event feed (:mod:`hri_formal.console.view`)
+and the report's timeline.
 
 :func:`failure_sentences` takes a ``run.json`` document and its scenario and says, for every
 part of the ``result`` that failed, which robot, which conjunct of the specification and at
@@ -22,9 +27,82 @@ from hri_formal.ltl.evaluator import Lasso, holds
 from hri_formal.mission.sensing import obstacles_of, touching
 from hri_formal.scenario.model import Scenario
 
-__all__ = ["failure_sentences"]
+__all__ = ["failure_sentences", "event_sentence"]
 
 _MAX_PER_KIND = 3
+
+
+def _names(robots: Any, default: str) -> str:
+    return " and ".join(str(r) for r in robots or ()) or default
+
+
+def event_sentence(e: Mapping[str, Any]) -> str:
+    """Return what a mission event means, as one sentence in the present tense.
+
+    Parameters
+    ----------
+    e : mapping
+        An event of ``run.json`` (``type``, ``robot`` and its details).
+
+    Returns
+    -------
+    str
+        For example ``"r1 reaches goal [4, 5]"``; an event type without its own wording
+        reads ``"r1: goal visited"``.
+
+    Examples
+    --------
+    >>> event_sentence({"type": "wait", "robot": "r2", "others": ["r1"], "conflict": "blocked"})
+    'r2 waits for r1 (blocked)'
+    >>> event_sentence({"type": "human_plan_release", "robot": "r1", "reason": "blocked",
+    ...                 "others": ["r2"]})
+    "r1 gives the operator's path up, blocked by r2"
+    """
+    rid = e.get("robot") or "the team"
+    kind = str(e.get("type"))
+    if kind == "obstacle_detected":
+        return f"{rid} detects an obstacle at {e.get('cell')}"
+    if kind == "replan":
+        moves = e.get("moves")
+        return f"{rid} replans ({e.get('reason', '')})" + (
+            f": {moves} moves" if moves is not None else ""
+        )
+    if kind == "no_plan":
+        return f"{rid} finds no plan"
+    if kind == "wait":
+        return f"{rid} waits for {_names(e.get('others'), 'another robot')} " + (
+            f"({e.get('conflict', 'conflict')})"
+        )
+    if kind == "give_way":
+        return f"{rid} gives way to {e.get('to')}, moving aside to {e.get('cell')}"
+    if kind == "goal_reached":
+        return f"{rid} reaches goal {e.get('goal')}"
+    if kind == "goal_visited":
+        return f"{rid} passes over goal {e.get('goal')}, assigned to {e.get('assigned_to')}"
+    if kind == "human_plan_start":
+        return f"{rid} follows the operator's path through the gap to {e.get('goal')}"
+    if kind == "human_plan_end":
+        return f"{rid} reaches the end of the operator's path"
+    if kind == "human_plan_release" and e.get("reason") == "blocked":
+        return (
+            f"{rid} gives the operator's path up, blocked by {_names(e.get('others'), 'a robot')}"
+        )
+    if kind == "human_plan_release":
+        near = e.get("distance")
+        return f"{rid} drops the operator's path near an obstacle" + (
+            f" ({near} m)" if near is not None else ""
+        )
+    if kind == "return_end":
+        return f"{rid} stops going back, blocked by {_names(e.get('others'), 'a robot')}"
+    if kind == "fault":
+        return f"{rid} comes too close to an obstacle: fault, the human plan is released"
+    if kind == "reassignment":
+        return f"goals re-assigned ({e.get('reason', 'trust changed')})"
+    if kind == "assignment_rejected":
+        return f"assignment '{e.get('candidate')}' rejected: its obligations fail"
+    if kind == "supervisor":
+        return f"the supervisor plans {_names(e.get('robots'), 'the robots')} round each other"
+    return f"{rid}: {kind.replace('_', ' ')}"
 
 
 def _decision_cells(doc: Mapping[str, Any], rid: str) -> list[tuple[int, Cell]]:

@@ -3,7 +3,7 @@
 :func:`random_mission` draws the data of a mission scenario (as a YAML file would hold
 it) from a seed, for property tests and benchmarks of the mission loop: a grid of
 ``cols`` x ``rows`` cells (12-32 a side and 2-8 robots by default, the held-out missions
-of issue 10), some cells and small polygons blocked, and short walls with a narrow gap
+of issue 10), some cells and small polygons blocked, and walls with a narrow gap
 through their middle cell (two polygons 0.3 cells apart, which the grid over-approximates
 as a ``risky`` obstacle cell: the operator may plan a trusted robot through it), all
 unknown to the robots. The robots start, and the team goals lie, on distinct free cells of
@@ -62,18 +62,23 @@ GAP = 0.3
 def _gap_wall(
     rng: np.random.Generator, cols: int, rows: int
 ) -> tuple[list[Cell], list[list[list[float]]]]:
-    """Return a short wall: its blocked end cells and the two polygons of its gap cell."""
+    """Return a wall with a gap: its blocked cells and the two polygons of its gap cell.
+
+    The wall runs along x or y through a random cell, one to three cells on each side of
+    it (clipped to the grid); its middle cell holds two polygons :data:`GAP` apart.
+    """
     x = int(rng.integers(1, cols - 1))
     y = int(rng.integers(1, rows - 1))
+    left, right = (int(v) for v in rng.integers(1, 4, 2))
     half = (1.0 - GAP) / 2
     if rng.random() < 0.5:  # a wall along x, its gap open along y
-        ends = [(x - 1, y), (x + 1, y)]
+        ends = [(x + d, y) for d in range(-left, right + 1) if d and 0 <= x + d < cols]
         polys = [
             [[x, y + 0.1], [x + half, y + 0.1], [x + half, y + 0.9], [x, y + 0.9]],
             [[x + 1 - half, y + 0.1], [x + 1, y + 0.1], [x + 1, y + 0.9], [x + 1 - half, y + 0.9]],
         ]
     else:
-        ends = [(x, y - 1), (x, y + 1)]
+        ends = [(x, y + d) for d in range(-left, right + 1) if d and 0 <= y + d < rows]
         polys = [
             [[x + 0.1, y], [x + 0.9, y], [x + 0.9, y + half], [x + 0.1, y + half]],
             [[x + 0.1, y + 1 - half], [x + 0.9, y + 1 - half], [x + 0.9, y + 1], [x + 0.1, y + 1]],
@@ -87,7 +92,7 @@ def random_mission(
     robots: tuple[int, int] = ROBOTS,
     density: float = 0.12,
     polygons: int = 2,
-    gaps: int = 2,
+    gaps: int = 3,
     final_goals: int = 0,
 ) -> dict[str, Any]:
     """Return the data of a random team mission.
@@ -105,8 +110,8 @@ def random_mission(
     polygons : int
         Most small polygon obstacles (inside one cell, leaving part of it free).
     gaps : int
-        Most short walls with a gap (three cells: two blocked, the middle one two polygons
-        :data:`GAP` apart).
+        Most walls with a gap (one to three blocked cells on each side of a cell that holds
+        two polygons :data:`GAP` apart).
     final_goals : int
         Robots (at most all) that get a final goal of their own.
 

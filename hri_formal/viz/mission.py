@@ -45,6 +45,7 @@ from matplotlib.patches import Patch, Rectangle  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 
 from hri_formal.core.files import write_atomic  # noqa: E402
+from hri_formal.mission.explain import event_sentence  # noqa: E402
 from hri_formal.mission.sensing import Obstacle  # noqa: E402
 from hri_formal.viz.grid import ROBOT_COLORS, draw_workspace, save_figure  # noqa: E402
 from hri_formal.viz.record import RunRecord  # noqa: E402
@@ -453,30 +454,7 @@ class KeyMoment:
 
 
 def _caption(rec: RunRecord, e: Mapping[str, Any]) -> str:
-    rid = e.get("robot")
-    kind = e["type"]
-    if kind == "human_plan_start":
-        return f"{rid} follows the operator's path through the gap to {e.get('goal')}"
-    if kind == "fault":
-        return f"{rid} comes too close to an obstacle: fault, the human plan is released"
-    if kind == "human_plan_release":
-        return f"{rid} drops the operator's path near an obstacle"
-    if kind == "reassignment":
-        return f"goals re-assigned ({e.get('reason', 'trust changed')})"
-    if kind == "supervisor":
-        return f"the supervisor plans {' and '.join(e.get('robots', []))} round each other"
-    if kind == "goal_reached":
-        return f"{rid} reaches goal {e.get('goal')}"
-    if kind == "obstacle_detected":
-        return f"{rid} detects an obstacle at {e.get('cell')}"
-    if kind == "wait":
-        others = " and ".join(e.get("others", [])) or "another robot"
-        return f"{rid} waits for {others} ({e.get('conflict', 'conflict')})"
-    if kind == "replan":
-        return f"{rid} replans ({e.get('reason', '')})"
-    if kind == "no_plan":
-        return f"{rid} finds no plan"
-    return f"{rid}: {kind.replace('_', ' ')}"
+    return event_sentence(e)
 
 
 _PRIORITY = ("human_plan_start", "fault", "reassignment", "supervisor")

@@ -192,6 +192,8 @@ def _run_section(doc: Mapping[str, Any]) -> dict[str, Any]:
 
         sc = scenario_from_dict(doc["scenario_data"], "run.json: scenario_data")
         failures = failure_sentences(doc, sc)
+    from hri_formal.mission.explain import event_sentence
+
     events = []
     for e in doc.get("events", []):
         details = {k: v for k, v in e.items() if k not in ("step", "decision", "robot", "type")}
@@ -201,6 +203,7 @@ def _run_section(doc: Mapping[str, Any]) -> dict[str, Any]:
                 "decision": e.get("decision"),
                 "robot": e.get("robot") or "-",
                 "type": e.get("type"),
+                "text": event_sentence(e),
                 "details": json.dumps(details),
             }
         )
