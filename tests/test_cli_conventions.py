@@ -5,6 +5,7 @@ import re
 import shlex
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -188,3 +189,34 @@ def test_readme_import_movingai_example_works_from_the_repository(tmp_path, monk
 
     sc = load_scenario(tmp_path / out)
     assert len(sc.robots) == int(args[args.index("--agents") + 1])
+
+
+def test_import_movingai_reports_progress_within_a_map(tmp_path):
+    from hri_formal.scenario.movingai import scenario_data
+
+    data_dir = Path(__file__).resolve().parent / "data" / "movingai"
+    calls = []
+    scenario_data(
+        data_dir / "random-32-32-10.map",
+        data_dir / "random-32-32-10-random-1.scen",
+        5,
+        progress=lambda what, done, total: calls.append((what, done, total)),
+    )
+    rows = [(d, t) for w, d, t in calls if w == "map rows"]
+    assert rows[-1] == (32, 32) and [d for d, _ in rows] == sorted({d for d, _ in rows})
+    assert [c for c in calls if c[0] == "agents"][-1] == ("agents", 5, 5)
+    lines = [c for c in calls if c[0] == "scenario lines"]
+    assert lines and lines[-1][1] == lines[-1][2] and len(lines) <= 2 * 100 + 1
+    # through the command: the bar unless --quiet, which prints nothing at all
+    args = [
+        "import-movingai",
+        str(data_dir / "random-32-32-10.map"),
+        str(data_dir / "random-32-32-10-random-1.scen"),
+        "-k",
+        "5",
+    ]
+    loud = hri(*args, "-o", tmp_path / "a.yaml")
+    assert loud.exit_code == 0 and "wrote" in loud.output
+    quiet = hri(*args, "-o", tmp_path / "b.yaml", "--quiet")
+    assert quiet.exit_code == 0 and quiet.output == ""
+    assert (tmp_path / "a.yaml").read_text() == (tmp_path / "b.yaml").read_text()

@@ -61,16 +61,20 @@ def import_movingai(
     progress = Progress(quiet)
     stages = ("reading the map and the agents", "checking the scenario", "writing it")
     with reported_errors(), progress.bar(stages[0], len(stages)) as update:
+
+        def reading(what: str, done: int, total: int) -> None:
+            update(done, total=total, description=f"{map_file.name}: {what}")
+
         # Everything is checked before anything is written: the output path, the inputs,
         # and the scenario they make (its errors name the input files).
         if out.is_dir():
             raise ScenarioError("--out is a folder: give the scenario file to write", str(out))
         check_out_dir(out.parent if str(out.parent) else Path("."))
-        data = scenario_data(map_file, scen_file, agents, comm_range)
-        update(1, description=stages[1])
+        data = scenario_data(map_file, scen_file, agents, comm_range, reading)
+        update(1, total=len(stages), description=stages[1])
         scenario_from_dict(data, f"{map_file} + {scen_file} (converted)")
-        update(2, description=stages[2])
+        update(2, total=len(stages), description=stages[2])
         prepare_out_dir(out.parent if str(out.parent) else Path("."))
         write_text_atomic(out, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
-        update(3, description="done")
+        update(3, total=len(stages), description="done")
     progress(f"wrote {out} ({agents} agents)")

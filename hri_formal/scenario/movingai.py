@@ -11,6 +11,7 @@ optimal length. Our cells count rows from the BOTTOM, so a map row ``r`` becomes
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,17 @@ from hri_formal.scenario.schema import MAX_SIDE
 __all__ = ["MovingAiMap", "Agent", "read_map", "read_scen", "scenario_data"]
 
 _FREE = frozenset(".GS")
+
+Progress = Callable[[str, int, int], None]
+"""Called as ``progress(what, done, total)`` while a benchmark is read: ``map rows``,
+``scenario lines``, ``agents``."""
+
+_REPORTS = 100
+"""About how many progress calls a stage makes, whatever its size."""
+
+
+def _every(total: int) -> int:
+    return max(1, total // _REPORTS)
 
 
 @dataclass(frozen=True)
@@ -53,8 +65,11 @@ class Agent:
     line: int = 0
 
 
-def read_map(path: str | Path) -> MovingAiMap:
+def read_map(path: str | Path, progress: Progress | None = None) -> MovingAiMap:
     """Read a ``.map`` file.
+
+    ``progress``, when given, is called with ``("map rows", done, height)`` as the rows
+    are read (about a hundred times, and at the last row).
 
     Raises
     ------
@@ -90,7 +105,10 @@ def read_map(path: str | Path) -> MovingAiMap:
     if i >= len(lines) or len(rows) != height:
         raise ScenarioError(f"expected {height} map rows after the 'map' line", src)
     blocked = set()
+    every = _every(height)
     for r, row in enumerate(rows):
+        if progress is not None and (r % every == 0 or r == height - 1):
+            progress("map rows", r + 1, height)
         if len(row) < width:
             raise ScenarioError(
                 f"line {i + 2 + r}: map row {r} has {len(row)} characters, expected {width}", src
@@ -101,8 +119,10 @@ def read_map(path: str | Path) -> MovingAiMap:
     return MovingAiMap(Path(path).stem, width, height, frozenset(blocked))
 
 
-def read_scen(path: str | Path, height: int) -> list[Agent]:
+def read_scen(path: str | Path, height: int, progress: Progress | None = None) -> list[Agent]:
     """Read a ``.scen`` file for a map of ``height`` rows.
+
+    ``progress``, when given, is called with ``("scenario lines", done, lines)``.
 
     Raises
     ------
@@ -112,7 +132,10 @@ def read_scen(path: str | Path, height: int) -> list[Agent]:
     src = str(path)
     lines = read_text(path, "scenario", encoding="ascii").splitlines()
     agents = []
+    every = _every(len(lines))
     for n, line in enumerate(lines, start=1):
+        if progress is not None and (n % every == 0 or n == len(lines)):
+            progress("scenario lines", n, len(lines))
         if not line.strip() or line.startswith("version"):
             continue
         parts = line.split("\t")
@@ -132,7 +155,11 @@ def read_scen(path: str | Path, height: int) -> list[Agent]:
 
 
 def scenario_data(
-    map_path: str | Path, scen_path: str | Path, agents: int, comm_range: float | None = None
+    map_path: str | Path,
+    scen_path: str | Path,
+    agents: int,
+    comm_range: float | None = None,
+    progress: Progress | None = None,
 ) -> dict[str, Any]:
     """Return scenario data (for YAML) of the first ``agents`` agents of a benchmark.
 
@@ -149,9 +176,12 @@ def scenario_data(
         Every robot's communication range in metres (cells). By default the map's
         diagonal: every robot hears every other, as path-finding assumes (plans are known
         to all). Smaller ranges make it a decentralized problem.
+    progress : callable, optional
+        ``progress(what, done, total)``: ``map rows`` and ``scenario lines`` as they are
+        read, then ``agents`` as each chosen agent is checked.
     """
-    m = read_map(map_path)
-    scen = read_scen(scen_path, m.height)
+    m = read_map(map_path, progress)
+    scen = read_scen(scen_path, m.height, progress)
     if agents < 1:
         raise ScenarioError("--agents must be at least 1", str(scen_path))
     if agents > len(scen):
@@ -164,7 +194,10 @@ def scenario_data(
     src = str(scen_path)
     starts: dict[Cell, int] = {}
     goals: dict[Cell, int] = {}
+    every = _every(len(chosen))
     for k, a in enumerate(chosen):
+        if progress is not None and (k % every == 0 or k == len(chosen) - 1):
+            progress("agents", k + 1, len(chosen))
         for what, c in (("start", a.start), ("goal", a.goal)):
             where = f"line {a.line}: agent {k + 1}"
             if not (0 <= c[0] < m.width and 0 <= c[1] < m.height):
