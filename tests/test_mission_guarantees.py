@@ -42,6 +42,23 @@ def test_right_of_way_robot_does_not_observe_a_conflict_it_does_not_yield_on():
     assert d["a"].communication and not d["a"].observation and d["a"].control
 
 
+def test_a_robot_on_a_human_path_holds_its_cell_and_enters_no_occupied_cell():
+    # r2 follows a human path west out of [3, 5]; r3 wants [3, 5] from below. Between cell
+    # midpoints r3 could follow a leaving robot, but r2 may stay in [3, 5] for much of the
+    # move (seed 77 of the random missions came within 0.38 m): r3 waits.
+    human = Intent("r2", (3, 5), ((2, 5),), (), priority=0, free=True)
+    below = Intent("r3", (3, 4), ((3, 5),), (), priority=9)
+    d = resolve({"r2": human, "r3": below}, lambda i, j: True)
+    assert d["r3"].action == "wait" and d["r3"].conflict == "blocked" and d["r2"].action == "go"
+    plain = Intent("r2", (3, 5), ((2, 5),), (), priority=0)
+    assert resolve({"r2": plain, "r3": below}, lambda i, j: True)["r3"].action == "go"
+    # and on a human path it does not enter the cell of a robot that is leaving it
+    leaving = Intent("r4", (2, 5), ((1, 5),), (), priority=0)
+    d = resolve({"r2": human, "r4": leaving}, lambda i, j: True)
+    assert d["r2"].action == "wait" and d["r4"].action == "go"
+    assert d["r2"].observation and not d["r2"].control and not d["r4"].observation
+
+
 def test_collision_term_holds_on_a_run_with_conflicts(crossing_log):
     result = check_log(crossing_log)
     observed = [
@@ -384,7 +401,9 @@ def test_a_human_path_blocked_by_a_robot_with_work_left_is_cleared_after_the_wai
     aside = [e for e in log.events if e["type"] == "give_way" and e.get("reason") == "wait_bound"]
     assert aside and aside[0]["robot"] == "r2" and aside[0]["to"] == "r1"
     assert tuple(aside[0]["cell"]) not in {tuple(c) for c in start["cells"]}
-    assert _consecutive_waits(log, "r1") <= bound + 1
+    # the wait bound, then one step while r2 leaves the cell r1 enters next (a robot on a
+    # human path enters no cell another robot is in)
+    assert _consecutive_waits(log, "r1") <= bound + 2
     # r1 kept the operator's path and reached its goal on it
     assert not [e for e in log.events if e["type"] == "human_plan_release"]
     reached = next(e for e in log.events if e["type"] == "goal_reached" and e["robot"] == "r1")

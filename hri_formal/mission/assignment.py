@@ -302,4 +302,5 @@ def verify_assignment(
     except CheckTimeout as exc:
         return False, f"unknown: {exc}"
     failed = [f"{o.name}: {o.detail}" for o in verification.failed()]
+    failed += [f"{o.name}: {o.detail}" for o in verification.obligations if o.holds is None]
     return verification.all_hold, "; ".join(failed) if failed else "all obligations hold"

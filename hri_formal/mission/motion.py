@@ -117,7 +117,8 @@ def intents(m: MissionState) -> tuple[dict[str, Intent], dict[str, Move]]:
         moves[rid] = (path, target)
         moving_on = mo.mode == "robot" and rid not in waiting
         ahead = tuple(plan[1 : 1 + lookahead]) if moving_on else ()
-        out[rid] = Intent(rid, mo.cell, path, ahead, rb.spec.priority)
+        free = mo.mode in ("human", "returning") and mo.human is not None
+        out[rid] = Intent(rid, mo.cell, path, ahead, rb.spec.priority, free)
     return out, moves
 
 

@@ -10,7 +10,10 @@ collision (:math:`\\pi^o_i`) when
   at one step, or a swap): their paths run opposite along the same cells. Plans made
   around each other in time (one waits in a side cell while the other passes) do not meet;
 - ``crossing``: both are about to enter the same cell;
-- ``blocked``: one is about to enter the cell of the other, which is not leaving it.
+- ``blocked``: one is about to enter the cell of the other, which is not leaving it, or
+  which follows a human path (it moves anywhere inside its cells, and may stay in its cell
+  for much of the move), or one following a human path is about to enter the cell of
+  another robot, leaving or not (it may get there before the other has left).
 
 Then :math:`\\pi^u_i` is false for the robot that gives way: it waits (crossing, blocked)
 or replans (head-on: the lower-priority robot). :math:`\\pi^o_i` is the observation of a
@@ -49,6 +52,10 @@ class Intent:
         look-ahead for head-on encounters. Shorter than the others' when the plan ends
         there (the robot then stays).
     priority : int
+    free : bool
+        Whether it follows a human path (or returns along one): it moves anywhere inside the
+        cells it crosses rather than between cell midpoints, so no robot may enter its cell
+        during the move, and it may enter no cell another robot is in.
     """
 
     robot: str
@@ -56,6 +63,7 @@ class Intent:
     path: tuple[Cell, ...]
     ahead: tuple[Cell, ...]
     priority: int
+    free: bool = False
 
     @property
     def moving(self) -> bool:
@@ -180,9 +188,9 @@ def resolve(
             if a.moving and b.moving and set(a.path) & set(b.path):
                 give_way(lose.robot, win.robot, "crossing", "wait")
                 continue
-            if a.moving and b.cell in a.path and not b.moving:
+            if a.moving and b.cell in a.path and (not b.moving or a.free or b.free):
                 give_way(i, j, "blocked", "wait")
-            if b.moving and a.cell in b.path and not a.moving:
+            if b.moving and a.cell in b.path and (not a.moving or a.free or b.free):
                 give_way(j, i, "blocked", "wait")
 
     # A robot whose move crosses the cell of a robot that does not leave it must wait; a
@@ -204,7 +212,7 @@ def resolve(
             for j in ids:
                 if j == i or any(i in g and j in g for g in groups):
                     continue
-                stays = action[j] != "go"
+                stays = action[j] != "go" or intents[i].free or intents[j].free
                 hit = (stays and intents[j].cell in intents[i].path) or (
                     action[j] == "go" and set(intents[i].path) & set(intents[j].path)
                 )
