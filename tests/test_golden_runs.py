@@ -21,7 +21,11 @@ DATA = Path(__file__).resolve().parent / "data"
 GOLDEN = DATA / "golden_runs"
 CASES = json.loads((GOLDEN / "cases.json").read_text())
 ADDED = ("operator_log", "obstacles", "scenario_data")  # run.json fields added since
-ADDED_TO_EVENTS = {"replan": ("plan",), "supervisor": ("plans",)}  # event fields added since
+ADDED_TO_EVENTS = {  # event fields added since
+    "replan": ("plan",),
+    "supervisor": ("plans",),
+    "assignment_rejected": ("attempt",),
+}
 ADDED_TO_RESULT = ("tasks",)  # result fields added since (issue 13: per-conjunct task verdicts)
 SLOW = {name for name, case in CASES.items() if "movingai" in case}
 

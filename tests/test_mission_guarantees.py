@@ -694,3 +694,38 @@ def test_human_model_path_noise_stays_within_the_clearance_and_declines():
     op.ask(OperatorRequest(1, "consent", "r1", 0, 99, {"trust": 0.9}), ctx)
     (answer,) = op.poll(10**6)
     assert not answer.accept and answer.step > 0
+
+
+def test_an_assignment_left_unknown_by_a_time_out_is_tried_again(monkeypatch):
+    import hri_formal.mission.assignment as assignment
+
+    real = assignment.verify_assignment
+    calls = []
+
+    def flaky(m, ws, asg, fin):
+        calls.append(m.k)
+        if len(calls) <= len(assignment.candidates(m)) and m.k == 0:
+            # the first round of candidates at the start: the checks ran out of time
+            return False, "the plan of r1 implements its contract: unknown: time limit reached"
+        return real(m, ws, asg, fin)
+
+    monkeypatch.setattr(assignment, "verify_assignment", flaky)
+    log = run_mission(load_scenario(SCENARIOS / "isr.yaml"))
+    first = log.assignments[0]
+    assert first["reason"] == "start" and first["verified"]
+    rejected = [e for e in log.events if e["type"] == "assignment_rejected" and e["step"] == 0]
+    assert len(rejected) == len(set(e["candidate"] for e in rejected)) >= 1
+    assert {e["attempt"] for e in rejected} == {1}
+    assert log.done_reason == "all goals reached"
+
+
+def test_a_failing_assignment_is_not_tried_again(monkeypatch):
+    import hri_formal.mission.assignment as assignment
+
+    monkeypatch.setattr(
+        assignment, "verify_assignment", lambda *a: (False, "coverage: region8 is not assigned")
+    )
+    log = run_mission(load_scenario(SCENARIOS / "fig43.yaml"))
+    rejected = [e for e in log.events if e["type"] == "assignment_rejected"]
+    assert rejected and {e["attempt"] for e in rejected} == {1}
+    assert not log.assignments[0]["verified"]

@@ -36,9 +36,22 @@ from hri_formal.mission.knowledge import known_of
 from hri_formal.mission.state import MissionState
 from hri_formal.scenario.model import Goal
 
-__all__ = ["trust_shares", "trust_assignment", "candidates", "assign", "verify_assignment"]
+__all__ = [
+    "trust_shares",
+    "trust_assignment",
+    "candidates",
+    "assign",
+    "verify_assignment",
+    "UNKNOWN_RETRIES",
+]
 
 _UNREACHABLE = 1e6
+
+UNKNOWN_RETRIES = 2
+"""How many more rounds of the candidates :func:`assign` tries when none was verified and
+a verdict was unknown (a check that ran out of time, e.g. on a loaded machine): an unknown
+verdict proves nothing either way, so it is asked again rather than leaving the goals
+unassigned for good."""
 
 
 def trust_shares(
@@ -191,7 +204,9 @@ def assign(m: MissionState, reason: str) -> None:
 
     The candidates of :func:`candidates` are checked in turn; the first whose obligations
     all hold is used. Each one that fails is recorded as an ``assignment_rejected`` event
-    with its failing obligations. When none holds, nothing unverified is used: after the
+    with its failing obligations (and the ``attempt``: when no candidate holds and a
+    verdict was unknown, a time-out, the candidates are checked again, at most
+    :data:`UNKNOWN_RETRIES` more times). When none holds, nothing unverified is used: after the
     start the robots keep their goals (``kept``), at the start the team goals stay
     unassigned (and the run fails its check).
 
@@ -204,21 +219,28 @@ def assign(m: MissionState, reason: str) -> None:
     ws = m.maps.workspace(known_of(m))
     chosen: Candidate | None = None
     detail = ""
-    for name, asg, fin in candidates(m):
-        verified, detail = verify_assignment(m, ws, asg, fin)
-        if verified:
-            chosen = (name, asg, fin)
+    for attempt in range(1 + UNKNOWN_RETRIES):
+        unknown = False
+        for name, asg, fin in candidates(m):
+            verified, detail = verify_assignment(m, ws, asg, fin)
+            if verified:
+                chosen = (name, asg, fin)
+                break
+            unknown |= "unknown" in detail
+            m.event(
+                None,
+                "assignment_rejected",
+                reason=reason,
+                candidate=name,
+                goals={
+                    rid: [g.to_json() for g in asg.get(rid, ()) + fin.get(rid, ())]
+                    for rid in m.order
+                },
+                failed=detail,
+                attempt=attempt + 1,
+            )
+        if chosen is not None or not unknown:
             break
-        m.event(
-            None,
-            "assignment_rejected",
-            reason=reason,
-            candidate=name,
-            goals={
-                rid: [g.to_json() for g in asg.get(rid, ()) + fin.get(rid, ())] for rid in m.order
-            },
-            failed=detail,
-        )
     if chosen is None:
         if m.k > 0:
             used = "kept"
