@@ -35,7 +35,9 @@ def import_movingai(
     ],
     agents: Annotated[
         int,
-        typer.Option("--agents", "-k", parser=whole_number(1), metavar="K", help="First K agents."),
+        typer.Option(
+            "--agents", "-k", parser=whole_number(1), metavar="K", help="First K agents."
+        ),
     ] = 10,
     comm_range: Annotated[
         float | None,

@@ -123,7 +123,7 @@ def run(
             metavar="FILE",
             help="Take the operator's answers from this file: an earlier run.json (its "
             "operator_log), a console session log (session.jsonl; its seed too, unless "
-            '--seed) or {"answers": [...]}, each at its recorded step.',
+            "--seed) or {\"answers\": [...]}, each at its recorded step.",
             show_default=False,
         ),
     ] = None,

@@ -26,18 +26,8 @@ __all__ = [
 ]
 
 #: Robot colours (matplotlib's tab10, as in the figures).
-COLORS = (
-    "#1f77b4",
-    "#ff7f0e",
-    "#2ca02c",
-    "#9467bd",
-    "#8c564b",
-    "#e377c2",
-    "#7f7f7f",
-    "#bcbd22",
-    "#17becf",
-    "#d62728",
-)
+COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+          "#bcbd22", "#17becf", "#d62728")
 #: How many of the latest events the view carries.
 EVENTS_SHOWN = 200
 
@@ -96,11 +86,8 @@ def _known_map(ws: Workspace, geoms: list[BaseGeometry]) -> Workspace:
     return ws.with_obstacles(cells=[], polygons=geoms)
 
 
-def mission_view(
-    m: MissionState,
-    hide_unsensed: bool = False,
-    cache: dict[frozenset[int], Workspace] | None = None,
-) -> dict[str, Any]:
+def mission_view(m: MissionState, hide_unsensed: bool = False,
+                 cache: dict[frozenset[int], Workspace] | None = None) -> dict[str, Any]:
     """Return the live view of a mission (see :mod:`hri_formal.console.server`)."""
     ws = m.ws
     known = team_known(m)
@@ -156,13 +143,8 @@ def mission_view(
         "risky": [list(c) for c in sorted(kmap.risky)],
         "goals_reached": reached,
         "events": [
-            {
-                "index": first + i,
-                "step": ev.get("step"),
-                "type": ev.get("type"),
-                "robot": ev.get("robot"),
-                "text": event_text(ev),
-            }
+            {"index": first + i, "step": ev.get("step"), "type": ev.get("type"),
+             "robot": ev.get("robot"), "text": event_text(ev)}
             for i, ev in enumerate(events)
         ],
     }

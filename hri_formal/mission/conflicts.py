@@ -188,7 +188,9 @@ def decide(m: MissionState) -> dict[str, Move]:
         d = decisions[rid]
         if d.action in ("go", "stay") or rb.motion.mode != "robot" or rb.plan.group:
             continue
-        blocker_idle = all(settled(m, m.robots[o]) or not m.robots[o].plan.cells for o in d.others)
+        blocker_idle = all(
+            settled(m, m.robots[o]) or not m.robots[o].plan.cells for o in d.others
+        )
         waited = rb.counters.waits + 1
         if d.action == "replan" or (
             d.conflict == "blocked" and (blocker_idle or waited >= p.patience)
@@ -219,7 +221,9 @@ def decide(m: MissionState) -> dict[str, Move]:
     for rid in m.order:
         rb = m.robots[rid]
         d = decisions[rid]
-        m.log.robots[rid].propositions.append([m.step, d.communication, d.observation, d.control])
+        m.log.robots[rid].propositions.append(
+            [m.step, d.communication, d.observation, d.control]
+        )
         if d.action in ("go", "stay"):
             rb.counters.waits = 0 if d.action == "go" else rb.counters.waits
             # a robot on a human path whose next stretch stays in its cell still follows it

@@ -404,7 +404,7 @@ class ReplayOperator(Operator):
             return cls(answers, requests, source, "answers")
         raise ScenarioError(
             "not an operator recording: expected a run.json with 'operator_log', a console "
-            'session log (JSON Lines) or {"answers": [...]}',
+            "session log (JSON Lines) or {\"answers\": [...]}",
             source,
         )
 
