@@ -729,3 +729,24 @@ def test_a_failing_assignment_is_not_tried_again(monkeypatch):
     rejected = [e for e in log.events if e["type"] == "assignment_rejected"]
     assert rejected and {e["attempt"] for e in rejected} == {1}
     assert not log.assignments[0]["verified"]
+
+
+def test_human_path_cells_include_a_corner_the_path_clips():
+    # random mission 1013: the operator's line passed 1 mm inside the corner of a cell that
+    # the sampled cells missed; the robot tracking it was there, and the independent check
+    # (held to the path's cells) failed the run
+    from hri_formal.core.workspace import Workspace
+    from hri_formal.mission.human import crossed_cells, human_path, path_cells
+
+    ws = Workspace(3, 3)
+    pts = [(0.5, 0.501), (1.5, 1.501)]
+    assert (0, 1) not in path_cells(ws, pts)
+    assert crossed_cells(ws, pts) == ((0, 0), (0, 1), (1, 1))
+    assert human_path(ws, pts, 0.1).cells == ((0, 0), (0, 1), (1, 1))
+    assert crossed_cells(ws, [(0.5, 0.5), (2.5, 0.5), (2.5, 2.5)]) == (
+        (0, 0), (1, 0), (2, 0), (2, 1), (2, 2),
+    )
+    # through a grid vertex exactly: the cells the sampling gives, nothing skipped
+    assert set(path_cells(ws, [(0.5, 0.5), (1.5, 1.5)])) <= set(
+        crossed_cells(ws, [(0.5, 0.5), (1.5, 1.5)])
+    )

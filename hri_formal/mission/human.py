@@ -18,14 +18,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import networkx as nx
-from shapely.geometry import LineString, Point
+from shapely.geometry import LineString, Point, box
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
 from shapely.prepared import prep
 
 from hri_formal.core.workspace import Cell, Workspace
 
-__all__ = ["HumanPath", "plan_human_path", "path_cells", "human_path"]
+__all__ = ["HumanPath", "plan_human_path", "path_cells", "crossed_cells", "human_path"]
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,42 @@ def path_cells(ws: Workspace, points: Sequence[tuple[float, float]]) -> tuple[Ce
     return tuple(out)
 
 
+def crossed_cells(ws: Workspace, points: Sequence[tuple[float, float]]) -> tuple[Cell, ...]:
+    """Return every cell a polyline runs through, in the order it enters them.
+
+    Exact, unlike :func:`path_cells`: a cell whose corner the line clips by less than the
+    sampling step is listed too (a robot tracking the line may be in it; a random mission
+    found one). Each cell the line runs through over some length is taken, in the order of
+    the arc length where the line enters it; the sampled cells of :func:`path_cells` are
+    all kept too (a line through a grid vertex: the cell the sampling put it in).
+    """
+    line = LineString(points)
+    size = ws.cell_size
+    sampled = path_cells(ws, points)
+    entries: list[tuple[float, Cell]] = []
+    x0, y0, x1, y1 = line.bounds
+    for cx in range(max(0, int(x0 // size)), min(ws.cols - 1, int(x1 // size)) + 1):
+        for cy in range(max(0, int(y0 // size)), min(ws.rows - 1, int(y1 // size)) + 1):
+            cut = line.intersection(box(cx * size, cy * size, (cx + 1) * size, (cy + 1) * size))
+            for part in getattr(cut, "geoms", [cut]):
+                if not part.is_empty and part.length > 1e-9 * size:
+                    entries.append((line.project(Point(part.coords[0])), (cx, cy)))
+    out: list[Cell] = [sampled[0]]
+    for _, c in sorted(entries):
+        if out[-1] != c:
+            out.append(c)
+    for c in sampled:
+        if c not in out:  # next to a side neighbour it touches
+            k = next(
+                (i for i, o in enumerate(out) if abs(o[0] - c[0]) + abs(o[1] - c[1]) == 1),
+                len(out) - 1,
+            )
+            out.insert(k + 1, c)
+    if out[-1] != sampled[-1]:
+        out.append(sampled[-1])
+    return tuple(out)
+
+
 def human_path(ws: Workspace, points: Sequence[tuple[float, float]], clearance: float) -> HumanPath:
     """Return the :class:`HumanPath` of a polyline (its length and the cells it crosses).
 
@@ -85,7 +121,7 @@ def human_path(ws: Workspace, points: Sequence[tuple[float, float]], clearance: 
     if len(pts) < 2:
         raise ValueError(f"a path needs at least two points, got {len(pts)}")
     length = sum(math.dist(a, b) for a, b in zip(pts, pts[1:], strict=False))
-    return HumanPath(tuple(pts), length, clearance, path_cells(ws, pts))
+    return HumanPath(tuple(pts), length, clearance, crossed_cells(ws, pts))
 
 
 def plan_human_path(

@@ -18,11 +18,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from shapely.geometry import LineString
+from shapely.ops import substring
 
 from hri_formal.core.workspace import Cell
 from hri_formal.errors import SimulationError
 from hri_formal.mission.exchange import waiting_robots
 from hri_formal.mission.goals import check_goals
+from hri_formal.mission.human import crossed_cells
 from hri_formal.mission.human_planning import end_human, release
 from hri_formal.mission.knowledge import known_map
 from hri_formal.mission.protocol import Intent
@@ -56,7 +59,9 @@ def along_path(m: MissionState, rb: RobotState, s_to: float) -> Move:
     """Cells crossed and per-step references from the robot's arc length to ``s_to``.
 
     The LQR law tracks a reference that slides along the operator's polyline, so the
-    robot follows the path's bends instead of cutting across them.
+    robot follows the path's bends instead of cutting across them. The cells are those the
+    stretch of polyline runs through (:func:`~hri_formal.mission.human.crossed_cells`),
+    in the order it enters them, less the robot's own.
     """
     mo = rb.motion
     assert mo.human is not None
@@ -64,8 +69,15 @@ def along_path(m: MissionState, rb: RobotState, s_to: float) -> Move:
     s0 = mo.human_s
     refs = [np.array(mo.human.point_at(s0 + (s_to - s0) * (j + 1) / n)) for j in range(n)]
     cells: list[Cell] = []
-    for j in range(SAMPLES_PER_MOVE + 1):
-        c = m.ws.cell_at(mo.human.point_at(s0 + (s_to - s0) * j / SAMPLES_PER_MOVE))
+    lo, hi = min(s0, s_to), max(s0, s_to)
+    if hi - lo > 1e-12:
+        stretch = substring(LineString(mo.human.points), lo, hi)
+        crossed = crossed_cells(m.ws, list(stretch.coords))
+        if s_to < s0:
+            crossed = crossed[::-1]
+    else:
+        crossed = (m.ws.cell_at(mo.human.point_at(s0)),)
+    for c in crossed:
         if c != mo.cell and (not cells or cells[-1] != c):
             cells.append(c)
     return tuple(cells), refs
