@@ -47,7 +47,7 @@ __all__ = [
 
 _UNREACHABLE = 1e6
 
-UNKNOWN_RETRIES = 2
+UNKNOWN_RETRIES = 1
 """How many more rounds of the candidates :func:`assign` tries when none was verified and
 a verdict was unknown (a check that ran out of time, e.g. on a loaded machine): an unknown
 verdict proves nothing either way, so it is asked again rather than leaving the goals
