@@ -42,6 +42,23 @@ def test_right_of_way_robot_does_not_observe_a_conflict_it_does_not_yield_on():
     assert d["a"].communication and not d["a"].observation and d["a"].control
 
 
+def test_a_robot_on_a_human_path_holds_its_cell_and_enters_no_occupied_cell():
+    # r2 follows a human path west out of [3, 5]; r3 wants [3, 5] from below. Between cell
+    # midpoints r3 could follow a leaving robot, but r2 may stay in [3, 5] for much of the
+    # move (seed 77 of the random missions came within 0.38 m): r3 waits.
+    human = Intent("r2", (3, 5), ((2, 5),), (), priority=0, free=True)
+    below = Intent("r3", (3, 4), ((3, 5),), (), priority=9)
+    d = resolve({"r2": human, "r3": below}, lambda i, j: True)
+    assert d["r3"].action == "wait" and d["r3"].conflict == "blocked" and d["r2"].action == "go"
+    plain = Intent("r2", (3, 5), ((2, 5),), (), priority=0)
+    assert resolve({"r2": plain, "r3": below}, lambda i, j: True)["r3"].action == "go"
+    # and on a human path it does not enter the cell of a robot that is leaving it
+    leaving = Intent("r4", (2, 5), ((1, 5),), (), priority=0)
+    d = resolve({"r2": human, "r4": leaving}, lambda i, j: True)
+    assert d["r2"].action == "wait" and d["r4"].action == "go"
+    assert d["r2"].observation and not d["r2"].control and not d["r4"].observation
+
+
 def test_collision_term_holds_on_a_run_with_conflicts(crossing_log):
     result = check_log(crossing_log)
     observed = [
@@ -355,6 +372,95 @@ def test_a_human_path_always_advances_also_inside_one_cell():
     assert check_log(log)["verdict"] == "satisfied"
 
 
+def _consecutive_waits(log, rid):
+    steps = [e["decision"] for e in log.events if e["type"] == "wait" and e["robot"] == rid]
+    best = run = 0
+    for a, b in zip([None, *steps], steps, strict=False):
+        run = run + 1 if a is not None and b == a + 1 else 1
+        best = max(best, run)
+    return best
+
+
+def _assert_eq_4_2(log):
+    result = check_log(log)
+    assert log.done_reason == "all goals reached"
+    assert result["verdict"] == "satisfied", result["violations"]
+    assert result["collisions"] == result["obstacle_contacts"] == 0
+    assert all(result["collision_term"].values()) and not result["illegal_moves"]
+
+
+def test_a_human_path_blocked_by_a_robot_with_work_left_is_cleared_after_the_wait_bound():
+    # r1 follows the operator's path up a one-cell corridor; r2 (higher priority, its goal
+    # at the corridor's foot) comes down it: head-on, r1 loses but cannot replan on a human
+    # path, and r2 (not idle: it has a goal left) has no way round r1. It hung for ever.
+    sc = load_scenario(SCENARIOS / "human_blocked.yaml")
+    log = run_mission(sc)
+    bound = sc.protocol.wait_bound
+    start = next(e for e in log.events if e["type"] == "human_plan_start")
+    assert start["robot"] == "r1"
+    aside = [e for e in log.events if e["type"] == "give_way" and e.get("reason") == "wait_bound"]
+    assert aside and aside[0]["robot"] == "r2" and aside[0]["to"] == "r1"
+    assert tuple(aside[0]["cell"]) not in {tuple(c) for c in start["cells"]}
+    # the wait bound, then one step while r2 leaves the cell r1 enters next (a robot on a
+    # human path enters no cell another robot is in)
+    assert _consecutive_waits(log, "r1") <= bound + 2
+    # r1 kept the operator's path and reached its goal on it
+    assert not [e for e in log.events if e["type"] == "human_plan_release"]
+    reached = next(e for e in log.events if e["type"] == "goal_reached" and e["robot"] == "r1")
+    end = next(e for e in log.events if e["type"] == "human_plan_end")
+    assert reached["step"] == end["step"] and reached["goal"] == start["goal"]
+    assert any(e["type"] == "goal_reached" and e["robot"] == "r2" for e in log.events)
+    _assert_eq_4_2(log)
+
+
+class NotifiedOperator:
+    """The ideal operator, keeping what it is told."""
+
+    def __new__(cls, threshold):
+        from hri_formal.mission import Operator, SimulatedOperator
+
+        class _Op(Operator):
+            def __init__(self):
+                self.inner = SimulatedOperator(threshold)
+                self.told = []
+
+            def ask(self, request, context):
+                self.inner.ask(request, context)
+
+            def poll(self, step):
+                return self.inner.poll(step)
+
+            def notify(self, kind, step, data):
+                self.told.append((kind, dict(data)))
+
+        return _Op()
+
+
+def test_a_blocked_human_path_no_robot_can_clear_is_given_up_to_the_supervisor(monkeypatch):
+    # as above, but no robot can move aside: r1 gives the operator's path up (not a fault),
+    # the operator is told, and in robot mode the supervisor plans the two round each other
+    import hri_formal.mission.conflicts as conflicts
+
+    monkeypatch.setattr(conflicts, "_aside", lambda m, rb, keep: [])
+    sc = load_scenario(SCENARIOS / "human_blocked.yaml")
+    op = NotifiedOperator(sc.operator.consent_threshold)
+    log = run_mission(sc, operator=op)
+    rel = [e for e in log.events if e["type"] == "human_plan_release"]
+    assert len(rel) >= 1 and rel[0]["robot"] == "r1"
+    assert rel[0]["reason"] == "blocked" and rel[0]["others"] == ["r2"]
+    assert rel[0]["waits"] == sc.protocol.wait_bound + 1
+    assert ("human_plan_release", rel[0]) in op.told
+    assert not [e for e in log.events if e["type"] == "fault"]
+    before = [v for s, v in log.robots["r1"].trust if s < rel[0]["step"]][-1]
+    after = [v for s, v in log.robots["r1"].trust if s >= rel[0]["step"]]
+    assert min(after) > before - sc.trust.D1 / 2  # a fault would drop it by D1
+    modes = dict(log.robots["r1"].modes)
+    assert modes[rel[0]["step"]] == "robot"  # handed to planning from its (free) cell
+    sup = [e for e in log.events if e["type"] == "supervisor" and e["step"] >= rel[0]["step"]]
+    assert sup and set(sup[0]["robots"]) == {"r1", "r2"} and sup[0]["outcome"] == "planned"
+    _assert_eq_4_2(log)
+
+
 # -- (6, 7) the thesis's ISR storyline (section 4.5, Figs. 4.6-4.8) ----------------------------
 
 
@@ -388,13 +494,14 @@ def test_isr_tells_the_thesis_story(isr_log):
     before = [v for s, v in log.robots["r2"].trust if s < step][-1]
     after = [v for s, v in log.robots["r2"].trust if s > step][0]
     assert after < before
-    # its goal moves to r1, trusted more than the faulty r2 (the trust shares give the
-    # goal to the nearest robot with a slot: r1; r3 is as trusted but far)
+    # its goal moves to r1, trusted more than the faulty r2, by the documented rule (the
+    # shares by trust, the goals to the slots by least total distance: see below)
     goal = ev[paired]["goal"]
     again = first("reassignment", None, fault)
     assert goal in ev[again]["goals"]["r1"] and goal not in ev[again]["goals"]["r2"]
     at = ev[again]["step"]
     assert trust("r1", at) > trust("r2", at)
+    assert not ev[again]["goals"]["r2"]  # the faulty robot's load decreased to nothing
     # r1 is paired and reaches that goal itself, following the operator's plan
     second = first("human_plan_start", "r1", again)
     assert ev[second]["goal"] == goal
@@ -411,6 +518,87 @@ def test_isr_tells_the_thesis_story(isr_log):
     assert log.done_reason == "all goals reached"
     assert result["verdict"] == "satisfied" and result["collisions"] == 0
     assert all(result["collision_term"].values()) and not result["illegal_moves"]
+
+
+def _largest_remainder(trust, n):
+    total = sum(trust.values())
+    exact = {r: n * t / total for r, t in trust.items()}
+    shares = {r: int(v) for r, v in exact.items()}
+    rest = sorted(trust, key=lambda r: (-(exact[r] - shares[r]), -trust[r], r))
+    for r in rest[: n - sum(shares.values())]:
+        shares[r] += 1
+    return shares
+
+
+def _grid_distance(ws, blocked, a, b):
+    seen, frontier, d = {a}, [a], 0
+    while frontier:
+        if b in frontier:
+            return d
+        d += 1
+        nxt = []
+        for x, y in frontier:
+            for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+                ok = 0 <= c[0] < ws.cols and 0 <= c[1] < ws.rows
+                if ok and c not in blocked and c not in seen:
+                    seen.add(c)
+                    nxt.append(c)
+        frontier = nxt
+    return float("inf")
+
+
+def test_isr_reassignment_follows_the_documented_rule(isr_log):
+    """After r2's fault: shares in proportion to trust (largest remainder), then the goals
+    to the robots' slots by least total distance on the map the team knows; the operator is
+    paired with the most trusted robot that asks (thesis section 4.5 says r1 "has the
+    highest trust"; here r3 is slightly more trusted, but r1 is the nearer robot with a
+    share, and the only one whose way to its goal crosses a gap)."""
+    import itertools
+
+    from hri_formal.mission.sensing import obstacles_of
+
+    log = isr_log
+    sc = load_scenario(SCENARIOS / "isr.yaml")
+    again = next(e for e in log.events if e["type"] == "reassignment")
+    step = again["step"]
+    trust = {r: [v for s, v in log.robots[r].trust if s <= step][-1] for r in log.robots}
+    goals = again["goals"]
+    n = sum(len(g) for g in goals.values())
+    assert {r: len(g) for r, g in goals.items()} == _largest_remainder(trust, n)
+    # the goals to the slots: least total distance from where each robot is, on the cells
+    # of the obstacles detected so far
+    truth = {o.index: o for o in obstacles_of(sc.workspace)}
+    known = {
+        e["obstacle"] for e in log.events if e["type"] == "obstacle_detected" and e["step"] <= step
+    }
+    blocked = {c for i in known for c in truth[i].cells}
+    here = {
+        r: tuple([row for row in log.robots[r].cells if row[0] <= step][-1][1:]) for r in log.robots
+    }
+    slots = [r for r, g in goals.items() for _ in g]
+    chosen = sum(
+        _grid_distance(sc.workspace, blocked, here[r], tuple(g))
+        for r, gs in goals.items()
+        for g in gs
+    )
+    flat = [tuple(g) for gs in goals.values() for g in gs]
+    best = min(
+        sum(
+            _grid_distance(sc.workspace, blocked, here[r], g)
+            for r, g in zip(slots, perm, strict=True)
+        )
+        for perm in itertools.permutations(flat)
+    )
+    assert chosen == best
+    # the operator is paired with the most trusted of the robots that ask
+    asked = [
+        o
+        for o in log.operator_log
+        if o["request"]["kind"] == "consent" and o["request"]["step"] >= step
+    ]
+    assert asked and asked[0]["request"]["robot"] == "r1"
+    same_step = [o for o in asked if o["request"]["step"] == asked[0]["request"]["step"]]
+    assert len(same_step) == 1  # the only robot that asked then
 
 
 def test_a_visit_by_another_robot_does_not_count(isr_log):
@@ -430,7 +618,7 @@ def test_a_visit_by_another_robot_does_not_count(isr_log):
 def test_random_team_missions_meet_eq_4_2(seed):
     from hri_formal.scenario.random import free_component, mission_bound, random_scenario
 
-    sc = random_scenario(seed)
+    sc = random_scenario(seed, size=(6, 16), robots=(2, 5), final_goals=seed % 2)
     assert 6 <= sc.workspace.cols <= 16 and 2 <= len(sc.robots) <= 5
     assert not sc.obstacles_known
     log = run_mission(sc, timeout=30)
@@ -448,6 +636,34 @@ def test_random_team_missions_meet_eq_4_2(seed):
     for g in sc.goals:  # every goal reached by its robot
         rid = owner[json.dumps(g.to_json())]
         assert g.to_json() in log.robots[rid].goals_reached
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_random_missions_are_valid_by_construction(seed):
+    from hri_formal.scenario.random import ROBOTS, SIZE, free_component, random_scenario
+
+    sc = random_scenario(seed, final_goals=2)
+    ws = sc.workspace
+    assert SIZE[0] <= ws.cols <= SIZE[1] and SIZE[0] <= ws.rows <= SIZE[1]
+    assert ROBOTS[0] <= len(sc.robots) <= ROBOTS[1]
+    part = set(free_component(ws))
+    starts = [r.start for r in sc.robots]
+    finals = [c for r in sc.robots for g in r.final_goals for c in g.cells]
+    goals = [c for g in sc.goals for c in g.cells]
+    cells = starts + finals + goals
+    assert len(cells) == len(set(cells))  # distinct starts, final goals and goals
+    assert set(cells) <= part  # every one reachable from every start on the grid
+    assert len(finals) == min(2, len(sc.robots)) and goals
+    assert all(len(r.final_goals) <= 1 for r in sc.robots)
+    assert not sc.obstacles_known and sc.max_steps > 0
+    assert {r.initial_trust for r in sc.robots} <= {t / 1000 for t in range(450, 851)}
+
+
+def test_random_missions_have_gaps_for_the_operator():
+    from hri_formal.scenario.random import random_scenario
+
+    risky = [len(random_scenario(seed).workspace.risky) for seed in range(20)]
+    assert sum(r > 0 for r in risky) >= 10
 
 
 def test_human_model_path_noise_stays_within_the_clearance_and_declines():
@@ -478,3 +694,59 @@ def test_human_model_path_noise_stays_within_the_clearance_and_declines():
     op.ask(OperatorRequest(1, "consent", "r1", 0, 99, {"trust": 0.9}), ctx)
     (answer,) = op.poll(10**6)
     assert not answer.accept and answer.step > 0
+
+
+def test_an_assignment_left_unknown_by_a_time_out_is_tried_again(monkeypatch):
+    import hri_formal.mission.assignment as assignment
+
+    real = assignment.verify_assignment
+    calls = []
+
+    def flaky(m, ws, asg, fin):
+        calls.append(m.k)
+        if len(calls) <= len(assignment.candidates(m)) and m.k == 0:
+            # the first round of candidates at the start: the checks ran out of time
+            return False, "the plan of r1 implements its contract: unknown: time limit reached"
+        return real(m, ws, asg, fin)
+
+    monkeypatch.setattr(assignment, "verify_assignment", flaky)
+    log = run_mission(load_scenario(SCENARIOS / "isr.yaml"))
+    first = log.assignments[0]
+    assert first["reason"] == "start" and first["verified"]
+    rejected = [e for e in log.events if e["type"] == "assignment_rejected" and e["step"] == 0]
+    assert len(rejected) == len(set(e["candidate"] for e in rejected)) >= 1
+    assert {e["attempt"] for e in rejected} == {1}
+    assert log.done_reason == "all goals reached"
+
+
+def test_a_failing_assignment_is_not_tried_again(monkeypatch):
+    import hri_formal.mission.assignment as assignment
+
+    monkeypatch.setattr(
+        assignment, "verify_assignment", lambda *a: (False, "coverage: region8 is not assigned")
+    )
+    log = run_mission(load_scenario(SCENARIOS / "fig43.yaml"))
+    rejected = [e for e in log.events if e["type"] == "assignment_rejected"]
+    assert rejected and {e["attempt"] for e in rejected} == {1}
+    assert not log.assignments[0]["verified"]
+
+
+def test_human_path_cells_include_a_corner_the_path_clips():
+    # random mission 1013: the operator's line passed 1 mm inside the corner of a cell that
+    # the sampled cells missed; the robot tracking it was there, and the independent check
+    # (held to the path's cells) failed the run
+    from hri_formal.core.workspace import Workspace
+    from hri_formal.mission.human import crossed_cells, human_path, path_cells
+
+    ws = Workspace(3, 3)
+    pts = [(0.5, 0.501), (1.5, 1.501)]
+    assert (0, 1) not in path_cells(ws, pts)
+    assert crossed_cells(ws, pts) == ((0, 0), (0, 1), (1, 1))
+    assert human_path(ws, pts, 0.1).cells == ((0, 0), (0, 1), (1, 1))
+    assert crossed_cells(ws, [(0.5, 0.5), (2.5, 0.5), (2.5, 2.5)]) == (
+        (0, 0), (1, 0), (2, 0), (2, 1), (2, 2),
+    )
+    # through a grid vertex exactly: the cells the sampling gives, nothing skipped
+    assert set(path_cells(ws, [(0.5, 0.5), (1.5, 1.5)])) <= set(
+        crossed_cells(ws, [(0.5, 0.5), (1.5, 1.5)])
+    )

@@ -123,7 +123,7 @@ def run(
             metavar="FILE",
             help="Take the operator's answers from this file: an earlier run.json (its "
             "operator_log), a console session log (session.jsonl; its seed too, unless "
-            '--seed) or {"answers": [...]}, each at its recorded step.',
+            "--seed) or {\"answers\": [...]}, each at its recorded step.",
             show_default=False,
         ),
     ] = None,
@@ -183,6 +183,9 @@ def run(
                 update(view.step, description=f"{sc.name}: {goals}, step")
             update(mission.log.steps, total=mission.log.steps)
         log = mission.log
+        if isinstance(operator, ReplayOperator):
+            for warning in [*operator.warnings, *operator.unused()]:
+                typer.echo(f"warning: {warning}", err=True)
         result = check_log(log)
         out_dir = prepare_out_dir(out)
         write_run_outputs(log, out_dir, figures, result, fmt=fmt.value, report=report)
