@@ -63,6 +63,7 @@ __all__ = [
     "LassoResult",
     "check_ltl",
     "fair_emptiness",
+    "check_ltl_race",
     "cheapest_lasso",
     "shortest_path_to",
     "GridQuery",
@@ -274,6 +275,69 @@ def _in_fork(fn: Any) -> Any:
     conn.close()
     os.waitpid(pid, 0)
     return value
+
+
+def _job_race(model: str, tableaux: list[str], reorder: bool) -> dict[str, Any]:
+    """NuSMV's LTL algorithm on ``model`` against the tableaux, in two processes (worker side).
+
+    Returns ``{"ltl": ..., "fair": ...}``, each the payload of its side or None when that
+    side was stopped or died. Stops as soon as one side settles every specification:
+    NuSMV's LTL check always does (a verdict and any counterexample); the tableaux do
+    when every one of them is empty (every specification holds).
+    """
+    import select
+
+    def ltl() -> list[dict[str, Any]]:
+        from pynusmv.exception import NuSMVBddPickingError
+        from pynusmv.init import deinit_nusmv, init_nusmv
+
+        try:
+            return _job_ltl(model, reorder)
+        except NuSMVBddPickingError:  # as in _run_job: again without reordering
+            if not reorder:
+                raise
+            deinit_nusmv()
+            init_nusmv()
+            return _job_ltl(model, False)
+
+    sides = {"ltl": ltl, "fair": lambda: _job_fair(tableaux, False)}
+    running: dict[str, tuple[int, Connection]] = {}
+    for name, fn in sides.items():
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            os.close(r)
+            _die_with_parent()
+            try:
+                Connection(w, readable=False).send(fn())
+            finally:
+                os._exit(0)
+        os.close(w)
+        running[name] = (pid, Connection(r, writable=False))
+    got: dict[str, Any] = {}
+    while running:
+        ready, _, _ = select.select([c.fileno() for _, c in running.values()], [], [])
+        for name, (pid, conn) in list(running.items()):
+            if conn.fileno() not in ready:
+                continue
+            try:
+                got[name] = conn.recv()
+            except EOFError:  # that side died
+                got[name] = None
+            conn.close()
+            os.waitpid(pid, 0)
+            del running[name]
+        if got.get("ltl") is not None:
+            break
+        fair = got.get("fair")
+        if fair is not None and all(r["empty"] for r in fair):
+            break
+    for pid, conn in running.values():
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        conn.close()
+    return {"ltl": got.get("ltl"), "fair": got.get("fair")}
 
 
 def _falsify_all(max_bound: int, budget: float) -> dict[int, dict[str, Any]]:
@@ -957,6 +1021,8 @@ def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
                 )
             elif job["kind"] == "reach":
                 payload = _job_reach(job["model"], job["target"], reorder, job.get("interleave"))
+            elif job["kind"] == "race":
+                payload = _job_race(job["model"], job["tableaux"], reorder)
             elif job["kind"] == "fair":
                 payload = _job_fair(job["models"], reorder)
             elif job["kind"] == "lasso":
@@ -1498,6 +1564,57 @@ def check_ltl(
     ]
 
 
+def check_ltl_race(
+    model: str, tableaux: Sequence[str], timeout: float | None = DEFAULT_TIMEOUT
+) -> list[LtlResult]:
+    """Decide every ``LTLSPEC`` of ``model`` by two complete checks racing each other.
+
+    NuSMV's own LTL algorithm (tableau and fair cycles, dynamic reordering) on ``model``,
+    and, in a second process at the same time, the emptiness of the initial fair states
+    of each model of ``tableaux`` (:func:`fair_emptiness`; one per specification, empty
+    exactly when it holds). Each is fast where the other is slow (long chains of
+    eventualities for the first, wide disjunctions over many robots for the second), so
+    the first to settle every specification gives the answer: NuSMV's always does, with
+    counterexamples; the tableaux only when every specification holds.
+
+    Returns
+    -------
+    list of LtlResult
+        One per specification, ``method="bdd"``. From the tableaux, ``states`` is None
+        (they hold: there is no counterexample).
+
+    Raises
+    ------
+    CheckTimeout, ModelCheckerError
+        As :func:`check_ltl`; also when NuSMV's LTL check died while some tableau was not
+        empty (a counterexample exists but none could be given).
+    """
+    res = _WORKER.run(
+        {"kind": "race", "model": model, "tableaux": list(tableaux), "reorder": True}, timeout
+    )
+    payload = res["payload"]
+    if payload["ltl"] is not None:
+        return [
+            LtlResult(
+                spec=r["spec"],
+                holds=r["holds"],
+                states=tuple(r["states"]) if r["states"] is not None else None,
+                loop_start=r["loop_start"],
+                seconds=r["seconds"],
+            )
+            for r in payload["ltl"]
+        ]
+    fair = payload["fair"]
+    if fair is None or not all(r["empty"] for r in fair):
+        raise ModelCheckerError(
+            "NuSMV's LTL check died and the tableau check found a violation it cannot show"
+        )
+    return [
+        LtlResult(spec="", holds=True, states=None, loop_start=None, seconds=r["seconds"])
+        for r in fair
+    ]
+
+
 def fair_emptiness(
     models: Sequence[str], timeout: float | None = DEFAULT_TIMEOUT, reorder: bool = False
 ) -> list[tuple[bool, float]]:
@@ -1749,10 +1866,7 @@ def grid_paths(
     for i in range(n):
         _resident(i).start()  # from this thread, so the worker dies with the caller
     with ThreadPoolExecutor(n) as pool:
-        futures = [
-            pool.submit(grid_path, model, q, timeout, i % n)
-            for i, q in enumerate(queries)
-        ]
+        futures = [pool.submit(grid_path, model, q, timeout, i % n) for i, q in enumerate(queries)]
         return [f.result() for f in futures]
 
 

@@ -18,7 +18,14 @@ such a path. So a formula has a model exactly when some fair path starts in a st
 ``sat(formula)`` holds: the question becomes the emptiness of ``init & fair states`` of
 one BDD-encoded model, which NuSMV answers with its fair-states fixpoint.
 
-Two choices make that fast on the formulas contract checks produce:
+Justice is kept only where the polarity needs it: a ``U`` / ``F`` that occurs under an
+even number of negations (its promise must be kept), a ``G`` under an odd number (its
+truth must not go unclaimed); in the other polarity the transition constraint alone makes
+``sat`` err on the safe side. Three choices make the check fast on the formulas contract
+checks produce:
+
+- **Polarity**, as above: fewer justice constraints, fewer rounds of the fair-states
+  fixpoint.
 
 - **Top-level invariants.** A conjunct ``G b`` of the whole formula becomes the state
   constraint ``INVAR sat(b)`` instead of a variable and a justice constraint: the fair
@@ -119,6 +126,7 @@ class _Builder:
     prop_name: Callable[[str], str]
     prefix: str
     defined: frozenset[str] = frozenset()
+    polarity: dict[Formula, int] = field(default_factory=dict)
     variables: list[tuple[str, str]] = field(default_factory=list)
     declared: set[str] = field(default_factory=set)
     defines: list[tuple[str, str, str]] = field(default_factory=list)
@@ -190,16 +198,52 @@ class _Builder:
             body = f"({right} | {v})" if left == "TRUE" else f"({right} | ({left} & {v}))"
             name = self._define(f, body)
             self.trans.append(f"({v} <-> next({name}))")
-            self.justice.append(f"!{name} | {right}")
+            if self.polarity.get(f, _BOTH) & _POS:  # a promise that must be kept
+                self.justice.append(f"!{name} | {right}")
             return name
         if isinstance(f, Globally):
             w = self._fresh("g")
             self._var(w, f"tableau: X of {f}")
             name = self._define(f, f"({s[f.arg]} & {w})")
             self.trans.append(f"({w} <-> next({name}))")
-            self.justice.append(f"!{s[f.arg]} | {w}")
+            if self.polarity.get(f, _BOTH) & _NEG:  # its truth must not go unclaimed
+                self.justice.append(f"!{s[f.arg]} | {w}")
             return name
         raise TypeError(f"cannot build a tableau of {type(f).__name__}")
+
+
+_POS = 1
+_NEG = 2
+_BOTH = _POS | _NEG
+
+
+def polarities(roots: list[Formula]) -> dict[Formula, int]:
+    """Return the polarities each subformula occurs with under ``roots`` (all positive).
+
+    A bit set: ``_POS`` when the subformula occurs under an even number of negations,
+    ``_NEG`` under an odd number (the left of ``->`` counts as one, both sides of
+    ``<->`` occur with both). Shared subformulas collect the polarities of all their
+    occurrences.
+    """
+    pol: dict[Formula, int] = {}
+    work: list[tuple[Formula, int]] = [(r, _POS) for r in roots]
+    while work:
+        f, p = work.pop()
+        old = pol.get(f, 0)
+        if old | p == old:
+            continue
+        pol[f] = old | p
+        p = pol[f]
+        flip = ((p & _POS) << 1) | ((p & _NEG) >> 1)
+        if isinstance(f, Not):
+            work.append((f.arg, flip))
+        elif isinstance(f, Implies):
+            work.extend([(f.left, flip), (f.right, p)])
+        elif isinstance(f, Iff):
+            work.extend([(f.left, _BOTH), (f.right, _BOTH)])
+        else:
+            work.extend((c, p) for c in _children(f))
+    return pol
 
 
 def _children(f: Formula) -> tuple[Formula, ...]:
@@ -250,7 +294,9 @@ def tableau(
     builder = _Builder(prop_name=lambda p: names.get(p, p), prefix=prefix, defined=defined)
     invars: list[str] = []
     init: list[str] = []
-    for c in top_conjuncts(formula):
+    parts = top_conjuncts(formula)
+    builder.polarity = polarities(parts)
+    for c in parts:
         if isinstance(c, Globally):
             invars.append(builder.translate(c.arg))
         else:

@@ -410,11 +410,12 @@ def _decide(
 
     1. Bounded model checking of the batch model (``text``) with a small, growing bound:
        a counterexample found so settles its query.
-    2. Every other query: the tableau of its negated specification, and the emptiness of
-       its initial fair states (:func:`hri_formal.checker.nusmv.fair_emptiness`), a
-       complete BDD-based check. Empty means the specification holds: a proof.
-    3. A query whose tableau is not empty has a counterexample, but no short one: NuSMV's
-       own LTL algorithm finds it on the batch model (it must agree, or this is a bug).
+    2. Every other query: two complete BDD-based checks race
+       (:func:`hri_formal.checker.nusmv.check_ltl_race`): NuSMV's own LTL algorithm on
+       the batch model of the open queries, and the tableau of each negated
+       specification with the emptiness of its initial fair states. NuSMV's verdicts
+       (with counterexamples) settle them; the tableaux do when every one is empty
+       (every specification holds: a proof).
     """
     t0 = time.perf_counter()
     if bmc_bound > 0:
@@ -434,30 +435,16 @@ def _decide(
     if len(raw) != len(queries):
         raise ModelCheckerError(f"NuSMV checked {len(raw)} specifications, {len(queries)} expected")
     open_ = [i for i, r in enumerate(raw) if r.holds is None]
-    models = [tableau_model(queries[i], fixed, fixed_set, title) for i in open_]
-    refuted = []
-    for i, (empty, seconds) in zip(
-        open_, nusmv.fair_emptiness(models, timeout=_left(timeout, t0)), strict=True
-    ):
-        raw[i] = replace(
-            raw[i],
-            holds=True if empty else None,
-            seconds=seconds + raw[i].bmc_seconds,
-            method="bdd",
-        )
-        if not empty:
-            refuted.append(i)
-    if refuted:
-        batch = [queries[i] for i in refuted]
-        sub, _ = free_model(batch, fixed, fixed_set, title)
-        traces = nusmv.check_ltl(sub, timeout=_left(timeout, t0), reorder=True)
-        for i, r in zip(refuted, traces, strict=True):
-            if r.holds:
-                raise ModelCheckerError(
-                    f"the tableau check and NuSMV's LTL check disagree on "
-                    f"'{queries[i].text()}' (a bug)"
-                )
-            raw[i] = replace(r, seconds=r.seconds + raw[i].seconds, bmc_seconds=raw[i].bmc_seconds)
+    if not open_:
+        return raw
+    batch = [queries[i] for i in open_]
+    sub, _ = free_model(batch, fixed, fixed_set, title)
+    models = [tableau_model(q, fixed, fixed_set, title) for q in batch]
+    decided = nusmv.check_ltl_race(sub, models, timeout=_left(timeout, t0))
+    if len(decided) != len(open_):
+        raise ModelCheckerError(f"NuSMV decided {len(decided)} specifications, {len(open_)} asked")
+    for i, r in zip(open_, decided, strict=True):
+        raw[i] = replace(r, seconds=r.seconds + raw[i].bmc_seconds, bmc_seconds=raw[i].bmc_seconds)
     return raw
 
 

@@ -123,8 +123,29 @@ def test_check_verdicts_and_traces(fs) -> None:
             assert not holds(f, r.counterexample)
 
 
-def test_chain_of_128_is_proved() -> None:
+def test_chain_of_128_is_proved_by_the_tableau_side() -> None:
+    # NuSMV's own LTL algorithm needs 20 s of processor time or more here; the tableau
+    # under a second: within 10 s only the tableau side of the race can answer.
     links = [Globally(Implies(Prop(f"p{i}"), Finally(Prop(f"p{i + 1}")))) for i in range(1, 128)]
     f = Implies(conj(links), Globally(Implies(Prop("p1"), Finally(Prop("p128")))))
-    (r,) = check([Query(f, "validity")], timeout=60)
+    (r,) = check([Query(f, "validity")], timeout=10)
     assert r.holds is True and r.method == "bdd"
+
+
+def test_wide_team_obligation_is_decided_by_nusmv_side() -> None:
+    # The composition obligation of an 8-robot random mission: its tableau does not finish
+    # in 30 s (14 goals, each a disjunction over 8 robots), NuSMV's LTL algorithm takes
+    # about a second; within 15 s only NuSMV's side of the race can answer.
+    from hri_formal.contracts.decomposition import decompose
+    from hri_formal.scenario.random import random_scenario
+
+    dec = decompose(random_scenario(1028))
+    g = conj([dec.robots[r].contract.guarantees for r in dec.robots])
+    (r,) = check([Query(Implies(g, dec.team_spec), "validity")], timeout=15)
+    assert r.holds is True and r.method == "bdd"
+
+
+def test_polarity_keeps_only_the_needed_promises() -> None:
+    # F b under a negation needs no justice; G c in positive position needs none either.
+    t = tableau(parse("F a & X !(F b) & X G c"))
+    assert t.justice == ("!hri_ts2 | a",)
