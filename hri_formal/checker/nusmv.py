@@ -226,14 +226,8 @@ def _job_ltl(
 
 
 def _fair_one(model: str, reorder: bool) -> dict[str, Any]:
-    from pynusmv import dd, glob
-
     t0 = time.perf_counter()
-    glob.load_from_string(model)
-    glob.compute_model()
-    if reorder:
-        dd.enable_dynamic_reordering()
-    fsm = glob.prop_database().master.bddFsm
+    fsm = _load(model, reorder).prop_database().master.bddFsm
     empty = (fsm.init & fsm.fair_states).is_false()
     return {"empty": bool(empty), "seconds": time.perf_counter() - t0}
 
@@ -255,8 +249,8 @@ def _job_fair(models: list[str], reorder: bool) -> list[dict[str, Any]]:
     return out
 
 
-def _in_fork(fn: Any) -> Any:
-    """Return ``fn()`` computed in a forked process; None when that process dies (worker side)."""
+def _fork(fn: Any) -> tuple[int, Connection]:
+    """Start ``fn()`` in a forked process; return its pid and the pipe its value comes on."""
     r, w = os.pipe()
     pid = os.fork()
     if pid == 0:
@@ -267,7 +261,11 @@ def _in_fork(fn: Any) -> Any:
         finally:
             os._exit(0)
     os.close(w)
-    conn = Connection(r, writable=False)
+    return pid, Connection(r, writable=False)
+
+
+def _collect(pid: int, conn: Connection) -> Any:
+    """Return the value a forked process sends (None when it died), and reap it."""
     try:
         value = conn.recv()
     except EOFError:
@@ -275,6 +273,11 @@ def _in_fork(fn: Any) -> Any:
     conn.close()
     os.waitpid(pid, 0)
     return value
+
+
+def _in_fork(fn: Any) -> Any:
+    """Return ``fn()`` computed in a forked process; None when that process dies (worker side)."""
+    return _collect(*_fork(fn))
 
 
 def _job_race(model: str, tableaux: list[str], reorder: bool) -> dict[str, Any]:
@@ -301,32 +304,14 @@ def _job_race(model: str, tableaux: list[str], reorder: bool) -> dict[str, Any]:
             return _job_ltl(model, False)
 
     sides = {"ltl": ltl, "fair": lambda: _job_fair(tableaux, False)}
-    running: dict[str, tuple[int, Connection]] = {}
-    for name, fn in sides.items():
-        r, w = os.pipe()
-        pid = os.fork()
-        if pid == 0:
-            os.close(r)
-            _die_with_parent()
-            try:
-                Connection(w, readable=False).send(fn())
-            finally:
-                os._exit(0)
-        os.close(w)
-        running[name] = (pid, Connection(r, writable=False))
+    running = {name: _fork(fn) for name, fn in sides.items()}
     got: dict[str, Any] = {}
     while running:
         ready, _, _ = select.select([c.fileno() for _, c in running.values()], [], [])
         for name, (pid, conn) in list(running.items()):
-            if conn.fileno() not in ready:
-                continue
-            try:
-                got[name] = conn.recv()
-            except EOFError:  # that side died
-                got[name] = None
-            conn.close()
-            os.waitpid(pid, 0)
-            del running[name]
+            if conn.fileno() in ready:
+                got[name] = _collect(pid, conn)  # None: that side died
+                del running[name]
         if got.get("ltl") is not None:
             break
         fair = got.get("fair")

@@ -218,17 +218,13 @@ def free_model(
     to_smv, names, variables, word = _context(queries, fixed, fixed_props)
     specs = []
     for q in queries:
-        f = rename(q.formula, to_smv)
-        if q.kind == "validity":
-            specs.append({"smv": f.to_smv(), "text": str(q.formula), "comment": "valid?"})
-        else:
-            specs.append(
-                {
-                    "smv": Not(f).to_smv(),
-                    "text": str(q.formula),
-                    "comment": "satisfiable? (negated: a counterexample is a witness)",
-                }
-            )
+        comment = (
+            "valid?"
+            if q.kind == "validity"
+            else "satisfiable? (negated: a counterexample is a witness)"
+        )
+        smv = rename(_spec(q), to_smv).to_smv()
+        specs.append({"smv": smv, "text": str(q.formula), "comment": comment})
     text = render("free_ltl.smv.j2", title=title, variables=variables, word=word, specs=specs)
     return text, names
 
@@ -345,8 +341,6 @@ def check(
             for q in queries
         ]
     wall = time.perf_counter() - t0
-    if len(raw) != len(queries):
-        raise ModelCheckerError(f"NuSMV checked {len(raw)} specifications, {len(queries)} expected")
     overhead = max(0.0, wall - sum(r.seconds for r in raw)) / len(queries)
     out = []
     for q, r in zip(queries, raw, strict=True):
