@@ -153,17 +153,9 @@ class _Builder:
 
     def translate(self, formula: Formula) -> str:
         """Return ``sat(formula)``, translating its subformulas first (post-order)."""
-        stack: list[tuple[Formula, bool]] = [(formula, False)]
-        while stack:
-            f, ready = stack.pop()
-            if f in self.sat:
-                continue
-            children = _children(f)
-            if not ready and children:
-                stack.append((f, True))
-                stack.extend((c, False) for c in reversed(children) if c not in self.sat)
-                continue
-            self.sat[f] = self._node(f)
+        for f in formula.subformulas():
+            if f not in self.sat:
+                self.sat[f] = self._node(f)
         return self.sat[formula]
 
     def _node(self, f: Formula) -> str:
@@ -242,18 +234,8 @@ def polarities(roots: list[Formula]) -> dict[Formula, int]:
         elif isinstance(f, Iff):
             work.extend([(f.left, _BOTH), (f.right, _BOTH)])
         else:
-            work.extend((c, p) for c in _children(f))
+            work.extend((c, p) for c in f.children())
     return pol
-
-
-def _children(f: Formula) -> tuple[Formula, ...]:
-    if isinstance(f, (Not, Next, Finally, Globally)):
-        return (f.arg,)
-    if isinstance(f, (And, Or)):
-        return tuple(f.args)
-    if isinstance(f, (Implies, Iff, Until)):
-        return (f.left, f.right)
-    return ()
 
 
 def tableau(
