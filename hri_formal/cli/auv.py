@@ -76,6 +76,18 @@ CacheDirOpt = Annotated[
         help="Folder of the Riccati-set cache (default ~/.cache/hri-formal/auv).",
     ),
 ]
+SchedulerOpt = Annotated[
+    str | None, typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler address.")
+]
+WorkersOpt = Annotated[
+    int,
+    typer.Option(
+        "--workers",
+        parser=whole_number(1),
+        metavar="N",
+        help="Local Dask workers (1: in this process).",
+    ),
+]
 
 
 def _load(kind: str, scenario: Path) -> Any:
@@ -240,18 +252,8 @@ def epsilon_study(
 def sweep(
     scenario: ScenarioArg,
     out: OutOpt,
-    scheduler: Annotated[
-        str | None, typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler address.")
-    ] = None,
-    workers: Annotated[
-        int,
-        typer.Option(
-            "--workers",
-            parser=whole_number(1),
-            metavar="N",
-            help="Local Dask workers (1: in this process).",
-        ),
-    ] = 2,
+    scheduler: SchedulerOpt = None,
+    workers: WorkersOpt = 2,
     no_cache: NoCacheOpt = False,
     cache_dir: CacheDirOpt = None,
     quiet: QuietOpt = False,
@@ -388,18 +390,8 @@ def calibrate(
             help="The rule's deviation bound: at most (1 + T) x the manual mode's.",
         ),
     ] = 0.1,
-    scheduler: Annotated[
-        str | None, typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler address.")
-    ] = None,
-    workers: Annotated[
-        int,
-        typer.Option(
-            "--workers",
-            parser=whole_number(1),
-            metavar="N",
-            help="Local Dask workers (1: in this process).",
-        ),
-    ] = 2,
+    scheduler: SchedulerOpt = None,
+    workers: WorkersOpt = 2,
     no_cache: NoCacheOpt = False,
     cache_dir: CacheDirOpt = None,
     figures: FiguresOpt = True,
