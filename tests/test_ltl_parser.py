@@ -118,3 +118,42 @@ def test_invalid_proposition_name():
         Prop("G")
     with pytest.raises(ValueError):
         Prop("1a")
+
+
+@given(formulas())
+def test_hash_and_equality_agree_with_structure(f):
+    """The cached hash is the hash of an equal formula built afresh (and of a renamed copy)."""
+    from hri_formal.ltl import parse, rename
+
+    g = parse(str(f))
+    assert g == f and hash(g) == hash(f)
+    assert {g: 1}[f] == 1
+    assert rename(f, {}) is f  # nothing to rename: the same formula
+    renamed = rename(f, {p: p + "_x" for p in f.propositions()})
+    assert renamed.propositions() == {p + "_x" for p in f.propositions()}
+    assert (renamed == f) == (not f.propositions())
+
+
+def test_formula_pickled_in_another_process_hashes_here():
+    """String hashes differ between processes: a pickled formula recomputes its hash."""
+    import os
+    import pickle
+    import subprocess
+    import sys
+
+    from hri_formal.ltl import parse
+
+    text = "G (request -> F grant) & !(a U b)"
+    code = (
+        "import pickle, sys; from hri_formal.ltl import parse; "
+        f"sys.stdout.buffer.write(pickle.dumps(parse({text!r})))"
+    )
+    for seed in ("1", "2"):
+        env = {"PYTHONHASHSEED": seed, "PYTHONPATH": os.pathsep.join(sys.path)}
+        data = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, env=env, check=True
+        )
+        f = pickle.loads(data.stdout)
+        here = parse(text)
+        assert f == here and hash(f) == hash(here)
+        assert f in {here} and here in {f}

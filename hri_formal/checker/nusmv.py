@@ -1059,6 +1059,47 @@ def _die_with_parent() -> None:
         pass
 
 
+#: Address ranges of the memory NuSMV's initialisation maps (worker side, see :func:`_prefault`).
+_NUSMV_MAPS: list[tuple[int, int]] = []
+_MADV_POPULATE_WRITE = 23  # Linux 5.14 and later
+
+
+def _anonymous_maps() -> set[tuple[int, int]]:
+    """Return the private writable anonymous mappings of this process (Linux; else empty)."""
+    out: set[tuple[int, int]] = set()
+    try:
+        with open("/proc/self/maps") as fh:
+            for line in fh:
+                parts = line.split()
+                if len(parts) == 5 and parts[1].startswith("rw") and parts[1].endswith("p"):
+                    lo, hi = parts[0].split("-")
+                    out.add((int(lo, 16), int(hi, 16)))
+    except OSError:
+        pass
+    return out
+
+
+def _prefault() -> None:
+    """Give this forked process its own copy of NuSMV's initialised tables now (worker side).
+
+    ``init_nusmv`` maps about 10 MB (its node hash table) that every job writes all over;
+    in a forked job each first write to one of those pages is a copy-on-write fault, about
+    a third of a small job's time. The standby child copies them while it waits for its
+    job (``madvise(MADV_POPULATE_WRITE)``, about 5 ms), off the job's critical path. Where
+    that call is not available, nothing happens and the job pays the faults as before.
+    """
+    if not _NUSMV_MAPS:
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        for lo, hi in _NUSMV_MAPS:
+            libc.madvise(ctypes.c_void_p(lo), ctypes.c_size_t(hi - lo), _MADV_POPULATE_WRITE)
+    except (OSError, AttributeError):
+        pass
+
+
 def _job_limit(job: dict[str, Any]) -> float:
     limit = job.get("timeout")
     return float(limit) if limit is not None else JOB_TIME_LIMIT
@@ -1145,6 +1186,7 @@ def _standby_child(inbox: Connection, outbox: Connection) -> tuple[int, Connecti
         os.close(r)
         inbox.close()
         outbox.close()  # only the worker answers the caller: if it dies, the caller sees EOF
+        _prefault()
         try:
             job = Connection(job_r, writable=False).recv()
         except EOFError:  # the worker is shutting down
@@ -1197,7 +1239,9 @@ def _worker_entry(
     from pynusmv.init import init_nusmv
 
     _preload()  # imported once, inherited by every forked child
+    untouched = _anonymous_maps()
     init_nusmv()
+    _NUSMV_MAPS[:] = sorted(_anonymous_maps() - untouched)
 
     inbox = Connection(read_fd, writable=False)
     outbox = Connection(write_fd, readable=False)

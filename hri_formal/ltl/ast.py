@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 __all__ = [
     "Formula",
@@ -54,6 +54,17 @@ IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 # Binding strength used when printing: larger binds tighter.
 _PREC = {"iff": 1, "implies": 2, "or": 3, "and": 4, "until": 5, "unary": 6, "atom": 7}
+
+
+def _set_hash(f: Formula, fields: tuple[object, ...]) -> None:
+    """Compute a formula's hash once, from its class and its children's (cached) hashes.
+
+    Formulas are immutable, so the hash never changes; without the cache every hash (and
+    so every set or dictionary of subformulas) walked the whole tree again. Pickling
+    rebuilds a formula from its fields (``__reduce__``), so the hash is recomputed in the
+    receiving process, whose string hashes may differ.
+    """
+    object.__setattr__(f, "_hash", hash((type(f).__name__, *fields)))
 
 
 class Formula:
@@ -128,6 +139,13 @@ class Const(Formula):
     """The constant ``true`` or ``false``."""
 
     value: bool
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        _set_hash(self, (self.value,))
+
+    def __reduce__(self) -> tuple[type, tuple[bool]]:
+        return (type(self), (self.value,))
 
     def _prec(self) -> int:
         return _PREC["atom"]
@@ -147,10 +165,15 @@ class Prop(Formula):
     """An atomic proposition, e.g. a cell label ``x3y4`` or a region ``goal_a``."""
 
     name: str
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not IDENTIFIER.fullmatch(self.name) or self.name in KEYWORDS:
             raise ValueError(f"invalid proposition name {self.name!r}")
+        _set_hash(self, (self.name,))
+
+    def __reduce__(self) -> tuple[type, tuple[str]]:
+        return (type(self), (self.name,))
 
     def _prec(self) -> int:
         return _PREC["atom"]
@@ -162,7 +185,14 @@ class Prop(Formula):
 @dataclass(frozen=True, slots=True)
 class _Unary(Formula):
     arg: Formula
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
     _symbol = "?"
+
+    def __post_init__(self) -> None:
+        _set_hash(self, (self.arg,))
+
+    def __reduce__(self) -> tuple[type, tuple[Formula]]:
+        return (type(self), (self.arg,))
 
     def children(self) -> tuple[Formula, ...]:
         return (self.arg,)
@@ -211,12 +241,17 @@ class Globally(_Unary):
 @dataclass(frozen=True, slots=True)
 class _NAry(Formula):
     args: tuple[Formula, ...]
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
     _symbol = "?"
     _kind = "?"
 
     def __post_init__(self) -> None:
         if len(self.args) < 2:
             raise ValueError(f"{type(self).__name__} needs at least two operands")
+        _set_hash(self, self.args)
+
+    def __reduce__(self) -> tuple[type, tuple[tuple[Formula, ...]]]:
+        return (type(self), (self.args,))
 
     def children(self) -> tuple[Formula, ...]:
         return self.args
@@ -250,9 +285,16 @@ class Or(_NAry):
 class _Binary(Formula):
     left: Formula
     right: Formula
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
     _symbol = "?"
     _kind = "?"
     _right_assoc = True
+
+    def __post_init__(self) -> None:
+        _set_hash(self, (self.left, self.right))
+
+    def __reduce__(self) -> tuple[type, tuple[Formula, Formula]]:
+        return (type(self), (self.left, self.right))
 
     def children(self) -> tuple[Formula, ...]:
         return (self.left, self.right)
@@ -292,6 +334,14 @@ class Until(_Binary):
 
     _symbol = "U"
     _kind = "until"
+
+
+def _cached_hash(f: Formula) -> int:
+    return f._hash  # type: ignore[attr-defined]
+
+
+for _cls in (Const, Prop, Not, Next, Finally, Globally, And, Or, Implies, Iff, Until):
+    _cls.__hash__ = _cached_hash  # type: ignore[assignment,method-assign]
 
 
 def X(a: Formula) -> Formula:  # noqa: N802 - LTL operator name
@@ -356,6 +406,8 @@ def rename(formula: Formula, mapping: Mapping[str, str]) -> Formula:
     >>> str(rename(F(Prop("goal")) & Prop("home"), {"goal": "r1_goal"}))
     'F r1_goal & home'
     """
+    if all(mapping.get(p, p) == p for p in formula.propositions()):
+        return formula  # nothing to rename
     memo: dict[Formula, Formula] = {}
     for f in formula.subformulas():  # children first
         out: Formula
