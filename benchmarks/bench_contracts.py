@@ -6,9 +6,10 @@ Families, for n propositions p1..pn:
 - invalid: the same premise without its middle link  ->  G(p1 -> F pn)
 
 Each implication is checked for validity by hri-formal (NuSMV in-process through pynusmv,
-in a persistent worker: the portfolio of a quick falsification by SAT-based bounded model
-checking with a growing bound, then the complete BDD check of the formula's symbolic
-tableau, emptiness of its initial fair states; the column "by" says which engine decided)
+in persistent workers: the portfolio of a quick falsification by SAT-based bounded model
+checking with a growing bound, on a resident model of free variables, then the complete
+BDD checks racing each other, NuSMV's LTL algorithm and the emptiness of the initial fair
+states of the formula's symbolic tableau; the column "by" says which engine decided)
 and, when the ``chase_cps`` package
 is installed, by chase-cps (one NuSMV subprocess per query, bounded model checking first,
 then BDDs with ``-dynamic -coi``), on the same formulas. chase-cps is never a dependency:

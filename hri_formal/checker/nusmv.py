@@ -20,7 +20,7 @@ gives none (:data:`JOB_TIME_LIMIT`); the worker enforces it itself (and a CPU-ti
 backs it up), so a job never outlives its limit by more than a few seconds whatever
 happens to the caller.
 
-Three kinds of job:
+The kinds of job:
 
 - :func:`check_ltl`: every ``LTLSPEC`` of a model; a violated one comes with its
   counterexample as a lasso (states, loop start). Optionally a quick falsification first:
@@ -28,6 +28,9 @@ Three kinds of job:
   budget; a counterexample it finds is a real one (it is a path of the model), but finding
   none proves nothing, so a specification it cannot falsify goes on to the complete BDD
   check, the only source of ``holds=True``.
+- :func:`falsify`: the same quick falsification for formulas over free propositions, on a
+  resident worker that keeps a model of free variables loaded and set up for bounded
+  model checking (a job only parses its formulas and solves).
 - :func:`shortest_path_to`: breadth-first BDD reachability from the initial states to the
   states where a ``DEFINE`` holds; the path returned is a shortest one (what an
   ``INVARSPEC`` check computes).
@@ -64,6 +67,9 @@ __all__ = [
     "check_ltl",
     "fair_emptiness",
     "check_ltl_race",
+    "falsify",
+    "pool_name",
+    "pool_size",
     "cheapest_lasso",
     "shortest_path_to",
     "GridQuery",
@@ -346,25 +352,40 @@ def _falsify_all(max_bound: int, budget: float) -> dict[int, dict[str, Any]]:
 
 def _falsify_each(fsm: Any, max_bound: int, budget: float) -> dict[int, dict[str, Any]]:
     from pynusmv import glob, prop
+
+    specs = [p.expr for p in glob.prop_database() if p.type == prop.propTypes["LTL"]]
+    return _falsify_nodes(fsm, specs, max_bound, budget)
+
+
+def _falsify_nodes(
+    fsm: Any,
+    specs: Sequence[Any],
+    max_bound: int,
+    budget: float,
+    keep: frozenset[str] = frozenset(),
+) -> dict[int, dict[str, Any]]:
+    """Bounded model checking of each specification node on ``fsm`` (worker side).
+
+    ``keep``: when not empty, the only variables a counterexample's states report.
+    """
     from pynusmv.bmc import ltlspec
     from pynusmv.bmc import utils as bmc_utils
     from pynusmv.sat import Polarity, SatSolverFactory, SatSolverResult
     from pynusmv_lower_interface.nusmv.parser import parser as nsparser
 
     constants = (nsparser.TRUEEXP, nsparser.FALSEEXP)
-    specs = [p for p in glob.prop_database() if p.type == prop.propTypes["LTL"]]
     out: dict[int, dict[str, Any]] = {}
-    for i, p in enumerate(specs):
+    for i, expr in enumerate(specs):
         t0 = time.perf_counter()
         found: dict[str, Any] = {"states": None}
         # NuSMV 2.5.4's bounded semantics aborts the process on a specification that
         # simplifies to a constant (e.g. "a & FALSE"); those with a constant anywhere are
         # left to the BDD check.
-        skip = _mentions(p.expr._ptr, constants)
+        skip = _mentions(expr._ptr, constants)
         for k in range(0 if skip else max_bound + 1):
             if time.perf_counter() - t0 > budget:
                 break
-            problem = ltlspec.generate_ltl_problem(fsm, p.expr, k, bmc_utils.all_loopbacks())
+            problem = ltlspec.generate_ltl_problem(fsm, expr, k, bmc_utils.all_loopbacks())
             cnf = problem.inline(True).to_cnf()
             solver = SatSolverFactory.create(incremental=False, proof=False)
             solver += cnf
@@ -373,6 +394,8 @@ def _falsify_each(fsm: Any, max_bound: int, budget: float) -> dict[int, dict[str
                 continue
             trace = bmc_utils.generate_counter_example(fsm, problem, solver, k)
             states = [{str(sym): str(val) for sym, val in step} for step in trace]
+            if keep:
+                states = [{v: x for v, x in st.items() if v in keep} for st in states]
             found = {
                 "holds": False,
                 "states": states,
@@ -657,6 +680,66 @@ def _load_resident(model: str, key: Any, bounds: list[int]) -> None:
     )
 
 
+def pool_name(i: int) -> str:
+    """Return the name of variable ``i`` of a free-variable pool (see :func:`falsify`)."""
+    return f"v{i}"
+
+
+def pool_size(n: int) -> int:
+    """Return the pool that holds ``n`` free variables: the least power of two >= max(n, 8).
+
+    Pools come in few sizes, so that the resident model is seldom loaded again.
+    """
+    size = 8
+    while size < n:
+        size *= 2
+    return size
+
+
+def _pool_model(n_vars: int) -> str:
+    names = "".join(f"    {pool_name(i)} : boolean;\n" for i in range(n_vars))
+    return f"-- hri-formal: {n_vars} free boolean variables\nMODULE main\nVAR\n{names}"
+
+
+def _load_pool(n_vars: int) -> None:
+    """Load a model of ``n_vars`` free boolean variables, ready for bounded model checking.
+
+    Runs in a resident worker itself (like :func:`_load_resident`): the model is parsed,
+    encoded and its bounded-model-checking structures built once, and every job forked
+    afterwards starts from them.
+    """
+    from pynusmv import glob
+    from pynusmv.bmc import glob as bmc_glob
+    from pynusmv.init import deinit_nusmv, init_nusmv
+
+    if _RESIDENT:
+        _RESIDENT.clear()
+        deinit_nusmv()
+        init_nusmv()
+    glob.load_from_string(_pool_model(n_vars))
+    glob.flatten_hierarchy()
+    glob.encode_variables()
+    glob.build_boolean_model()
+    bmc_glob.bmc_setup()
+    _RESIDENT.update(key=("pool", n_vars), be_fsm=bmc_glob.master_be_fsm())
+
+
+def _job_pool(job: dict[str, Any]) -> list[dict[str, Any]]:
+    """Bounded model checking of LTL formulas over the resident pool of variables."""
+    from pynusmv import node, parser
+
+    nodes = [node.Node.from_ptr(parser.parse_ltl_spec(text)) for text in job["specs"]]
+    keep = frozenset(pool_name(i) for i in range(int(job["keep"])))
+    found = _falsify_nodes(_RESIDENT["be_fsm"], nodes, job["bmc_bound"], job["bmc_budget"], keep)
+    out = []
+    for i, text in enumerate(job["specs"]):
+        r = found[i]
+        if r["states"] is None:
+            r = {**r, "holds": None, "loop_start": None, "method": "bmc", "bound": None}
+        out.append({"spec": text, **r})
+    return out
+
+
 def _prepare_allowed(forbidden: Sequence[Any]) -> None:
     """Build (and keep) the BDD of the cells not in ``forbidden`` (resident worker side).
 
@@ -674,7 +757,9 @@ def _prepare_allowed(forbidden: Sequence[Any]) -> None:
 
 
 def _resident_ready(job: dict[str, Any]) -> bool:
-    """Whether the resident worker has the model and allowed cells of a grid job."""
+    """Whether the resident worker has the model (and allowed cells) of a grid or pool job."""
+    if job["kind"] == "pool":
+        return bool(_RESIDENT.get("key") == ("pool", job["n_vars"]))
     if _RESIDENT.get("key") != job["key"]:
         return False
     key = tuple((c[0], c[1]) for c in job["query"]["forbidden"])
@@ -1014,6 +1099,8 @@ def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
                 payload = _job_lasso(job["model"], job["target"], job["a"], job["b"], reorder)
             elif job["kind"] == "grid":
                 payload = _job_grid(job["query"])
+            elif job["kind"] == "pool":
+                payload = _job_pool(job)
             else:
                 raise ValueError(f"unknown job kind {job['kind']!r}")
             break
@@ -1257,14 +1344,17 @@ def _worker_entry(
             os.waitpid(pid, 0)
             return
         load_cpu = 0.0
-        if job["kind"] == "grid" and not _resident_ready(job):
+        if job["kind"] in ("grid", "pool") and not _resident_ready(job):
             job_pipe.close()  # the standby child was forked without this model or cells
             os.waitpid(pid, 0)
             before = resource.getrusage(resource.RUSAGE_SELF)
             try:
-                if _RESIDENT.get("key") != job["key"]:
-                    _load_resident(job["model"], job["key"], job["bounds"])
-                _prepare_allowed(job["query"]["forbidden"])
+                if job["kind"] == "pool":
+                    _load_pool(int(job["n_vars"]))
+                else:
+                    if _RESIDENT.get("key") != job["key"]:
+                        _load_resident(job["model"], job["key"], job["bounds"])
+                    _prepare_allowed(job["query"]["forbidden"])
             except Exception as exc:  # reported to the caller, which raises
                 _RESIDENT.clear()
                 outbox.send({"ok": False, "error": f"{type(exc).__name__}: {exc}"})
@@ -1465,8 +1555,13 @@ def _resident(i: int) -> _Worker:
     return _RESIDENTS[i]
 
 
+#: The resident worker of :func:`falsify` (a pool of free variables kept loaded).
+_POOL = _Worker()
+atexit.register(_POOL.shutdown)
+
+
 def _all_workers() -> list[_Worker]:
-    return [_WORKER, *_RESIDENTS]
+    return [_WORKER, _POOL, *_RESIDENTS]
 
 
 def peak_memory_mb(reset: bool = False) -> float:
@@ -1590,6 +1685,72 @@ def check_ltl(
             bmc_seconds=r.get("bmc_seconds", 0.0),
         )
         for r in res["payload"]
+    ]
+
+
+def falsify(
+    specs: Sequence[str],
+    n_props: int,
+    bmc_bound: int,
+    bmc_budget: float = 0.5,
+    timeout: float | None = DEFAULT_TIMEOUT,
+) -> list[LtlResult]:
+    """Falsify LTL formulas over free propositions by bounded model checking, quickly.
+
+    The quick first stage of a validity check (what :func:`check_ltl` does with
+    ``bdd=False``) for a model with no constraint: every proposition a free boolean
+    variable. A resident worker keeps such a model loaded, encoded and set up for bounded
+    model checking (:func:`pool_size` variables named by :func:`pool_name`), so a job only
+    parses its formulas and solves; a model is built and encoded once per pool size.
+    Every job starts the worker of the complete checks too, in the background, so that
+    a formula left undecided finds it ready.
+
+    Parameters
+    ----------
+    specs : sequence of str
+        LTL formulas in NuSMV's syntax over ``pool_name(0)`` .. ``pool_name(n_props - 1)``.
+    n_props : int
+        How many pool variables the formulas use (the states of a counterexample report
+        only those).
+    bmc_bound, bmc_budget
+        As :func:`check_ltl`: bounds 0 .. ``bmc_bound`` in turn, at most ``bmc_budget``
+        seconds per formula.
+    timeout : float or None
+        Time limit of the job, seconds.
+
+    Returns
+    -------
+    list of LtlResult
+        One per formula, ``method="bmc"``: a counterexample (``holds`` False) or nothing
+        found (``holds`` None).
+    """
+    if not specs:
+        return []
+    if bmc_bound < 0:
+        raise ValueError(f"bmc_bound must be >= 0, got {bmc_bound}")
+    _WORKER.start()  # the complete checks' worker boots meanwhile, if it is not running
+    job = {
+        "kind": "pool",
+        "n_vars": pool_size(n_props),
+        "keep": n_props,
+        "specs": list(specs),
+        "bmc_bound": bmc_bound,
+        "bmc_budget": bmc_budget,
+        "reorder": False,
+    }
+    payload = _POOL.run(job, timeout)["payload"]
+    return [
+        LtlResult(
+            spec=r["spec"],
+            holds=r["holds"],
+            states=tuple(r["states"]) if r["states"] is not None else None,
+            loop_start=None,
+            seconds=r["seconds"],
+            method="bmc",
+            bound=r["bound"],
+            bmc_seconds=r["bmc_seconds"],
+        )
+        for r in payload
     ]
 
 

@@ -412,7 +412,9 @@ def _decide(
        (every specification holds: a proof).
     """
     t0 = time.perf_counter()
-    if bmc_bound > 0:
+    if bmc_bound > 0 and fixed is None:
+        raw = _falsify_free(queries, timeout, bmc_bound, bmc_budget)
+    elif bmc_bound > 0:
         raw = nusmv.check_ltl(
             text,
             timeout=timeout,
@@ -440,6 +442,28 @@ def _decide(
     for i, r in zip(open_, decided, strict=True):
         raw[i] = replace(r, seconds=r.seconds + raw[i].bmc_seconds, bmc_seconds=raw[i].bmc_seconds)
     return raw
+
+
+def _falsify_free(
+    queries: Sequence[Query], timeout: float | None, bmc_bound: int, bmc_budget: float
+) -> list[nusmv.LtlResult]:
+    """Bounded model checking of queries over free propositions, on the resident pool.
+
+    The propositions are renamed to the pool's variables (:func:`nusmv.pool_name`, in
+    sorted order), and the counterexamples' states back to the names of the batch model
+    (:func:`free_model`), so that the rest of :func:`check` reads them as that model's.
+    """
+    props = sorted(set().union(*(q.formula.propositions() for q in queries)))
+    to_pool = {p: nusmv.pool_name(i) for i, p in enumerate(props)}
+    back = {v: smv_name(p) for p, v in to_pool.items()}
+    specs = [rename(_spec(q), to_pool).to_smv() for q in queries]
+    raw = nusmv.falsify(specs, len(props), bmc_bound, bmc_budget, timeout)
+    return [
+        r
+        if r.states is None
+        else replace(r, states=tuple({back[v]: x for v, x in st.items()} for st in r.states))
+        for r in raw
+    ]
 
 
 def _refutation(

@@ -127,7 +127,8 @@ def test_timeout_is_unknown_never_true(monkeypatch: pytest.MonkeyPatch) -> None:
     def slow(*args: object, **kwargs: object) -> list[object]:
         raise CheckTimeout("NuSMV did not finish within 0.01 s")
 
-    monkeypatch.setattr(ltl_backend.nusmv, "check_ltl", slow)
+    for entry in ("check_ltl", "falsify", "check_ltl_race"):  # every check NuSMV makes
+        monkeypatch.setattr(ltl_backend.nusmv, entry, slow)
     r = is_valid(parse("G a -> F a"), timeout=0.01)
     assert r.holds is None and r.unknown and r.verdict == "unknown"
     with pytest.raises(CheckTimeout):

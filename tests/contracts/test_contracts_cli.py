@@ -66,7 +66,8 @@ def test_unknown_exits_3(app: typer.Typer, tmp_path: Path, monkeypatch: pytest.M
     def slow(*args: object, **kwargs: object) -> list[object]:
         raise CheckTimeout("NuSMV did not finish within 1 s")
 
-    monkeypatch.setattr(ltl_backend.nusmv, "check_ltl", slow)
+    for entry in ("check_ltl", "falsify", "check_ltl_race"):  # every check NuSMV makes
+        monkeypatch.setattr(ltl_backend.nusmv, entry, slow)
     r = run(app, str(SCENARIOS / "fig43.yaml"), "--out", str(tmp_path), "--timeout", "1")
     assert r.exit_code == 3, r.output
     doc = json.loads((tmp_path / "verify.json").read_text())

@@ -149,7 +149,8 @@ def test_timeout_gives_unknown_not_hold(fig43, monkeypatch: pytest.MonkeyPatch) 
     def slow(*args: object, **kwargs: object) -> list[object]:
         raise CheckTimeout("NuSMV did not finish within 1 s")
 
-    monkeypatch.setattr(ltl_backend.nusmv, "check_ltl", slow)
+    for entry in ("check_ltl", "falsify", "check_ltl_race"):  # every check NuSMV makes
+        monkeypatch.setattr(ltl_backend.nusmv, entry, slow)
     v = verify_scenario(fig43, timeout=1)
     assert v.status == "unknown" and not v.all_hold
     assert all(o.holds is None for o in v.obligations if o.kind != "coverage")

@@ -142,3 +142,49 @@ def test_verify_json_names_the_engine_of_each_obligation(tmp_path) -> None:
     engines = {o["name"]: (o["verdict"], o["engine"]) for o in doc["obligations"]}
     assert engines["the guarantees imply the team specification"] == ("fails", "bmc")
     assert all(e == "bdd" for v, e in engines.values() if v == "holds")
+
+
+# -- the resident pool of free variables (nusmv.falsify) -------------------------------------
+
+
+def _pooled(f: Formula) -> tuple[str, dict[str, str]]:
+    props = sorted(f.propositions())
+    to_pool = {p: nusmv.pool_name(i) for i, p in enumerate(props)}
+    from hri_formal.ltl import rename
+
+    return rename(f, to_pool).to_smv(), {v: p for p, v in to_pool.items()}
+
+
+@settings(max_examples=40, deadline=None)
+@given(formulas(("a", "b", "c"), max_leaves=6))
+def test_pool_falsifies_exactly_what_the_model_text_does(f: Formula) -> None:
+    """The resident pool and the batch model's own bounded search find the same bound.
+
+    Both solve the same SAT problems (free propositions, bounds 0 .. 3): a counterexample
+    is found by one at bound k exactly when by the other, and each is a real one.
+    """
+    text, _ = free_model([Query(f)])
+    by_text = nusmv.check_ltl(text, bmc_bound=3, bmc_budget=5.0, bdd=False)[0]
+    spec, back = _pooled(f)
+    by_pool = nusmv.falsify([spec], len(back), bmc_bound=3, bmc_budget=5.0)[0]
+    assert (by_pool.holds, by_pool.bound) == (by_text.holds, by_text.bound)
+    if by_pool.states is not None:
+        assert by_pool.method == "bmc" and len(by_pool.states) == by_pool.bound + 1
+        assert all(set(st) == set(back) for st in by_pool.states)  # the pool's used variables
+        words = [frozenset(back[v] for v, x in st.items() if x == "TRUE") for st in by_pool.states]
+        # A bounded path closes a loop where a state repeats, or any continuation violates f.
+        lassos = [(words[:-1], k) for k in range(len(words) - 1) if words[k] == words[-1]]
+        lassos.append((words, len(words) - 1))
+        assert any(not holds(f, Lasso(tuple(w), k)) for w, k in lassos)
+
+
+def test_pool_grows_and_shrinks_between_queries() -> None:
+    """A query with more propositions than the pool loads a bigger one, and back."""
+    wide = chain(12, valid=False)  # 12 propositions: a pool of 16
+    narrow = parse("F a -> G a")  # 1 proposition: a pool of 8
+    for f in (wide, narrow, wide):
+        r = is_valid(f)
+        assert r.holds is False and r.method == "bmc"
+        assert r.counterexample is not None and not holds(f, r.counterexample)
+        assert set().union(*r.counterexample.states) <= f.propositions()
+    assert [nusmv.pool_size(n) for n in (0, 8, 9, 16, 17)] == [8, 8, 16, 16, 32]
