@@ -260,24 +260,43 @@ def _fork(fn: Any) -> tuple[int, Connection]:
     r, w = os.pipe()
     pid = os.fork()
     if pid == 0:
+        import resource
+
         os.close(r)
         _die_with_parent()
         try:
-            Connection(w, readable=False).send(fn())
+            value = fn()
+            usage = resource.getrusage(resource.RUSAGE_SELF)
+            Connection(w, readable=False).send((value, usage.ru_utime + usage.ru_stime))
         finally:
             os._exit(0)
     os.close(w)
     return pid, Connection(r, writable=False)
 
 
-def _collect(pid: int, conn: Connection) -> Any:
-    """Return the value a forked process sends (None when it died), and reap it."""
+#: Forked parts of the running job to reap after it has answered (worker side).
+_REAP_LATER: list[int] = []
+#: Processor seconds of the job's forked parts reaped after it answered (worker side).
+_LATE_CPU: list[float] = [0.0]
+
+
+def _collect(pid: int, conn: Connection, reap: bool = True) -> Any:
+    """Return the value a forked process sends (None when it died), and reap it.
+
+    With ``reap=False`` the process is reaped only after the job has answered (a process
+    that has sent its value may still take milliseconds to exit); the processor time it
+    reports with its value is counted as the job's.
+    """
     try:
-        value = conn.recv()
+        value, cpu = conn.recv()
     except EOFError:
-        value = None
+        value, cpu = None, 0.0
     conn.close()
-    os.waitpid(pid, 0)
+    if reap:
+        os.waitpid(pid, 0)
+    else:
+        _REAP_LATER.append(pid)
+        _LATE_CPU[0] += cpu
     return value
 
 
@@ -316,14 +335,14 @@ def _job_race(model: str, tableaux: list[str], reorder: bool) -> dict[str, Any]:
         ready, _, _ = select.select([c.fileno() for _, c in running.values()], [], [])
         for name, (pid, conn) in list(running.items()):
             if conn.fileno() in ready:
-                got[name] = _collect(pid, conn)  # None: that side died
+                got[name] = _collect(pid, conn, reap=False)  # None: that side died
                 del running[name]
         if got.get("ltl") is not None:
             break
         fair = got.get("fair")
         if fair is not None and all(r["empty"] for r in fair):
             break
-    for pid, conn in running.values():
+    for pid, conn in running.values():  # the side still running is stopped and reaped now
         with contextlib.suppress(ProcessLookupError):
             os.kill(pid, signal.SIGKILL)
         os.waitpid(pid, 0)
@@ -1286,8 +1305,11 @@ def _standby_child(inbox: Connection, outbox: Connection) -> tuple[int, Connecti
         forks = resource.getrusage(resource.RUSAGE_CHILDREN)  # forked parts of the job
         result["peak_kb"] = max(usage.ru_maxrss, forks.ru_maxrss)
         seconds = usage.ru_utime + usage.ru_stime + forks.ru_utime + forks.ru_stime
-        result["cpu_seconds"] = seconds
+        result["cpu_seconds"] = seconds + _LATE_CPU[0]
         Connection(w, readable=False).send(result)
+        for part in _REAP_LATER:  # the job's forked parts, stopped or done
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(part, 0)
         os._exit(0)
     os.close(job_r)
     os.close(w)
