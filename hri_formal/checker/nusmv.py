@@ -305,31 +305,116 @@ def _in_fork(fn: Any) -> Any:
     return _collect(*_fork(fn))
 
 
+def _side_ltl(model: str, reorder: bool) -> list[dict[str, Any]]:
+    """Run the LTL side of a race: NuSMV's own LTL algorithm on ``model`` (worker side)."""
+    from pynusmv.exception import NuSMVBddPickingError
+    from pynusmv.init import deinit_nusmv, init_nusmv
+
+    try:
+        return _job_ltl(model, reorder)
+    except NuSMVBddPickingError:  # as in _run_job: again without reordering
+        if not reorder:
+            raise
+        deinit_nusmv()
+        init_nusmv()
+        return _job_ltl(model, False)
+
+
+def _side_fair(tableaux: list[str]) -> list[dict[str, Any]]:
+    """Run the tableau side of a race: is each tableau's set of fair states empty (worker side)."""
+    return _job_fair(tableaux, False)
+
+
+_SIDE_TASKS: dict[str, Any] = {"ltl": _side_ltl, "fair": _side_fair}
+#: The processes forked in advance for the two sides of a race (worker side, see
+#: :func:`_side_process`): name to (pid, task pipe, answer pipe).
+_SIDES: dict[str, tuple[int, Connection, Connection]] = {}
+
+
+def _side_process() -> tuple[int, Connection, Connection]:
+    """Fork a process that waits for one side of a race (worker side).
+
+    Forked by a standby job process before its job arrives, when the worker's last job
+    was a race (a fork costs milliseconds, and so do the copy-on-write faults the side
+    would take in NuSMV's tables: :func:`_prefault` runs here too, while it waits). It
+    receives ``(name, *args)``, runs ``_SIDE_TASKS[name](*args)`` on a thread with a large
+    stack and sends back ``(value, processor seconds)``, as a process of :func:`_fork`.
+    Returns its pid, the pipe the task goes to and the pipe its answer comes on.
+    """
+    import resource
+
+    task_r, task_w = os.pipe()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(task_w)
+        os.close(r)
+        _die_with_parent()
+        try:
+            _prefault()
+            try:
+                task = Connection(task_r, writable=False).recv()
+            except EOFError:  # not needed: the job was not a race
+                os._exit(0)
+            box: dict[str, Any] = {}
+            t = threading.Thread(target=lambda: box.update(value=_SIDE_TASKS[task[0]](*task[1:])))
+            t.start()
+            t.join()
+            usage = resource.getrusage(resource.RUSAGE_SELF)
+            cpu = usage.ru_utime + usage.ru_stime
+            Connection(w, readable=False).send((box["value"], cpu))
+        finally:
+            os._exit(0)
+    os.close(task_r)
+    os.close(w)
+    return pid, Connection(task_w, readable=False), Connection(r, writable=False)
+
+
+def _release_sides() -> None:
+    """Let the sides forked in advance exit unused (worker side; reaped after the job)."""
+    for pid, task, answer in _SIDES.values():
+        task.close()
+        answer.close()
+        _REAP_LATER.append(pid)
+    _SIDES.clear()
+
+
+def _cpu_of(pid: int) -> float:
+    """Return the processor seconds a live process has used so far (0 when unknown)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
 def _job_race(model: str, tableaux: list[str], reorder: bool) -> dict[str, Any]:
     """NuSMV's LTL algorithm on ``model`` against the tableaux, in two processes (worker side).
 
     Returns ``{"ltl": ..., "fair": ...}``, each the payload of its side or None when that
     side was stopped or died. Stops as soon as one side settles every specification:
     NuSMV's LTL check always does (a verdict and any counterexample); the tableaux do
-    when every one of them is empty (every specification holds).
+    when every one of them is empty (every specification holds). The two sides run in the
+    processes forked for them in advance when there are some, else in new forks.
     """
     import select
 
-    def ltl() -> list[dict[str, Any]]:
-        from pynusmv.exception import NuSMVBddPickingError
-        from pynusmv.init import deinit_nusmv, init_nusmv
-
-        try:
-            return _job_ltl(model, reorder)
-        except NuSMVBddPickingError:  # as in _run_job: again without reordering
-            if not reorder:
-                raise
-            deinit_nusmv()
-            init_nusmv()
-            return _job_ltl(model, False)
-
-    sides = {"ltl": ltl, "fair": lambda: _job_fair(tableaux, False)}
-    running = {name: _fork(fn) for name, fn in sides.items()}
+    tasks: dict[str, tuple[Any, ...]] = {"ltl": ("ltl", model, reorder), "fair": ("fair", tableaux)}
+    running: dict[str, tuple[int, Connection]] = {}
+    for name, task in tasks.items():
+        if name in _SIDES:
+            pid, to_side, answer = _SIDES.pop(name)
+            try:
+                to_side.send(task)
+                to_side.close()
+                running[name] = (pid, answer)
+                continue
+            except OSError:  # the side died: fork a new one
+                to_side.close()
+                answer.close()
+                _REAP_LATER.append(pid)
+        running[name] = _fork(lambda t=task: _SIDE_TASKS[t[0]](*t[1:]))
     got: dict[str, Any] = {}
     while running:
         ready, _, _ = select.select([c.fileno() for _, c in running.values()], [], [])
@@ -342,10 +427,11 @@ def _job_race(model: str, tableaux: list[str], reorder: bool) -> dict[str, Any]:
         fair = got.get("fair")
         if fair is not None and all(r["empty"] for r in fair):
             break
-    for pid, conn in running.values():  # the side still running is stopped and reaped now
+    for pid, conn in running.values():  # the side still running is stopped (reaped later)
+        _LATE_CPU[0] += _cpu_of(pid)
         with contextlib.suppress(ProcessLookupError):
             os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
+        _REAP_LATER.append(pid)
         conn.close()
     return {"ltl": got.get("ltl"), "fair": got.get("fair")}
 
@@ -387,9 +473,10 @@ def _falsify_nodes(
 
     ``keep``: when not empty, the only variables a counterexample's states report.
     """
-    from pynusmv.bmc import ltlspec
+    from pynusmv.be.expression import Be
     from pynusmv.bmc import utils as bmc_utils
     from pynusmv.sat import Polarity, SatSolverFactory, SatSolverResult
+    from pynusmv_lower_interface.nusmv.bmc import bmc as nsbmc
     from pynusmv_lower_interface.nusmv.parser import parser as nsparser
 
     constants = (nsparser.TRUEEXP, nsparser.FALSEEXP)
@@ -401,10 +488,16 @@ def _falsify_nodes(
         # simplifies to a constant (e.g. "a & FALSE"); those with a constant anywhere are
         # left to the BDD check.
         skip = _mentions(expr._ptr, constants)
+        # The negated specification in negation normal form, once for every bound (what
+        # pynusmv's generate_ltl_problem computes anew at each call).
+        wff: Any = None if skip else bmc_utils.make_negated_nnf_boolean_wff(expr)
         for k in range(0 if skip else max_bound + 1):
             if time.perf_counter() - t0 > budget:
                 break
-            problem = ltlspec.generate_ltl_problem(fsm, expr, k, bmc_utils.all_loopbacks())
+            problem = Be(
+                nsbmc.Bmc_Gen_LtlProblem(fsm._ptr, wff._ptr, k, bmc_utils.all_loopbacks()),
+                fsm.encoding.manager,
+            )
             cnf = problem.inline(True).to_cnf()
             solver = SatSolverFactory.create(incremental=False, proof=False)
             solver += cnf
@@ -436,6 +529,9 @@ _OPERATORS = (
 ).split()
 
 
+_INNER: set[int] = set()  # the node types of _OPERATORS (worker side, filled once)
+
+
 def _mentions(root: Any, types: tuple[int, ...]) -> bool:
     """Return whether a NuSMV expression tree has a node of one of ``types``.
 
@@ -445,7 +541,9 @@ def _mentions(root: Any, types: tuple[int, ...]) -> bool:
     from pynusmv_lower_interface.nusmv.node import node as nsnode
     from pynusmv_lower_interface.nusmv.parser import parser as nsparser
 
-    inner = {getattr(nsparser, name) for name in _OPERATORS}
+    if not _INNER:
+        _INNER.update(getattr(nsparser, name) for name in _OPERATORS)
+    inner = _INNER
     car, cdr = nsnode.car, nsnode.cdr
     stack = [root]
     while stack:
@@ -1259,6 +1357,10 @@ def _preload() -> None:
         "pynusmv.bmc.glob",
         "pynusmv.bmc.ltlspec",
         "pynusmv.bmc.utils",
+        "pynusmv.be.expression",
+        "pynusmv.node",
+        "pynusmv.parser",
+        "pynusmv_lower_interface.nusmv.bmc.bmc",
         "pynusmv_lower_interface.nusmv.compile.compile",
         "pynusmv_lower_interface.nusmv.compile.symb_table.symb_table",
         "pynusmv_lower_interface.nusmv.dd.dd",
@@ -1274,12 +1376,16 @@ def _preload() -> None:
         importlib.import_module(name)
 
 
-def _standby_child(inbox: Connection, outbox: Connection) -> tuple[int, Connection, Connection]:
+def _standby_child(
+    inbox: Connection, outbox: Connection, sides: bool = False
+) -> tuple[int, Connection, Connection]:
     """Fork the process that will run the next job, ready before the job arrives.
 
     Returns its pid, the pipe the job goes to and the pipe its answer comes back on. The
     child waits for one job, runs it, answers with its own processor time and peak memory
-    (so the worker can forward the answer before the child has exited), and exits.
+    (so the worker can forward the answer before the child has exited), and exits. With
+    ``sides``, it first forks the two processes of a race (:func:`_side_process`), which
+    exit unused when the job is not a race.
     """
     import resource
 
@@ -1293,10 +1399,15 @@ def _standby_child(inbox: Connection, outbox: Connection) -> tuple[int, Connecti
         inbox.close()
         outbox.close()  # only the worker answers the caller: if it dies, the caller sees EOF
         _prefault()
+        if sides:
+            for name in _SIDE_TASKS:
+                _SIDES[name] = _side_process()
         try:
             job = Connection(job_r, writable=False).recv()
         except EOFError:  # the worker is shutting down
             os._exit(0)
+        if job["kind"] != "race":
+            _release_sides()
         cpu = int(_job_limit(job) + 2 * _GRACE) + 1
         with contextlib.suppress(ValueError, OSError):
             resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
@@ -1391,8 +1502,9 @@ def _worker_entry(
             pass  # the standby child died; its status is reported below
         job_pipe.close()
         running, running_reply = pid, reply
-        # The next job's process is forked while this one runs (on another core).
-        pid, job_pipe, reply = _standby_child(inbox, outbox)
+        # The next job's process is forked while this one runs (on another core), with
+        # the processes of a race ready in it when this job is a race (races come in runs).
+        pid, job_pipe, reply = _standby_child(inbox, outbox, sides=job["kind"] == "race")
         answer = _wait_reply(running_reply, inbox, running, _job_limit(job), standby=pid)
         running_reply.close()
         result: dict[str, Any] | None = answer if isinstance(answer, dict) else None
