@@ -1232,24 +1232,16 @@ def _run_job(job: dict[str, Any], initialised: bool = False) -> dict[str, Any]:
     return {"ok": True, "payload": payload, "seconds": time.perf_counter() - t0}
 
 
-def _run_in_thread(job: dict[str, Any]) -> dict[str, Any]:
-    """Run a job on a thread with a large stack; exceptions become an error result."""
-    box: dict[str, Any] = {}
-
-    def target() -> None:
-        try:
-            box["result"] = _run_job(job, initialised=True)
-        except Exception as exc:  # reported to the caller, which raises
-            box["result"] = {
-                "ok": False,
-                "error": f"{type(exc).__name__}: {exc}",
-                "trace": traceback.format_exc(),
-            }
-
-    t = threading.Thread(target=target, name="nusmv")
-    t.start()
-    t.join()
-    return box["result"]
+def _run_guarded(job: dict[str, Any]) -> dict[str, Any]:
+    """Run a job (on the job's large-stack thread); exceptions become an error result."""
+    try:
+        return _run_job(job, initialised=True)
+    except Exception as exc:  # reported to the caller, which raises
+        return {
+            "ok": False,
+            "error": f"{type(exc).__name__}: {exc}",
+            "trace": traceback.format_exc(),
+        }
 
 
 def _die_with_parent() -> None:
@@ -1402,16 +1394,26 @@ def _standby_child(
         if sides:
             for name in _SIDE_TASKS:
                 _SIDES[name] = _side_process()
-        try:
-            job = Connection(job_r, writable=False).recv()
-        except EOFError:  # the worker is shutting down
+        box: dict[str, Any] = {}
+
+        def serve() -> None:  # on the large-stack thread, started before the job arrives
+            try:
+                job = Connection(job_r, writable=False).recv()
+            except EOFError:  # the worker is shutting down
+                return
+            if job["kind"] != "race":
+                _release_sides()
+            cpu = int(_job_limit(job) + 2 * _GRACE) + 1
+            with contextlib.suppress(ValueError, OSError):
+                resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
+            box["result"] = _run_guarded(job)
+
+        t = threading.Thread(target=serve, name="nusmv")
+        t.start()
+        t.join()
+        if "result" not in box:
             os._exit(0)
-        if job["kind"] != "race":
-            _release_sides()
-        cpu = int(_job_limit(job) + 2 * _GRACE) + 1
-        with contextlib.suppress(ValueError, OSError):
-            resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
-        result = _run_in_thread(job)
+        result = box["result"]
         usage = resource.getrusage(resource.RUSAGE_SELF)
         forks = resource.getrusage(resource.RUSAGE_CHILDREN)  # forked parts of the job
         result["peak_kb"] = max(usage.ru_maxrss, forks.ru_maxrss)
@@ -1502,17 +1504,26 @@ def _worker_entry(
             pass  # the standby child died; its status is reported below
         job_pipe.close()
         running, running_reply = pid, reply
-        # The next job's process is forked while this one runs (on another core), with
-        # the processes of a race ready in it when this job is a race (races come in runs).
-        pid, job_pipe, reply = _standby_child(inbox, outbox, sides=job["kind"] == "race")
-        answer = _wait_reply(running_reply, inbox, running, _job_limit(job), standby=pid)
+        # The next job's process is forked while this one runs (on another core). A race
+        # already keeps both cores busy: its successor is forked once it has answered,
+        # with the processes of a race ready in it (races come in runs).
+        race = job["kind"] == "race"
+        if not race:
+            pid, job_pipe, reply = _standby_child(inbox, outbox)
+        answer = _wait_reply(
+            running_reply, inbox, running, _job_limit(job), standby=0 if race else pid
+        )
         running_reply.close()
         result: dict[str, Any] | None = answer if isinstance(answer, dict) else None
         if result is not None:
             result["cpu_seconds"] = float(result.get("cpu_seconds", 0.0)) + load_cpu
             outbox.send(result)
+            if race:
+                pid, job_pipe, reply = _standby_child(inbox, outbox, sides=True)
             os.waitpid(running, 0)
             continue
+        if race:
+            pid, job_pipe, reply = _standby_child(inbox, outbox)
         _, status, usage = os.wait4(running, 0)
         if answer == "timeout":
             limit = _job_limit(job)

@@ -324,10 +324,10 @@ def check(
     if not queries:
         return []
     fixed_set = frozenset(fixed_props) if fixed is not None else frozenset()
-    text, names = free_model(queries, fixed, fixed_set, title)
+    names = _context(queries, fixed, fixed_set)[1]
     t0 = time.perf_counter()
     try:
-        raw = _decide(queries, text, fixed, fixed_set, title, timeout, bmc_bound, bmc_budget)
+        raw = _decide(queries, fixed, fixed_set, title, timeout, bmc_bound, bmc_budget)
     except CheckTimeout as exc:
         wall = time.perf_counter() - t0
         return [
@@ -392,7 +392,6 @@ def _left(timeout: float | None, t0: float) -> float | None:
 
 def _decide(
     queries: Sequence[Query],
-    text: str,
     fixed: Lasso | None,
     fixed_set: frozenset[str],
     title: str,
@@ -402,7 +401,8 @@ def _decide(
 ) -> list[nusmv.LtlResult]:
     """Return NuSMV's verdict on each query's specification: the portfolio of :func:`check`.
 
-    1. Bounded model checking of the batch model (``text``) with a small, growing bound:
+    1. Bounded model checking of the batch model (:func:`free_model`; on the resident
+       pool of free variables when no proposition is fixed) with a small, growing bound:
        a counterexample found so settles its query.
     2. Every other query: two complete BDD-based checks race
        (:func:`hri_formal.checker.nusmv.check_ltl_race`): NuSMV's own LTL algorithm on
@@ -416,7 +416,7 @@ def _decide(
         raw = _falsify_free(queries, timeout, bmc_bound, bmc_budget)
     elif bmc_bound > 0:
         raw = nusmv.check_ltl(
-            text,
+            free_model(queries, fixed, fixed_set, title)[0],
             timeout=timeout,
             reorder=True,
             bmc_bound=bmc_bound,
