@@ -55,6 +55,9 @@ def chain(n: int, valid: bool) -> tuple[Formula, Formula]:
     return conj(links), Globally(Implies(Prop("p1"), Finally(Prop(f"p{n}"))))
 
 
+#: Issue 14's targets: chase-cps's wall time over ours, at least (valid, invalid chains).
+TARGET_VALID = 5.0
+TARGET_INVALID = 1.0
 #: chase-cps figures quoted by the issue (seconds per check; not measured here).
 QUOTED_CHASE = {(32, False): 0.02, (128, False): 0.05}
 
@@ -134,6 +137,7 @@ def main() -> int:
     print(header)
     print("-" * len(header))
     unsound = 0
+    missed: list[str] = []  # the rows below issue 14's targets (with chase-cps measured)
     for n in track(args.sizes, "chain lengths"):
         for valid in (True, False):
             premise, conclusion = chain(n, valid)
@@ -165,6 +169,8 @@ def main() -> int:
                     f"  {th_s:>11.4f}  {th_c:>8.3f}  {verdict_text[th_v]:<8}  {ratio:>6.1f}x"
                     f"  {cpu_ratio:>8.1f}x"
                 )
+                if ratio < (TARGET_VALID if valid else TARGET_INVALID):
+                    missed.append(f"n={n} {family} {ratio:.1f}x")
                 if any(v is True and not valid for _, v, _ in theirs):
                     unsound += 1
                     line += "  UNSOUND(chase-cps)"
@@ -173,6 +179,12 @@ def main() -> int:
                 line += f"  {q:>20.4f}  {q / ours_s:>6.1f}x"
             print(line, flush=True)
     print(f"load average (1, 5, 15 min): {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    if chase is not None:
+        goal = (
+            f"target (wall time ratio >= {TARGET_VALID:g}x on valid chains, "
+            f">= {TARGET_INVALID:g}x on invalid ones, at every n)"
+        )
+        print(f"{goal}: {'met' if not missed else 'NOT met: ' + ', '.join(missed)}")
     if unsound:
         print(f"{unsound} check(s) reported as holding that do not")
         return 1
