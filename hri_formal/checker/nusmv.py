@@ -1278,7 +1278,7 @@ def _anonymous_maps() -> set[tuple[int, int]]:
 def _prefault() -> None:
     """Give this forked process its own copy of NuSMV's initialised tables now (worker side).
 
-    ``init_nusmv`` maps about 10 MB (its node hash table) that every job writes all over;
+    ``init_nusmv`` maps one table of about 10 MB that every job writes all over;
     in a forked job each first write to one of those pages is a copy-on-write fault, about
     a third of a small job's time. The standby child copies them while it waits for its
     job (``madvise(MADV_POPULATE_WRITE)``, about 5 ms), off the job's critical path. Where
