@@ -255,19 +255,23 @@ def _job_fair(models: list[str], reorder: bool) -> list[dict[str, Any]]:
     return out
 
 
+def _own_cpu() -> float:
+    """Return this process's processor seconds so far (user + system)."""
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _fork(fn: Any) -> tuple[int, Connection]:
     """Start ``fn()`` in a forked process; return its pid and the pipe its value comes on."""
     r, w = os.pipe()
     pid = os.fork()
     if pid == 0:
-        import resource
-
         os.close(r)
         _die_with_parent()
         try:
-            value = fn()
-            usage = resource.getrusage(resource.RUSAGE_SELF)
-            Connection(w, readable=False).send((value, usage.ru_utime + usage.ru_stime))
+            Connection(w, readable=False).send((fn(), _own_cpu()))
         finally:
             os._exit(0)
     os.close(w)
@@ -341,8 +345,6 @@ def _side_process() -> tuple[int, Connection, Connection]:
     stack and sends back ``(value, processor seconds)``, as a process of :func:`_fork`.
     Returns its pid, the pipe the task goes to and the pipe its answer comes on.
     """
-    import resource
-
     task_r, task_w = os.pipe()
     r, w = os.pipe()
     pid = os.fork()
@@ -360,9 +362,7 @@ def _side_process() -> tuple[int, Connection, Connection]:
             t = threading.Thread(target=lambda: box.update(value=_SIDE_TASKS[task[0]](*task[1:])))
             t.start()
             t.join()
-            usage = resource.getrusage(resource.RUSAGE_SELF)
-            cpu = usage.ru_utime + usage.ru_stime
-            Connection(w, readable=False).send((box["value"], cpu))
+            Connection(w, readable=False).send((box["value"], _own_cpu()))
         finally:
             os._exit(0)
     os.close(task_r)
@@ -757,6 +757,16 @@ def _job_reach(
 _RESIDENT: dict[str, Any] = {}
 
 
+def _drop_resident() -> None:
+    """Forget the resident model, if any, and start NuSMV afresh (resident worker side)."""
+    from pynusmv.init import deinit_nusmv, init_nusmv
+
+    if _RESIDENT:
+        _RESIDENT.clear()
+        deinit_nusmv()
+        init_nusmv()
+
+
 def _load_resident(model: str, key: Any, bounds: list[int]) -> None:
     """Load the bare grid model of a resident worker and its cell table (worker side).
 
@@ -765,12 +775,8 @@ def _load_resident(model: str, key: Any, bounds: list[int]) -> None:
     changes.
     """
     from pynusmv import mc
-    from pynusmv.init import deinit_nusmv, init_nusmv
 
-    if _RESIDENT:
-        _RESIDENT.clear()
-        deinit_nusmv()
-        init_nusmv()
+    _drop_resident()
     glob = _load_reach(model, False, [["x", "y"]])
     fsm = glob.prop_database().master.bddFsm
     x_min, x_max, y_min, y_max = bounds
@@ -827,12 +833,8 @@ def _load_pool(n_vars: int) -> None:
     """
     from pynusmv import glob
     from pynusmv.bmc import glob as bmc_glob
-    from pynusmv.init import deinit_nusmv, init_nusmv
 
-    if _RESIDENT:
-        _RESIDENT.clear()
-        deinit_nusmv()
-        init_nusmv()
+    _drop_resident()
     glob.load_from_string(_pool_model(n_vars))
     glob.flatten_hierarchy()
     glob.encode_variables()
@@ -1818,6 +1820,11 @@ def check_ltl(
             raise
         left = None if timeout is None else max(0.1, timeout - (time.perf_counter() - t0))
         res = _WORKER.run({**job, "bmc_bound": 0, "bdd": True}, left)
+    return _ltl_results(res["payload"])
+
+
+def _ltl_results(payload: Sequence[dict[str, Any]]) -> list[LtlResult]:
+    """Return the results of an ``ltl`` or ``pool`` job's payload."""
     return [
         LtlResult(
             spec=r["spec"],
@@ -1829,7 +1836,7 @@ def check_ltl(
             bound=r.get("bound"),
             bmc_seconds=r.get("bmc_seconds", 0.0),
         )
-        for r in res["payload"]
+        for r in payload
     ]
 
 
@@ -1867,7 +1874,7 @@ def falsify(
     -------
     list of LtlResult
         One per formula, ``method="bmc"``: a counterexample (``holds`` False) or nothing
-        found (``holds`` None).
+        found (``holds`` None, also when NuSMV's bounded checker crashed on the job).
     """
     if not specs:
         return []
@@ -1883,20 +1890,19 @@ def falsify(
         "bmc_budget": bmc_budget,
         "reorder": False,
     }
-    payload = _POOL.run(job, timeout)["payload"]
-    return [
-        LtlResult(
-            spec=r["spec"],
-            holds=r["holds"],
-            states=tuple(r["states"]) if r["states"] is not None else None,
-            loop_start=None,
-            seconds=r["seconds"],
-            method="bmc",
-            bound=r["bound"],
-            bmc_seconds=r["bmc_seconds"],
-        )
-        for r in payload
-    ]
+    try:
+        return _ltl_results(_POOL.run(job, timeout)["payload"])
+    except ModelCheckerError as exc:
+        # As in check_ltl: NuSMV's bounded model checker aborts on some inputs, and the
+        # quick falsification must never cost an answer: every formula is left undecided.
+        if "crashed" not in str(exc):
+            raise
+        return [
+            LtlResult(
+                spec=text, holds=None, states=None, loop_start=None, seconds=0.0, method="bmc"
+            )
+            for text in specs
+        ]
 
 
 def check_ltl_race(

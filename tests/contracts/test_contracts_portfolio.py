@@ -188,3 +188,19 @@ def test_pool_grows_and_shrinks_between_queries() -> None:
         assert r.counterexample is not None and not holds(f, r.counterexample)
         assert set().union(*r.counterexample.states) <= f.propositions()
     assert [nusmv.pool_size(n) for n in (0, 8, 9, 16, 17)] == [8, 8, 16, 16, 32]
+
+
+def test_pool_crash_leaves_the_query_to_the_complete_check(monkeypatch) -> None:
+    """A crash of NuSMV's bounded checker on the pool never costs an answer."""
+    from hri_formal.errors import ModelCheckerError
+
+    def crash(job: object, timeout: object) -> object:
+        raise ModelCheckerError("NuSMV crashed (signal 6)")
+
+    monkeypatch.setattr(nusmv._POOL, "run", crash)
+    proved = is_valid(chain(4, valid=True))
+    assert proved.holds is True and proved.method == "bdd"
+    f = chain(4, valid=False)
+    refuted = is_valid(f)
+    assert refuted.holds is False and refuted.method == "bdd"
+    assert refuted.counterexample is not None and not holds(f, refuted.counterexample)
