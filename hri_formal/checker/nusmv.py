@@ -1285,6 +1285,12 @@ def _prefault() -> None:
     a third of a small job's time. The standby child copies them while it waits for its
     job (``madvise(MADV_POPULATE_WRITE)``, about 5 ms), off the job's critical path. Where
     that call is not available, nothing happens and the job pays the faults as before.
+
+    Not in every standby child: the copy costs processor time that the jobs running
+    beside it (on two cores) then lack. A race's standby hands its job to its two
+    processes, which copy for themselves; a pool's bounded search (SAT, hardly any BDD)
+    writes to few of those pages. Skipping the copy in those two took about a fifth off
+    a small valid contract check (26 ms against 32 ms, n = 4, quiet machine).
     """
     if not _NUSMV_MAPS:
         return
@@ -1379,7 +1385,8 @@ def _standby_child(
     child waits for one job, runs it, answers with its own processor time and peak memory
     (so the worker can forward the answer before the child has exited), and exits. With
     ``sides``, it first forks the two processes of a race (:func:`_side_process`), which
-    exit unused when the job is not a race.
+    exit unused when the job is not a race. It copies NuSMV's tables (:func:`_prefault`)
+    unless it has such processes or the worker keeps a pool.
     """
     import resource
 
@@ -1392,10 +1399,11 @@ def _standby_child(
         os.close(r)
         inbox.close()
         outbox.close()  # only the worker answers the caller: if it dies, the caller sees EOF
-        _prefault()
-        if sides:
+        if sides:  # a race runs in its two processes: this one only hands it on
             for name in _SIDE_TASKS:
                 _SIDES[name] = _side_process()
+        elif "be_fsm" not in _RESIDENT:  # a pool's bounded search barely writes to them
+            _prefault()
         box: dict[str, Any] = {}
 
         def serve() -> None:  # on the large-stack thread, started before the job arrives
