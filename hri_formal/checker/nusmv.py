@@ -892,6 +892,55 @@ def _union(cells: Mapping[tuple[int, int], Any], items: Sequence[Any], empty: An
     return out
 
 
+class _RawBdds:
+    """BDD operations on NuSMV's own pointers, without pynusmv's wrapper objects.
+
+    A grid job makes thousands of small BDD operations; pynusmv wraps each result in an
+    object it registers for clean-up, which took about half of a job's time. Here the
+    results are bare pointers that are never freed: a job runs in a forked process that
+    exits right after it answers (its leaked references die with it), so this is for jobs
+    only, never for the resident worker itself.
+    """
+
+    def __init__(self, fsm: Any) -> None:
+        from pynusmv_lower_interface.nusmv.dd import dd as nsdd
+        from pynusmv_lower_interface.nusmv.fsm.bdd import bdd as nsfsmbdd
+
+        self.manager = fsm.bddEnc.DDmanager
+        self._mgr = self.manager._ptr
+        self._fsm = fsm._ptr
+        self._and, self._or, self._not = nsdd.bdd_and, nsdd.bdd_or, nsdd.bdd_not
+        self._is_false = nsdd.bdd_is_false
+        self._image = nsfsmbdd.BddFsm_get_forward_image
+
+    def and_(self, a: Any, b: Any) -> Any:
+        return self._and(self._mgr, a, b)
+
+    def or_(self, a: Any, b: Any) -> Any:
+        return self._or(self._mgr, a, b)
+
+    def minus(self, a: Any, b: Any) -> Any:
+        return self._and(self._mgr, a, self._not(self._mgr, b))
+
+    def is_false(self, a: Any) -> bool:
+        return bool(self._is_false(self._mgr, a))
+
+    def post(self, a: Any) -> Any:
+        return self._image(self._fsm, a)
+
+    def union(self, cells: Mapping[tuple[int, int], Any], items: Sequence[Any], empty: Any) -> Any:
+        out = empty
+        for c in items:
+            out = self._or(self._mgr, out, cells[(c[0], c[1])])
+        return out
+
+    def wrap(self, a: Any) -> Any:
+        """Return a pynusmv BDD of ``a`` (which it will not free)."""
+        from pynusmv.dd import BDD
+
+        return BDD(a, self.manager, freeit=False)
+
+
 def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     """Earliest-arrival path in the resident grid model, constraints given as data.
 
@@ -902,13 +951,18 @@ def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     are time-indexed (a cell may come back at a later step); from then on only parked
     cells are taken, the constraints no longer change and the search subtracts the cells
     reached, as the text model's saturated counter does. The target at step ``k``: a
-    final cell that no robot is parked in and none enters at step ``k`` or later.
+    final cell that no robot is parked in and none enters at step ``k`` or later. The
+    search works on NuSMV's pointers directly (:class:`_RawBdds`).
     """
     t0 = time.perf_counter()
-    fsm, cells, succ = _RESIDENT["fsm"], _RESIDENT["cells"], _RESIDENT["succ"]
+    fsm = _RESIDENT["fsm"]
+    raw = _RawBdds(fsm)
+    cells = {c: b._ptr for c, b in _RESIDENT["cells"].items()}
+    succ = {c: b._ptr for c, b in _RESIDENT["succ"].items()}
     x_min, x_max, y_min, y_max = _RESIDENT["bounds"]
-    false = _RESIDENT["domain"] & ~_RESIDENT["domain"]
-    allowed = _RESIDENT["allowed"][tuple((c[0], c[1]) for c in query["forbidden"])]
+    domain = _RESIDENT["domain"]._ptr
+    false = raw.minus(domain, domain)
+    allowed = _RESIDENT["allowed"][tuple((c[0], c[1]) for c in query["forbidden"])]._ptr
     horizon = int(query["horizon"])
     sx, sy = query["start"]
     taken: dict[int, list[Any]] = {}
@@ -932,9 +986,9 @@ def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     for a, b, k in query["moves"]:
         if abs(a[0] - sx) + abs(a[1] - sy) <= k:
             swaps.setdefault(int(k), {}).setdefault((a[0], a[1]), []).append(b)
-    parked_now = _union(cells, parked_from.get(0, []), false)
+    parked_now = raw.union(cells, parked_from.get(0, []), false)
 
-    frontier = cells[(sx, sy)] & allowed if query["start_ok"] else false
+    frontier = raw.and_(cells[(sx, sy)], allowed) if query["start_ok"] else false
     layers = [frontier]
     reached = false
     k = 0
@@ -942,27 +996,29 @@ def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     pending = sorted(clear_from)
     while True:
         while pending and pending[0] <= k:
-            final = final | (_union(cells, clear_from.pop(pending.pop(0)), false) & allowed)
-        goal = frontier & final
-        if goal.isnot_false():
+            clear = raw.union(cells, clear_from.pop(pending.pop(0)), false)
+            final = raw.or_(final, raw.and_(clear, allowed))
+        goal = raw.and_(frontier, final)
+        if not raw.is_false(goal):
             hit = goal
             break
         forbidden_moves = swaps.get(k, {})
-        sources = [a for a in forbidden_moves if (frontier & cells[a]).isnot_false()]
-        image = fsm.post(frontier & ~_union(cells, sources, false))
+        sources = [a for a in forbidden_moves if not raw.is_false(raw.and_(frontier, cells[a]))]
+        image = raw.post(raw.minus(frontier, raw.union(cells, sources, false)))
         for a in sources:
-            image = image | (succ[a] & ~_union(cells, forbidden_moves[a], false))
-        parked_now = parked_now | _union(cells, parked_from.get(k + 1, []), false)
-        image = image & allowed & ~parked_now & ~_union(cells, taken.get(k + 1, []), false)
+            image = raw.or_(image, raw.minus(succ[a], raw.union(cells, forbidden_moves[a], false)))
+        parked_now = raw.union(cells, parked_from.get(k + 1, []), parked_now)
+        image = raw.minus(raw.and_(image, allowed), parked_now)
+        image = raw.minus(image, raw.union(cells, taken.get(k + 1, []), false))
         if k + 1 >= horizon:
             if k + 1 == horizon:
                 reached = image
             else:
-                image = image & ~reached
-                reached = reached | image
+                image = raw.minus(image, reached)
+                reached = raw.or_(reached, image)
         frontier = image
         k += 1
-        if frontier.is_false():
+        if raw.is_false(frontier):
             break
         layers.append(frontier)
     t1 = time.perf_counter()
@@ -973,14 +1029,15 @@ def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     def cell_of(values: dict[str, str]) -> tuple[int, int]:
         return (int(values.get("x", x_min)), int(values.get("y", y_min)))
 
-    state = fsm.pick_one_state(hit)
+    state = fsm.pick_one_state(raw.wrap(hit))
     values = _state_values(fsm, state)
     states = [values]
     for j in range(len(layers) - 2, -1, -1):
         here = cell_of(values)
         sources = [a for a, bs in swaps.get(j, {}).items() if here in {tuple(b) for b in bs}]
-        choice = fsm.pre(state) & layers[j] & ~_union(cells, sources, false)
-        state = fsm.pick_one_state(choice)
+        pre = fsm.pre(state)  # kept while its pointer is in use
+        choice = raw.minus(raw.and_(pre._ptr, layers[j]), raw.union(cells, sources, false))
+        state = fsm.pick_one_state(raw.wrap(choice))
         values = _state_values(fsm, state)
         states.append(values)
     states.reverse()
