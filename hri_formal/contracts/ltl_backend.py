@@ -18,12 +18,14 @@ tableau of the negated specification (:mod:`hri_formal.checker.tableau`, with it
 variables in an order that follows the formula) and the emptiness of its initial fair
 states (:func:`hri_formal.checker.nusmv.fair_emptiness`). A bounded search that finds no
 counterexample proves nothing, so "holds" only ever comes from the complete check, and is
-a proof. A query the tableau refutes without a bounded trace gets its trace from NuSMV's
-own LTL algorithm (:func:`hri_formal.checker.nusmv.check_ltl`), which must agree. Every
-counterexample and witness is re-checked with the independent lasso evaluator
-:func:`hri_formal.ltl.holds`; a disagreement raises
+a proof (or, for a part of a validity query split by :mod:`hri_formal.contracts.split`,
+from propositional subsumption, a proof too). A query the tableau refutes without a
+bounded trace gets its trace from NuSMV's own LTL algorithm
+(:func:`hri_formal.checker.nusmv.check_ltl`), which must agree. Every counterexample and
+witness is re-checked with the independent lasso evaluator :func:`hri_formal.ltl.holds`;
+a disagreement raises
 :class:`~hri_formal.errors.ModelCheckerError`. A time-out gives ``holds=None`` (unknown)
-for every query of the batch, never True.
+for every query of the batch that needs NuSMV, never True.
 
 Part of the word may be fixed: with ``fixed`` (a lasso of sets of propositions) the
 propositions in ``fixed_props`` follow that lasso and only the others are free. This checks
@@ -42,6 +44,7 @@ from hri_formal.checker import nusmv
 from hri_formal.checker.smv import render
 from hri_formal.checker.tableau import tableau
 from hri_formal.contracts.result import CheckResult
+from hri_formal.contracts.split import split
 from hri_formal.errors import CheckTimeout, ModelCheckerError
 from hri_formal.ltl.ast import (
     Formula,
@@ -313,14 +316,134 @@ def check(
         One per query, in order. A validity query that fails carries a counterexample, a
         satisfiability query that holds carries a witness, both re-checked with the
         evaluator (over the fixed path too, when there is one). ``method`` says which
-        engine gave the verdict (``"bmc"`` or ``"bdd"``). On a time-out every verdict is
-        None.
+        engine gave the verdict (``"bmc"`` or ``"bdd"``; see the notes for a query checked
+        part by part). On a time-out every verdict that needs NuSMV is None.
 
     Raises
     ------
     ModelCheckerError
         When NuSMV fails, or a trace it returns does not do what it should (a bug).
+
+    Notes
+    -----
+    A validity query ``A -> C1 & ... & Cm`` is checked part by part
+    (:func:`hri_formal.contracts.split.split`): ``A -> Ci`` for each conjunct, each with
+    only the conjuncts of ``A`` it needs, a part refuted so checked again with all of
+    ``A``; parts shared by several queries of the batch are checked once. A part whose
+    ``Ci`` is a conjunct of ``A`` holds without a model checker (``method``
+    ``"subsumption"``). The query holds when every part does (``method`` the engines of
+    its parts, e.g. ``"bdd+subsumption"``), fails with the counterexample of a part
+    (re-checked against the whole query), and is unknown otherwise.
     """
+    if not queries:
+        return []
+    t0 = time.perf_counter()
+    plans = [split(q.formula) if q.kind == "validity" else None for q in queries]
+    if all(p is None for p in plans):
+        return _check_batch(queries, timeout, fixed, fixed_props, title, bmc_bound, bmc_budget)
+    # Every query that is not split, and every part, once.
+    batch: list[Query] = []
+    seen: dict[tuple[str, Formula], int] = {}
+
+    def slot(q: Query) -> int:
+        key = (q.kind, q.formula)
+        if key not in seen:
+            seen[key] = len(batch)
+            batch.append(q)
+        return seen[key]
+
+    slots: list[int | list[int | None]] = []
+    for q, parts in zip(queries, plans, strict=True):
+        if parts is None:
+            slots.append(slot(q))
+        else:
+            slots.append([None if pt.subsumed else slot(Query(pt.formula)) for pt in parts])
+    results = _check_batch(batch, timeout, fixed, fixed_props, title, bmc_bound, bmc_budget)
+    # Parts refuted with a smaller antecedent: again, with the whole antecedent.
+    again: dict[int, int] = {}
+    redo: list[Query] = []
+    for parts, where in zip(plans, slots, strict=True):
+        if parts is None or not isinstance(where, list):
+            continue
+        for pt, i in zip(parts, where, strict=True):
+            if i is not None and pt.reduced and results[i].holds is False and i not in again:
+                again[i] = len(redo)
+                redo.append(Query(pt.full))
+    if redo:
+        left = None if timeout is None else max(0.0, timeout - (time.perf_counter() - t0))
+        full = _check_batch(redo, left, fixed, fixed_props, title, bmc_bound, bmc_budget)
+    out = []
+    for q, parts, where in zip(queries, plans, slots, strict=True):
+        if parts is None or not isinstance(where, list):
+            assert isinstance(where, int)
+            r = results[where]
+            out.append(replace(r, question=q.text()) if r.question != q.text() else r)
+            continue
+        checked = [
+            _subsumed(pt.formula) if i is None else full[again[i]] if i in again else results[i]
+            for pt, i in zip(parts, where, strict=True)
+        ]
+        out.append(_assemble(q, checked, fixed, fixed_set=fixed_props))
+    return out
+
+
+def _subsumed(part: Formula) -> CheckResult:
+    return CheckResult(
+        f"valid: {part}",
+        True,
+        0.0,
+        tuple(sorted(part.propositions())),
+        message="the conjunct is one of the antecedent's",
+        method="subsumption",
+    )
+
+
+def _assemble(
+    q: Query, parts: Sequence[CheckResult], fixed: Lasso | None, fixed_set: Iterable[str]
+) -> CheckResult:
+    """Return a split query's verdict from its parts' (a refutation re-checked on the query)."""
+    props = tuple(
+        sorted(q.formula.propositions() | (frozenset(fixed_set) if fixed is not None else set()))
+    )
+    seconds = sum(p.seconds for p in parts)
+    for p in parts:
+        if p.holds is False:
+            word = p.counterexample
+            if word is None or holds(q.formula, word):
+                raise ModelCheckerError(
+                    f"the refutation of the part '{p.question}' does not refute "
+                    f"'{q.text()}' (a bug)"
+                )
+            note = f"refuted by its part '{p.question}'"
+            message = f"{note}: {p.message}" if p.message else note
+            return CheckResult(
+                q.text(),
+                False,
+                seconds,
+                props,
+                counterexample=word,
+                message=message,
+                method=p.method,
+            )
+    unknown = [p for p in parts if p.holds is None]
+    if unknown:
+        return CheckResult(q.text(), None, seconds, props, message=unknown[0].message)
+    methods = "+".join(sorted({p.method for p in parts}))
+    by = sum(p.method == "subsumption" for p in parts)
+    message = f"proved part by part: {len(parts)} implications, {by} of them by subsumption"
+    return CheckResult(q.text(), True, seconds, props, message=message, method=methods)
+
+
+def _check_batch(
+    queries: Sequence[Query],
+    timeout: float | None,
+    fixed: Lasso | None,
+    fixed_props: Iterable[str],
+    title: str,
+    bmc_bound: int,
+    bmc_budget: float,
+) -> list[CheckResult]:
+    """Decide a batch of queries with one portfolio (:func:`check` without the splitting)."""
     if not queries:
         return []
     fixed_set = frozenset(fixed_props) if fixed is not None else frozenset()

@@ -44,8 +44,10 @@ class CheckResult:
         Sub-checks of a composite check (e.g. the two implications of a refinement).
     method : str
         The engine that decided a single check: ``"bmc"`` (a trace found by bounded model
-        checking; never a proof that something holds for all words) or ``"bdd"`` (the
-        complete check); empty for composite verdicts.
+        checking; never a proof that something holds for all words), ``"bdd"`` (the
+        complete check) or ``"subsumption"`` (an implication whose consequent is one of
+        the antecedent's conjuncts); the engines of its parts joined by ``+`` for a query
+        checked part by part; empty for composite verdicts.
     """
 
     question: str

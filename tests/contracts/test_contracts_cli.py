@@ -72,7 +72,10 @@ def test_unknown_exits_3(app: typer.Typer, tmp_path: Path, monkeypatch: pytest.M
     assert r.exit_code == 3, r.output
     doc = json.loads((tmp_path / "verify.json").read_text())
     assert doc["status"] == "unknown" and doc["all_hold"] is False
-    assert all(o["holds"] is None for o in doc["obligations"] if o["kind"] != "coverage")
+    # Without NuSMV only what propositional logic proves (subsumption) can hold.
+    checked = [o for o in doc["obligations"] if o["kind"] != "coverage"]
+    assert all(o["holds"] is None or o["engine"] == "subsumption" for o in checked)
+    assert any(o["holds"] is None for o in checked)
 
 
 def test_bad_input_exits_2(app: typer.Typer, tmp_path: Path) -> None:

@@ -153,7 +153,10 @@ def test_timeout_gives_unknown_not_hold(fig43, monkeypatch: pytest.MonkeyPatch) 
         monkeypatch.setattr(ltl_backend.nusmv, entry, slow)
     v = verify_scenario(fig43, timeout=1)
     assert v.status == "unknown" and not v.all_hold
-    assert all(o.holds is None for o in v.obligations if o.kind != "coverage")
+    # Without NuSMV only what propositional logic proves (subsumption) can hold.
+    checked = [o for o in v.obligations if o.kind != "coverage"]
+    assert all(o.holds is None or o.result.method == "subsumption" for o in checked)
+    assert any(o.holds is None for o in checked)
 
 
 def test_scenario_files_say_what_they_test() -> None:

@@ -100,7 +100,7 @@ def test_finite_witness_on_a_fixed_word_is_continued_in_the_model() -> None:
             assert step & {"a", "b"} == fixed.states[pos]
 
 
-@pytest.mark.parametrize("text", ["a & false", "b | true -> a", "true", "false"])
+@pytest.mark.parametrize("text", ["X (a & false)", "b | true -> a", "true", "false"])
 def test_constant_specifications_skip_the_bounded_search(text: str) -> None:
     # NuSMV's bounded checker aborts on specifications that simplify to a constant.
     f = parse(text)
@@ -141,7 +141,10 @@ def test_verify_json_names_the_engine_of_each_obligation(tmp_path) -> None:
     doc = json.loads((tmp_path / "verify.json").read_text())
     engines = {o["name"]: (o["verdict"], o["engine"]) for o in doc["obligations"]}
     assert engines["the guarantees imply the team specification"] == ("fails", "bmc")
-    assert all(e == "bdd" for v, e in engines.values() if v == "holds")
+    # A verdict "holds" comes from proofs only: the complete check, or subsumption.
+    for verdict, engine in engines.values():
+        if verdict == "holds":
+            assert set(engine.split("+")) <= {"bdd", "subsumption"}, engine
 
 
 # -- the resident pool of free variables (nusmv.falsify) -------------------------------------
