@@ -120,13 +120,29 @@ def test_invalid_proposition_name():
         Prop("1a")
 
 
+def _rebuilt(f):
+    """Return an equal formula made of new objects only (every hash computed afresh)."""
+    import dataclasses
+
+    def fresh(v):
+        if isinstance(v, tuple):
+            return tuple(fresh(x) for x in v)
+        return _rebuilt(v) if dataclasses.is_dataclass(v) else v
+
+    args = {x.name: fresh(getattr(f, x.name)) for x in dataclasses.fields(f) if x.init}
+    return type(f)(**args)
+
+
 @given(formulas())
 def test_hash_and_equality_agree_with_structure(f):
     """The cached hash is the hash of an equal formula built afresh (and of a renamed copy)."""
     from hri_formal.ltl import parse, rename
 
-    g = parse(str(f))
-    assert g == f and hash(g) == hash(f)
+    g = _rebuilt(f)
+    assert g is not f and g == f and hash(g) == hash(f)
+    parsed = parse(str(f))  # equal unless f nests a conjunction the parser flattens
+    if parsed == f:
+        assert hash(parsed) == hash(f)
     assert {g: 1}[f] == 1
     assert rename(f, {}) is f  # nothing to rename: the same formula
     renamed = rename(f, {p: p + "_x" for p in f.propositions()})
