@@ -33,6 +33,7 @@ from hri_formal.mission.goals import (
     reach_goals,
     settled,
 )
+from hri_formal.mission.improve import improve_plans
 from hri_formal.mission.knowledge import in_range, known_map, known_of
 from hri_formal.mission.state import MissionState, PlanState, RobotState
 from hri_formal.mission.tasks import (
@@ -225,24 +226,30 @@ def plan_round(m: MissionState) -> None:
     in this step too). A robot that finds no plan around the others plans without them;
     the robots in range whose plans its new plan crosses (a settled robot sitting on it
     included) then plan again around it, each at most once per step: they give way.
+    When at least two robots planned around the others, their joint plan is then
+    improved within ``protocol.improve_queries`` model-checker queries
+    (:func:`hri_formal.mission.improve.improve_plans`).
     """
     order = list(m.by_priority)
     before = _planning_state(m)
     n_events = len(m.log.events)
-    best: tuple[int, dict[str, tuple[Any, ...]], list[dict[str, Any]]] | None = None
+    best: tuple[int, dict[str, tuple[Any, ...]], list[dict[str, Any]], int] | None = None
     for attempt in range(m.scenario.protocol.planning_rounds):
         if attempt:
             _restore_planning_state(m, before)
             del m.log.events[n_events:]
         planned, alone = _plan_in_order(m, order)
         if best is None or len(alone) < best[0]:
-            best = (len(alone), _planning_state(m), m.log.events[n_events:])
+            around = sum(1 for r in planned if m.robots[r].plan.around_others)
+            best = (len(alone), _planning_state(m), m.log.events[n_events:], around)
         if not alone or len(planned) < 2:
             break
         order = [r for r in order if r in alone] + [r for r in order if r not in alone]
     assert best is not None
     _restore_planning_state(m, best[1])
     m.log.events[n_events:] = best[2]
+    if best[3] >= 2:  # robots planned around each other: improve their joint plan
+        improve_plans(m)
 
 
 def _planning_state(m: MissionState) -> dict[str, tuple[Any, ...]]:

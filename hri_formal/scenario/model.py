@@ -204,6 +204,11 @@ class ProtocolParams:
     supervisor_timeout : float
         Time limit of the supervisor's joint plan, seconds (never more than the mission's
         model-checker time limit).
+    improve_queries : int
+        Single-agent model-checker queries the improvement of the team's joint plan
+        (:mod:`hri_formal.mission.improve`, large-neighbourhood search) may make after each
+        planning round in which robots planned around each other; 0 (the default) turns it
+        off. A number of queries, not a time: the same scenario gives the same plans.
     """
 
     min_separation: float = 0.5
@@ -220,6 +225,7 @@ class ProtocolParams:
     supervisor_margins: tuple[int, ...] = (1, 4)
     supervisor_full_map: int = 2
     supervisor_timeout: float = 20.0
+    improve_queries: int = 0
 
     @property
     def patience(self) -> int:

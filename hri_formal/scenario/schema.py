@@ -106,6 +106,7 @@ class _ProtocolIn(_Strict):
     )
     supervisor_full_map: Annotated[StrictInt, Field(ge=0)] = _P.supervisor_full_map
     supervisor_timeout: Annotated[_Num, Field(gt=0)] = _P.supervisor_timeout
+    improve_queries: Annotated[StrictInt, Field(ge=0, le=1_000_000)] = _P.improve_queries
 
 
 class _ScenarioIn(_Strict):
