@@ -24,11 +24,22 @@ met / not met). random-64-64-10 has no published scenario in our set: its
 shipped in ``tests/data/movingai/``, where the script also looks for every file it does
 not find in ``--bench-dir``.
 
+After the first planning round (prioritized planning) the team's joint plan is improved by
+large-neighbourhood search (``protocol.improve_queries``, :mod:`hri_formal.mission.improve`)
+within a budget of single-agent model-checker queries, set on the scenario data: by
+default the budget of :data:`BUDGETS` for the map (chosen so that each k = 100 instance
+fits the 60 s target on this 2-core machine: a query costs about 30-60 ms on room and
+random-64, about 250 ms on warehouse, whose plans are longer and whose map is larger), else
+:data:`DEFAULT_BUDGET`; ``--improve-queries N`` sets one budget for every instance
+(0: prioritized planning alone, as before). Printed per instance: the queries made, the
+sum of costs before and after, and the improvement's wall time.
+
 The reference solver's figures (pymapf's PIBT / LaCAM) are not computed by this script:
 it only says whether ``pymapf`` is installed (it is never a dependency).
 
 Usage: .venv/bin/python benchmarks/bench_mapf.py [--targets] [--maps room-32-32-4 ...]
        [--agents 100 200] [--fast | --no-fast] [--phases] [--timeout 60]
+       [--improve-queries N]
        [--bench-dir ../shared/benchmarks/mapf]
 """
 
@@ -46,7 +57,7 @@ from _phases import phase_line, timed_phases
 
 from hri_formal.checker import nusmv
 from hri_formal.core.transition import grid_transition_system
-from hri_formal.mission import check_log, run_mission
+from hri_formal.mission import check_log, replanning, run_mission
 from hri_formal.mission.report import arrival_step, decision_cells
 from hri_formal.scenario import scenario_from_dict
 from hri_formal.scenario.movingai import scenario_data
@@ -60,6 +71,8 @@ TARGETS = [
     ("warehouse-10-20-10-2-1", 200),
     ("random-64-64-10", 200),
 ]
+BUDGETS = {"room-32-32-4": 500, "warehouse-10-20-10-2-1": 40, "random-64-64-10": 150}
+DEFAULT_BUDGET = 200
 TIME_TARGET = 60.0
 RATIO_TARGET = 1.25
 
@@ -94,12 +107,30 @@ def run_instance(name: str, k: int, args: argparse.Namespace) -> dict:
     map_path = find(args.bench_dir, f"{name}.map")
     scen_path = find(args.bench_dir, f"{name}-random-1.scen")
     data = scenario_data(map_path, scen_path, k)
+    budget = (
+        BUDGETS.get(name, DEFAULT_BUDGET) if args.improve_queries is None else args.improve_queries
+    )
+    data["protocol"] = {**data.get("protocol", {}), "improve_queries": budget}
     sc = scenario_from_dict(data, f"{name}-random-1 k={k}")
     nusmv.job_cpu_seconds(reset=True)
     cpu0 = time.process_time()
     t0 = time.perf_counter()
-    with timed_phases() as phases:
-        log = run_mission(sc, timeout=args.timeout, fast=args.fast)
+    improve_wall = [0.0]
+    original = replanning.improve_plans
+
+    def timed_improve(m):
+        t = time.perf_counter()
+        try:
+            return original(m)
+        finally:
+            improve_wall[0] += time.perf_counter() - t
+
+    replanning.improve_plans = timed_improve
+    try:
+        with timed_phases() as phases:
+            log = run_mission(sc, timeout=args.timeout, fast=args.fast)
+    finally:
+        replanning.improve_plans = original
     wall = time.perf_counter() - t0
     cpu = time.process_time() - cpu0
     job_cpu = nusmv.job_cpu_seconds()
@@ -111,6 +142,7 @@ def run_instance(name: str, k: int, args: argparse.Namespace) -> dict:
         makespan = max(makespan, a)
     lb = lower_bound(sc)
     plans = sum(1 for e in log.events if e["type"] == "replan")
+    improved = [e for e in log.events if e["type"] == "improve"]
     return {
         "name": name,
         "k": k,
@@ -128,6 +160,14 @@ def run_instance(name: str, k: int, args: argparse.Namespace) -> dict:
         "plans": plans,
         "load": os.getloadavg()[0],
         "phases": dict(phases),
+        "budget": budget,
+        "improve": {
+            "queries": sum(e["queries"] for e in improved),
+            "before": improved[0]["cost_before"] if improved else None,
+            "after": improved[-1]["cost_after"] if improved else None,
+            "changed": sum(len(e["plans"]) for e in improved),
+            "wall": improve_wall[0],
+        },
         "ref": reference(map_path, scen_path, k) if args.reference else "",
     }
 
@@ -151,6 +191,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--reference", action=argparse.BooleanOptionalAction, default=True)
     ap.add_argument("--timeout", type=float, default=60.0, help="time limit of each NuSMV job")
     ap.add_argument(
+        "--improve-queries",
+        type=int,
+        default=None,
+        help="budget of the improvement for every instance (default: BUDGETS per map; 0: off)",
+    )
+    ap.add_argument(
         "--bench-dir", type=Path, default=ROOT.parent / "shared" / "benchmarks" / "mapf"
     )
     args = ap.parse_args(argv)
@@ -173,6 +219,17 @@ def main(argv: list[str] | None = None) -> int:
             f"{r['jobs']:>5} {r['plans']:>5} {r['load']:>5.1f}",
             flush=True,
         )
+        imp = r["improve"]
+        if imp["before"] is not None:
+            print(
+                f"    improvement: {imp['queries']} of {r['budget']} queries, SoC of the plans "
+                f"{imp['before']} -> {imp['after']} ({imp['before'] / r['lb']:.3f} -> "
+                f"{imp['after'] / r['lb']:.3f} LB), {imp['changed']} plans changed, "
+                f"{imp['wall']:.1f} s wall",
+                flush=True,
+            )
+        else:
+            print(f"    improvement: none (budget {r['budget']})", flush=True)
         if args.phases:
             print(f"    phases (wall s): {phase_line(r['phases'])}", flush=True)
         if r["ref"]:

@@ -29,9 +29,7 @@ def door_data(budget=None, seed=0, n=8):
             start, goal = left[i // 2], right[(i // 2 + 1) % 8]
         else:
             start, goal = right[i // 2], left[(i // 2 + 2) % 8]
-        robots.append(
-            {"id": f"r{i}", "start": start, "final_goals": [goal], "comm_range": 20.0}
-        )
+        robots.append({"id": f"r{i}", "start": start, "final_goals": [goal], "comm_range": 20.0})
     data = {
         "name": "door",
         "obstacles_known": True,
