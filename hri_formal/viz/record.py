@@ -251,9 +251,10 @@ class RunRecord:
     def plan_at(self, rid: str, step: int) -> tuple[list[Cell], str]:
         """Return the cells robot ``rid`` still planned to visit at ``step``, and who planned.
 
-        The plan is the last one recorded at or before ``step``: the robot's ``replan``, the
-        supervisor's joint plan or a human plan (``human_plan_start``; none once it ends or
-        is released, until the robot plans again), without the cells already passed.
+        The plan is the last one recorded at or before ``step``: the robot's ``replan`` (or
+        its plan in the team's ``improve`` event), the supervisor's joint plan or a human
+        plan (``human_plan_start``; none once it ends or is released, until the robot plans
+        again), without the cells already passed.
         ``who`` is ``"robot"``, ``"supervisor"`` or ``"human"``.
         """
         plan: list[Cell] = []
@@ -264,6 +265,8 @@ class RunRecord:
             kind = e["type"]
             if kind == "replan" and e.get("robot") == rid and "plan" in e:
                 plan, who = [(int(x), int(y)) for x, y in e["plan"]], "robot"
+            elif kind == "improve" and rid in e.get("plans", {}):  # the team's improved plan
+                plan, who = [(int(x), int(y)) for x, y in e["plans"][rid]], "robot"
             elif kind == "supervisor" and rid in e.get("plans", {}):
                 plan, who = [(int(x), int(y)) for x, y in e["plans"][rid]], "supervisor"
             elif kind == "human_plan_start" and e.get("robot") == rid:
