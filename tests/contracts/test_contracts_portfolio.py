@@ -117,8 +117,8 @@ def test_portfolio_agrees_with_the_complete_check(f: Formula) -> None:
     full, sat_full = check([Query(f), Query(f, "satisfiability")], bmc_bound=0)
     assert quick.holds == full.holds
     assert sat.holds == sat_full.holds
-    if quick.holds:
-        assert quick.method == "bdd"
+    if quick.holds:  # from proofs only: the complete check, or subsumption
+        assert set(quick.method.split("+")) <= {"bdd", "subsumption"}, quick.method
     else:
         assert not holds(f, quick.counterexample)
     if sat.holds:

@@ -116,8 +116,8 @@ def test_check_verdicts_and_traces(fs) -> None:
     truth = _nusmv_verdicts([Query(f, "validity") for f in fs])
     for f, r, expected in zip(fs, results, truth, strict=True):
         assert r.holds == expected, str(f)
-        if r.holds:
-            assert r.method == "bdd"
+        if r.holds:  # from proofs only: the complete check, or subsumption
+            assert set(r.method.split("+")) <= {"bdd", "subsumption"}, r.method
         else:
             assert r.counterexample is not None
             assert not holds(f, r.counterexample)
