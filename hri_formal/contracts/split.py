@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hri_formal.ltl.ast import TRUE, And, Formula, Implies, conj
+from hri_formal.ltl.ast import TRUE, And, Formula, Implies
 
 __all__ = ["Part", "conjuncts", "split"]
 
@@ -54,21 +54,27 @@ def conjuncts(formula: Formula) -> tuple[Formula, ...]:
     return formula.args if isinstance(formula, And) else (formula,)
 
 
-def _cone(antecedent: tuple[Formula, ...], target: Formula) -> tuple[Formula, ...]:
+def _cone(
+    antecedent: tuple[Formula, ...],
+    props_of: list[frozenset[str]],
+    by_prop: dict[str, list[int]],
+    target: Formula,
+) -> tuple[Formula, ...]:
     """Return the conjuncts linked to ``target`` by shared propositions, in their order.
 
-    Conjuncts without propositions (constants) are always kept.
+    ``props_of[i]``: the propositions of ``antecedent[i]``; ``by_prop``: the conjuncts of
+    each proposition. Conjuncts without propositions (constants) are always kept.
     """
-    props = set(target.propositions())
-    kept = [not a.propositions() for a in antecedent]
-    grew = True
-    while grew:
-        grew = False
-        for i, a in enumerate(antecedent):
-            if not kept[i] and not props.isdisjoint(a.propositions()):
+    kept = [not p for p in props_of]
+    todo = list(target.propositions())
+    seen = set(todo)
+    while todo:
+        for i in by_prop.get(todo.pop(), ()):
+            if not kept[i]:
                 kept[i] = True
-                props |= a.propositions()
-                grew = True
+                new = props_of[i] - seen
+                seen |= new
+                todo.extend(new)
     return tuple(a for a, k in zip(antecedent, kept, strict=True) if k)
 
 
@@ -95,17 +101,25 @@ def split(formula: Formula) -> list[Part] | None:
     [True, False]
     """
     if isinstance(formula, Implies):
+        left: Formula = formula.left
         antecedent, consequent = conjuncts(formula.left), conjuncts(formula.right)
     else:
-        antecedent, consequent = (), conjuncts(formula)
+        left, antecedent, consequent = TRUE, (), conjuncts(formula)
     if not consequent:
         return None
+    props_of = [frozenset(a.propositions()) for a in antecedent]
+    by_prop: dict[str, list[int]] = {}
+    for i, props in enumerate(props_of):
+        for p in props:
+            by_prop.setdefault(p, []).append(i)
+    members = set(antecedent)
     parts = []
-    for c in consequent:
-        cone = _cone(antecedent, c)
-        full = Implies(conj(antecedent), c) if antecedent else c
-        small = Implies(conj(cone), c) if cone else c
-        parts.append(Part(small, full, len(cone) < len(antecedent), c in antecedent))
-    if len(parts) == 1 and not parts[0].reduced and not parts[0].subsumed:
-        return None
+    cones = [_cone(antecedent, props_of, by_prop, c) for c in consequent]
+    if len(consequent) == 1 and len(cones[0]) == len(antecedent) and consequent[0] not in members:
+        return None  # checked as it is: nothing to gain
+    for c, cone in zip(consequent, cones, strict=True):
+        full = Implies(left, c) if antecedent else c
+        # The cone's conjuncts are distinct conjuncts of a conjunction: no conj() needed.
+        small = c if not cone else Implies(cone[0] if len(cone) == 1 else And(cone), c)
+        parts.append(Part(small, full, len(cone) < len(antecedent), c in members))
     return parts
