@@ -115,7 +115,8 @@ def main() -> int:
     args = ap.parse_args()
 
     t0 = time.perf_counter()
-    is_valid(Implies(Prop("a"), Prop("a")))
+    # Valid but neither subsumed nor refuted: both the pool and the race's worker start.
+    is_valid(Implies(Globally(Prop("a")), Finally(Prop("a"))))
     print(f"hri-formal worker start-up (excluded): {time.perf_counter() - t0:.2f} s")
     chase = None if args.no_chase else _chase_setup()
     if chase is None:
