@@ -180,3 +180,34 @@ def test_table_asks_what_query_for_asks_and_checks_as_violations(seed):
         if p[0] in starts:  # two robots never share a cell at step 0 (no check looks there)
             continue
         assert table.keeps(p, skip) == (not violations(p, res)), p
+
+
+def test_import_movingai_sets_the_budget_and_the_run_spends_it(tmp_path):
+    """``hri import-movingai --improve-queries N`` writes the key; ``hri run`` then improves."""
+    import json
+    from pathlib import Path
+
+    import yaml
+    from typer.testing import CliRunner
+
+    from hri_formal.cli import app
+
+    data = Path(__file__).resolve().parent / "data" / "movingai"
+    files = [str(data / "room-32-32-4.map"), str(data / "room-32-32-4-random-1.scen")]
+    runner = CliRunner()
+    for budget in (0, 40):
+        out = tmp_path / f"room{budget}.yaml"
+        args = ["import-movingai", *files, "-k", "30", "--out", str(out), "-q"]
+        res = runner.invoke(app, [*args, "--improve-queries", str(budget)])
+        assert res.exit_code == 0, res.output
+        protocol = yaml.safe_load(out.read_text()).get("protocol", {})
+        assert protocol.get("improve_queries", 0) == budget
+    res = runner.invoke(
+        app,
+        ["run", str(tmp_path / "room40.yaml"), "--out", str(tmp_path / "r"), "--no-figures", "-q"],
+    )
+    assert res.exit_code == 0, res.output
+    events = json.loads((tmp_path / "r" / "run.json").read_text())["events"]
+    improved = [e for e in events if e["type"] == "improve"]
+    assert improved and sum(e["queries"] for e in improved) <= 40
+    assert improved[0]["cost_after"] < improved[0]["cost_before"]  # 874 -> 856 here

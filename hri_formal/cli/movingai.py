@@ -35,9 +35,7 @@ def import_movingai(
     ],
     agents: Annotated[
         int,
-        typer.Option(
-            "--agents", "-k", parser=whole_number(1), metavar="K", help="First K agents."
-        ),
+        typer.Option("--agents", "-k", parser=whole_number(1), metavar="K", help="First K agents."),
     ] = 10,
     comm_range: Annotated[
         float | None,
@@ -50,6 +48,16 @@ def import_movingai(
             parser=finite_float(2.0),
         ),
     ] = None,
+    improve_queries: Annotated[
+        int,
+        typer.Option(
+            "--improve-queries",
+            metavar="N",
+            parser=whole_number(0),
+            help="Model-checker queries the mission may spend improving the team's joint "
+            "plan after its planning rounds (protocol.improve_queries; 0: none).",
+        ),
+    ] = 0,
     quiet: QuietOpt = False,
 ) -> None:
     """Convert a Moving AI MAPF instance into a scenario (each agent's goal a final goal)."""
@@ -73,6 +81,8 @@ def import_movingai(
             raise ScenarioError("--out is a folder: give the scenario file to write", str(out))
         check_out_dir(out.parent if str(out.parent) else Path("."))
         data = scenario_data(map_file, scen_file, agents, comm_range, reading)
+        if improve_queries:
+            data["protocol"] = {**data.get("protocol", {}), "improve_queries": improve_queries}
         update(1, total=len(stages), description=stages[1])
         scenario_from_dict(data, f"{map_file} + {scen_file} (converted)")
         update(2, total=len(stages), description=stages[2])
