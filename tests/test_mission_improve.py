@@ -210,4 +210,4 @@ def test_import_movingai_sets_the_budget_and_the_run_spends_it(tmp_path):
     events = json.loads((tmp_path / "r" / "run.json").read_text())["events"]
     improved = [e for e in events if e["type"] == "improve"]
     assert improved and sum(e["queries"] for e in improved) <= 40
-    assert improved[0]["cost_after"] < improved[0]["cost_before"]  # 874 -> 856 here
+    assert improved[0]["cost_after"] < improved[0]["cost_before"]  # 874 -> 860 here
