@@ -359,18 +359,19 @@ def check(
         else:
             slots.append([None if pt.subsumed else slot(Query(pt.formula)) for pt in parts])
     results = _check_batch(batch, timeout, fixed, fixed_props, title, bmc_bound, bmc_budget)
-    # Parts refuted with a smaller antecedent: again, with the whole antecedent.
-    again: dict[int, int] = {}
-    redo: list[Query] = []
+    # Parts refuted with a smaller antecedent: again, each with its own whole antecedent
+    # (queries sharing a reduced part may differ in the conjuncts it dropped).
+    again: dict[Formula, int] = {}
     for parts, where in zip(plans, slots, strict=True):
         if parts is None or not isinstance(where, list):
             continue
         for pt, i in zip(parts, where, strict=True):
-            if i is not None and pt.reduced and results[i].holds is False and i not in again:
-                again[i] = len(redo)
-                redo.append(Query(pt.full))
-    if redo:
+            if i is not None and pt.reduced and results[i].holds is False:
+                again.setdefault(pt.full, len(again))
+    full: list[CheckResult] = []
+    if again:
         left = None if timeout is None else max(0.0, timeout - (time.perf_counter() - t0))
+        redo = [Query(f) for f in again]
         full = _check_batch(redo, left, fixed, fixed_props, title, bmc_bound, bmc_budget)
     out = []
     for q, parts, where in zip(queries, plans, slots, strict=True):
@@ -379,10 +380,14 @@ def check(
             r = results[where]
             out.append(replace(r, question=q.text()) if r.question != q.text() else r)
             continue
-        checked = [
-            _subsumed(pt.formula) if i is None else full[again[i]] if i in again else results[i]
-            for pt, i in zip(parts, where, strict=True)
-        ]
+        checked = []
+        for pt, i in zip(parts, where, strict=True):
+            if i is None:
+                checked.append(_subsumed(pt.formula))
+            elif pt.reduced and results[i].holds is False:
+                checked.append(full[again[pt.full]])
+            else:
+                checked.append(results[i])
         out.append(_assemble(q, checked, fixed, fixed_set=fixed_props))
     return out
 

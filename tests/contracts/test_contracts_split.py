@@ -112,3 +112,33 @@ def test_eight_robots_with_final_goals_verify_part_by_part() -> None:
     composition = next(o for o in v.obligations if o.kind == "composition")
     assert composition.result.method == "bdd+subsumption"
     assert composition.result.message.startswith("proved part by part: 25 implications")
+
+
+def test_queries_sharing_a_refuted_part_are_each_checked_whole() -> None:
+    # Both queries reduce to the part "F a" (refuted), but only the first is valid (its
+    # antecedent is unsatisfiable): each must be checked again with its own antecedent.
+    valid, invalid = parse("G c & F !c -> F a"), parse("G d -> F a")
+    for order in ((valid, invalid), (invalid, valid)):
+        results = check([Query(f) for f in order])
+        assert [r.holds for r in results] == [f is valid for f in order]
+        for f, r in zip(order, results, strict=True):
+            if not r.holds:
+                assert r.counterexample is not None and not holds(f, r.counterexample)
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    st.lists(formulas(("a", "b", "c"), max_leaves=3), min_size=1, max_size=3),
+    st.lists(formulas(("a", "b", "c"), max_leaves=3), min_size=1, max_size=3),
+    st.lists(formulas(("a", "b", "c"), max_leaves=3), min_size=1, max_size=2),
+)
+def test_split_verdicts_in_a_batch_equal_each_query_alone(
+    left1: list[Formula], left2: list[Formula], right: list[Formula]
+) -> None:
+    # Two queries with the same consequent share parts; their antecedents differ.
+    fs = [Implies(conj(left1), conj(right)), Implies(conj(left2), conj(right))]
+    batch = check([Query(f) for f in fs])
+    for f, r in zip(fs, batch, strict=True):
+        assert r.holds == _whole(f).holds, str(f)
+        if r.holds is False:
+            assert r.counterexample is not None and not holds(f, r.counterexample)
