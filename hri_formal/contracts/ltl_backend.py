@@ -338,6 +338,7 @@ def check(
     if not queries:
         return []
     t0 = time.perf_counter()
+    fixed_props = tuple(fixed_props)  # read by every batch below
     plans = [split(q.formula) if q.kind == "validity" else None for q in queries]
     if all(p is None for p in plans):
         return _check_batch(queries, timeout, fixed, fixed_props, title, bmc_bound, bmc_budget)
