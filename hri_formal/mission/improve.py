@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import dataclasses
 import random
-from collections import deque
 from collections.abc import Generator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, cast
@@ -45,7 +44,7 @@ from typing import Any, cast
 from hri_formal.checker import nusmv
 from hri_formal.checker.nusmv import GridQuery
 from hri_formal.core.reservations import from_paths, violations
-from hri_formal.core.transition import TransitionSystem
+from hri_formal.core.transition import TransitionSystem, distances
 from hri_formal.core.workspace import Cell
 from hri_formal.errors import PlanVerificationError
 from hri_formal.ltl.ast import Formula
@@ -252,21 +251,11 @@ def _arrival(path: Sequence[Cell]) -> int:
     return end
 
 
-def _bfs(
+def _distances(
     ts: TransitionSystem, sources: Sequence[Cell], allowed: frozenset[Cell]
 ) -> dict[Cell, int]:
     """Return the fewest moves from ``sources`` to every allowed cell (moves are reversible)."""
-    dist = {c: 0 for c in sources if c in allowed}
-    queue = deque(dist)
-    succ = ts.graph.succ
-    while queue:
-        c = queue.popleft()
-        d = dist[c] + 1
-        for n in succ[c]:
-            if n not in dist and n in allowed:
-                dist[n] = d
-                queue.append(n)
-    return dist
+    return cast("dict[Cell, int]", distances(ts, sources, allowed))
 
 
 def improvable(m: MissionState) -> list[str]:
@@ -308,7 +297,7 @@ def _robot(m: MissionState, rb: RobotState) -> _Robot:
     assert parts is not None
     base = query_for(ts, parts)
     allowed = frozenset(ts.graph.nodes) - frozenset(base.forbidden)
-    return _Robot(rb.id, ts, spec, base, _bfs(ts, base.final, allowed))
+    return _Robot(rb.id, ts, spec, base, _distances(ts, base.final, allowed))
 
 
 def _fixed_claims(m: MissionState, ids: set[str]) -> list[tuple[list[Cell], bool]]:
@@ -450,7 +439,7 @@ class _Search:
         """Whether freeing the other members' old paths could let ``i`` arrive earlier."""
         r = self.robots[i]
         if r.from_start is None:
-            r.from_start = _bfs(r.ts, [r.start], frozenset(r.to_goal))
+            r.from_start = _distances(r.ts, [r.start], frozenset(r.to_goal))
         ds, h, end = r.from_start, r.to_goal, self.cost(i)
         far = 1 << 30
         for j in members:
