@@ -797,6 +797,10 @@ def _load_resident(model: str, key: Any, bounds: list[int]) -> None:
         fsm=fsm,
         cells=cells,
         succ=succ,
+        # NuSMV's pointers of the same BDDs (alive as long as those), for the jobs' search
+        # (:class:`_RawBdds`), built once here rather than in every job.
+        cell_ptrs={c: b._ptr for c, b in cells.items()},
+        succ_ptrs={c: b._ptr for c, b in succ.items()},
         domain=domain & every_y,
         bounds=bounds,
         allowed={},
@@ -957,8 +961,7 @@ def _job_grid(query: dict[str, Any]) -> dict[str, Any]:
     t0 = time.perf_counter()
     fsm = _RESIDENT["fsm"]
     raw = _RawBdds(fsm)
-    cells = {c: b._ptr for c, b in _RESIDENT["cells"].items()}
-    succ = {c: b._ptr for c, b in _RESIDENT["succ"].items()}
+    cells, succ = _RESIDENT["cell_ptrs"], _RESIDENT["succ_ptrs"]
     x_min, x_max, y_min, y_max = _RESIDENT["bounds"]
     domain = _RESIDENT["domain"]._ptr
     false = raw.minus(domain, domain)
