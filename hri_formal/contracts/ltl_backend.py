@@ -38,12 +38,12 @@ from __future__ import annotations
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
-from typing import Literal
+from typing import Literal, cast
 
 from hri_formal.checker import nusmv
 from hri_formal.checker.smv import render
 from hri_formal.checker.tableau import tableau
-from hri_formal.contracts.result import CheckResult
+from hri_formal.contracts.result import CheckResult, combine
 from hri_formal.contracts.split import split
 from hri_formal.errors import CheckTimeout, ModelCheckerError
 from hri_formal.ltl.ast import (
@@ -364,9 +364,9 @@ def check(
     # (queries sharing a reduced part may differ in the conjuncts it dropped).
     again: dict[Formula, int] = {}
     for parts, where in zip(plans, slots, strict=True):
-        if parts is None or not isinstance(where, list):
+        if parts is None:
             continue
-        for pt, i in zip(parts, where, strict=True):
+        for pt, i in zip(parts, cast("list[int | None]", where), strict=True):
             if i is not None and pt.reduced and results[i].holds is False:
                 again.setdefault(pt.full, len(again))
     full: list[CheckResult] = []
@@ -376,13 +376,12 @@ def check(
         full = _check_batch(redo, left, fixed, fixed_props, title, bmc_bound, bmc_budget)
     out = []
     for q, parts, where in zip(queries, plans, slots, strict=True):
-        if parts is None or not isinstance(where, list):
-            assert isinstance(where, int)
-            r = results[where]
+        if parts is None:
+            r = results[cast(int, where)]
             out.append(replace(r, question=q.text()) if r.question != q.text() else r)
             continue
         checked = []
-        for pt, i in zip(parts, where, strict=True):
+        for pt, i in zip(parts, cast("list[int | None]", where), strict=True):
             if i is None:
                 checked.append(_subsumed(pt.formula))
             elif pt.reduced and results[i].holds is False:
@@ -407,37 +406,30 @@ def _subsumed(part: Formula) -> CheckResult:
 def _assemble(
     q: Query, parts: Sequence[CheckResult], fixed: Lasso | None, fixed_set: Iterable[str]
 ) -> CheckResult:
-    """Return a split query's verdict from its parts' (a refutation re-checked on the query)."""
+    """Return a split query's verdict from its parts' (a refutation re-checked on the query).
+
+    The conjunction of the parts' verdicts (:func:`~hri_formal.contracts.result.combine`),
+    over the query's propositions, with a note on how it was reached.
+    """
     props = tuple(
         sorted(q.formula.propositions() | (frozenset(fixed_set) if fixed is not None else set()))
     )
-    seconds = sum(p.seconds for p in parts)
-    for p in parts:
-        if p.holds is False:
-            word = p.counterexample
-            if word is None or holds(q.formula, word):
-                raise ModelCheckerError(
-                    f"the refutation of the part '{p.question}' does not refute "
-                    f"'{q.text()}' (a bug)"
-                )
-            note = f"refuted by its part '{p.question}'"
-            message = f"{note}: {p.message}" if p.message else note
-            return CheckResult(
-                q.text(),
-                False,
-                seconds,
-                props,
-                counterexample=word,
-                message=message,
-                method=p.method,
+    r = combine(q.text(), parts)
+    if r.holds is False:
+        p = next(p for p in parts if p.holds is False)  # the part combine took
+        if r.counterexample is None or holds(q.formula, r.counterexample):
+            raise ModelCheckerError(
+                f"the refutation of the part '{p.question}' does not refute '{q.text()}' (a bug)"
             )
-    unknown = [p for p in parts if p.holds is None]
-    if unknown:
-        return CheckResult(q.text(), None, seconds, props, message=unknown[0].message)
-    methods = "+".join(sorted({p.method for p in parts}))
-    by = sum(p.method == "subsumption" for p in parts)
-    message = f"proved part by part: {len(parts)} implications, {by} of them by subsumption"
-    return CheckResult(q.text(), True, seconds, props, message=message, method=methods)
+        note = f"refuted by its part '{p.question}'"
+        message = f"{note}: {p.message}" if p.message else note
+    elif r.holds is None:
+        message = next(p.message for p in parts if p.holds is None)
+    else:
+        by = sum(p.method == "subsumption" for p in parts)
+        message = f"proved part by part: {len(parts)} implications, {by} of them by subsumption"
+    method = "" if r.holds is None else r.method
+    return replace(r, propositions=props, message=message, parts=(), method=method)
 
 
 def _check_batch(
