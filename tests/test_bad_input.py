@@ -271,6 +271,8 @@ def _movingai_cases() -> list[Case]:
         ("comm_range_one", ["--comm-range", "1"], "'1'"),
         ("agents_zero", ["-k", "0"], "0"),
         ("agents_word", ["-k", "many"], "'many'"),
+        ("improve_queries_negative", ["--improve-queries", "-1"], "'-1'"),
+        ("improve_queries_word", ["--improve-queries", "lots"], "'lots'"),
     ]:
         cases.append(Case(cid, ["import-movingai", "{dir}/m.map", "{dir}/m.scen", "--out",
                                 "{out}/s.yaml", *extra], dict(good), [needle]))
